@@ -1,0 +1,7 @@
+//! # deorbit
+//!
+//! Facade over the deorbit layers: contact-based de-orbiting of satellites by a free-floating
+//! space robot with one impedance controller for free space and contact.
+
+pub use deorbit_dynamics as dynamics;
+pub use deorbit_kinematics as kinematics;

@@ -1,0 +1,2 @@
+//! The `deorbit` command-line tool.
+fn main() {}
