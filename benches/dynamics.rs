@@ -2,7 +2,7 @@
 //!
 //! Every kernel starts from a configuration and velocity (so each includes the forward-kinematics
 //! pass it needs) and runs through the allocation-free workspace API:
-//! - `crba`: kinematics + world inertias + H;
+//! - `crba`: forward kinematics (positions) + world inertias + H;
 //! - `rnea`: kinematics + world inertias + c at a random u;
 //! - `forward_dynamics`: kinematics + H + Cholesky + c + the solve for u_dot;
 //! - `jacobians`: kinematics + J_v and J_dot_u of the end-effector;
@@ -73,7 +73,7 @@ fn bench(c: &mut Criterion) {
 
         c.bench_function(&format!("crba/{name}"), |b| {
             b.iter(|| {
-                dy.update_unchecked(&model, black_box(&q), &u);
+                dy.update_configuration(&model, black_box(&q));
                 dy.compute_mass_matrix(&model);
                 black_box(dy.h[(0, 0)])
             })

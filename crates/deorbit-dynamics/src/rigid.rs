@@ -104,8 +104,13 @@ impl DynamicsWorkspace {
     /// [`DynamicsWorkspace::update`] without validation (for the integrator's inner loop, whose
     /// inputs are checked once per step).
     pub fn update_unchecked(&mut self, model: &ChaserModel, q: &[f64], u: &[f64]) {
-        self.kin.update_configuration(model, q);
+        self.update_configuration(model, q);
         self.kin.update_velocity(model, u);
+    }
+
+    /// Kinematics and world inertias at `q` only (enough for H; no velocities). Unchecked.
+    pub fn update_configuration(&mut self, model: &ChaserModel, q: &[f64]) {
+        self.kin.update_configuration(model, q);
         for (i, b) in model.bodies().iter().enumerate() {
             self.inertia[i] =
                 WorldInertia::from_body(&b.inertia, &self.kin.rot[i], &self.kin.pos[i]);

@@ -1,0 +1,32 @@
+//! CLI integration tests: run the `deorbit` binary for every verb and each error path.
+
+mod inspect;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Runs `deorbit` with `args` from the workspace root.
+pub fn deorbit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_deorbit"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run deorbit")
+}
+
+/// A fresh scratch directory under the target directory.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Asserts a failed run with exactly one line on stderr containing `needle`.
+pub fn assert_one_line_error(out: &Output, needle: &str) {
+    assert!(!out.status.success(), "expected failure");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "stderr: {err}");
+    assert!(err.contains(needle), "stderr {err:?} lacks {needle:?}");
+    assert!(!err.contains("panicked"), "{err}");
+}
