@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod design;
 mod inspect;
 
 /// Contact-based de-orbiting of satellites by a free-floating space robot.
@@ -19,6 +20,11 @@ enum Command {
         after_help = "Examples:\n  deorbit inspect --urdf models/planar_table1.urdf --root planar --ee end_effector\n  deorbit inspect --urdf models/planar_table1.urdf --root planar --ee end_effector --state state.json\n\nSTATE.json holds {\"q\": [...], \"u\": [...], \"tau\": [...] (optional), \"base_wrench\": [...] (optional)}."
     )]
     Inspect(inspect::InspectArgs),
+    /// Design the impedance gains from a desired free-space response; print the contact-phase figures.
+    #[command(
+        after_help = "Examples:\n  deorbit design                      # the paper's example\n  deorbit design --zeta-f 0.8 --omega-nf 1.2 --k-d 50 --k-e 2e4 --f-d 1 --json"
+    )]
+    Design(design::DesignArgs),
 }
 
 /// Parses the command line and runs the verb.
@@ -26,5 +32,6 @@ pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
         Command::Inspect(args) => inspect::run(&args),
+        Command::Design(args) => design::run(&args),
     }
 }

@@ -1,0 +1,376 @@
+//! # deorbit-contact
+//!
+//! The target satellite as a rigid body (eqs. 1-2) and the contact between it and the chaser's
+//! compliant wrist: the contact frame {n} (eq. 33) and the unilateral spring of natural length
+//! `l0` and stiffness `k_e` (eqs. 38-39, 42), optionally with Hunt-Crossley damping.
+//!
+//! It depends on no other deorbit crate (contact is described by points, normals and velocities
+//! in world coordinates) and never integrates anything itself: it gives forces and rates that an
+//! integrator uses, and the contact error whose sign changes an integrator locates.
+//!
+//! Sign convention: `F_ext` is the force the end-effector exerts **on the target**, along `+n`
+//! while in contact; the chaser feels `-F_ext` (eq. 3, `Q_ext = J_v^T F_ext`).
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+/// Errors of the contact layer.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ContactError {
+    /// A parameter is out of its physical range.
+    #[error("invalid {name} = {value}: {reason}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+}
+
+fn positive(name: &'static str, value: f64) -> Result<(), ContactError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ContactError::InvalidParameter {
+            name,
+            value,
+            reason: "must be positive and finite",
+        })
+    }
+}
+
+/// The contact frame {n} of eq. (33): rotation `R_n` whose x-axis is the contact normal `n`.
+pub fn contact_frame(normal: &Vector3<f64>, hint: &Vector3<f64>) -> Matrix3<f64> {
+    let n = normal.normalize();
+    let mut y = hint - n * hint.dot(&n);
+    if y.norm() < 1e-9 {
+        // Hint parallel to n: pick any perpendicular.
+        let alt = if n.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        y = alt - n * alt.dot(&n);
+    }
+    let y = y.normalize();
+    let z = n.cross(&y);
+    Matrix3::from_columns(&[n, y, z])
+}
+
+/// The wrist's contact law along `n` (eqs. 38-39, 42).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactLaw {
+    /// Stiffness `k_e` (N/m), > 0.
+    pub stiffness: f64,
+    /// Natural length `l0` of the spring (m), >= 0.
+    pub natural_length: f64,
+    /// Hunt-Crossley damping coefficient `c_h` (N s/m^2): `F = k_e e + c_h e e_dot`, 0 for the
+    /// paper's pure spring.
+    pub hunt_crossley: f64,
+}
+
+impl ContactLaw {
+    /// The paper's spring with stiffness `k_e` and natural length `l0`.
+    pub fn spring(stiffness: f64, natural_length: f64) -> Result<Self, ContactError> {
+        let law = Self {
+            stiffness,
+            natural_length,
+            hunt_crossley: 0.0,
+        };
+        law.validate()?;
+        Ok(law)
+    }
+
+    /// Checks the parameters.
+    pub fn validate(&self) -> Result<(), ContactError> {
+        positive("contact stiffness k_e", self.stiffness)?;
+        if !(self.natural_length.is_finite() && self.natural_length >= 0.0) {
+            return Err(ContactError::InvalidParameter {
+                name: "natural length l0",
+                value: self.natural_length,
+                reason: "must be finite and non-negative",
+            });
+        }
+        if !(self.hunt_crossley.is_finite() && self.hunt_crossley >= 0.0) {
+            return Err(ContactError::InvalidParameter {
+                name: "Hunt-Crossley damping",
+                value: self.hunt_crossley,
+                reason: "must be finite and non-negative",
+            });
+        }
+        Ok(())
+    }
+
+    /// Contact error (compression) of eq. (42): `e = n . (r_E - r_t) + l0`, with `r_E` the
+    /// end-effector contact point and `r_t` the target's contact point. Contact while `e > 0`.
+    #[inline]
+    pub fn error(
+        &self,
+        normal: &Vector3<f64>,
+        ee_point: &Vector3<f64>,
+        target_point: &Vector3<f64>,
+    ) -> f64 {
+        normal.dot(&(ee_point - target_point)) + self.natural_length
+    }
+
+    /// Magnitude of the normal force for compression `e` and its rate: `k_e e (+ c_h e e_dot)` for
+    /// `e > 0`, never negative (the wrist pushes, never pulls), zero otherwise.
+    #[inline]
+    pub fn force(&self, error: f64, error_rate: f64) -> f64 {
+        if error > 0.0 {
+            (self.stiffness * error + self.hunt_crossley * error * error_rate).max(0.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// Time derivative of [`ContactLaw::force`] (for the pure spring, `k_e e_dot` in contact).
+    #[inline]
+    pub fn force_rate(&self, error: f64, error_rate: f64, error_accel: f64) -> f64 {
+        if error > 0.0 && self.force(error, error_rate) > 0.0 {
+            self.stiffness * error_rate
+                + self.hunt_crossley * (error_rate * error_rate + error * error_accel)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// How the target's attitude evolves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AttitudeMode {
+    /// The target's own attitude controller holds it ideally (the paper's partially cooperative
+    /// target): the angular velocity keeps its value and contact torques are rejected.
+    Held,
+    /// A PD attitude controller on the target: torque `-kp * log(R R_0^T) - kd * omega`.
+    Pd {
+        /// Proportional gain (N m/rad).
+        kp: f64,
+        /// Derivative gain (N m s/rad).
+        kd: f64,
+    },
+    /// Free tumbling under eq. (2).
+    Free,
+}
+
+/// The target satellite: a rigid body, eqs. (1)-(2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetBody {
+    /// Mass `m_t` (kg).
+    pub mass: f64,
+    /// Inertia about the CoM, body axes (kg m^2).
+    pub inertia: Matrix3<f64>,
+    /// Attitude behaviour.
+    pub attitude_mode: AttitudeMode,
+    /// Contact point on the target surface, body frame, relative to the CoM (m).
+    pub contact_point: Vector3<f64>,
+}
+
+/// State of the target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TargetState {
+    /// CoM position (world).
+    pub position: Vector3<f64>,
+    /// Attitude.
+    pub attitude: UnitQuaternion<f64>,
+    /// CoM velocity (world).
+    pub velocity: Vector3<f64>,
+    /// Angular velocity (world).
+    pub angular_velocity: Vector3<f64>,
+}
+
+impl TargetState {
+    /// At rest at `position` with identity attitude.
+    pub fn at_rest(position: Vector3<f64>) -> Self {
+        Self {
+            position,
+            attitude: UnitQuaternion::identity(),
+            velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+        }
+    }
+}
+
+/// Accelerations of the target under a contact force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TargetAcceleration {
+    /// CoM acceleration `F_ext / m_t`, eq. (1).
+    pub linear: Vector3<f64>,
+    /// Angular acceleration from eq. (2) (zero when held).
+    pub angular: Vector3<f64>,
+    /// Torque the target's attitude controller applied (world).
+    pub control_torque: Vector3<f64>,
+}
+
+impl TargetBody {
+    /// A target with the given mass properties, attitude held, contact point at its CoM.
+    pub fn new(mass: f64, inertia: Matrix3<f64>) -> Result<Self, ContactError> {
+        positive("target mass", mass)?;
+        let t = Self {
+            mass,
+            inertia,
+            attitude_mode: AttitudeMode::Held,
+            contact_point: Vector3::zeros(),
+        };
+        t.validate()?;
+        Ok(t)
+    }
+
+    /// Checks mass and inertia.
+    pub fn validate(&self) -> Result<(), ContactError> {
+        positive("target mass", self.mass)?;
+        let eig = nalgebra::SymmetricEigen::new(self.inertia).eigenvalues;
+        if eig.iter().any(|v| !v.is_finite() || *v <= 0.0) {
+            return Err(ContactError::InvalidParameter {
+                name: "target inertia (smallest principal moment)",
+                value: eig.min(),
+                reason: "must be positive definite",
+            });
+        }
+        if let AttitudeMode::Pd { kp, kd } = self.attitude_mode {
+            positive("target attitude kp", kp)?;
+            positive("target attitude kd", kd)?;
+        }
+        Ok(())
+    }
+
+    /// World position of the contact point.
+    pub fn contact_point_world(&self, s: &TargetState) -> Vector3<f64> {
+        s.position + s.attitude * self.contact_point
+    }
+
+    /// World velocity of the contact point.
+    pub fn contact_point_velocity(&self, s: &TargetState) -> Vector3<f64> {
+        s.velocity + s.angular_velocity.cross(&(s.attitude * self.contact_point))
+    }
+
+    /// Eqs. (1)-(2) for a force `force` applied at the contact point, with `reference` the
+    /// attitude a PD controller holds.
+    pub fn acceleration(
+        &self,
+        s: &TargetState,
+        force: &Vector3<f64>,
+        reference: &UnitQuaternion<f64>,
+    ) -> TargetAcceleration {
+        let linear = force / self.mass;
+        let r = s.attitude.to_rotation_matrix();
+        let i_w = r.matrix() * self.inertia * r.matrix().transpose();
+        let arm = s.attitude * self.contact_point;
+        let contact_torque = arm.cross(force);
+        let w = s.angular_velocity;
+        let (angular, control_torque) = match self.attitude_mode {
+            AttitudeMode::Held => (Vector3::zeros(), -contact_torque),
+            AttitudeMode::Free | AttitudeMode::Pd { .. } => {
+                let control = match self.attitude_mode {
+                    AttitudeMode::Pd { kp, kd } => {
+                        let err = (s.attitude * reference.inverse()).scaled_axis();
+                        -err * kp - w * kd
+                    }
+                    _ => Vector3::zeros(),
+                };
+                let total = contact_torque + control;
+                let alpha = i_w.try_inverse().unwrap_or_else(Matrix3::zeros)
+                    * (total - w.cross(&(i_w * w)));
+                (alpha, control)
+            }
+        };
+        TargetAcceleration {
+            linear,
+            angular,
+            control_torque,
+        }
+    }
+
+    /// Acceleration of the contact point for body accelerations `acc`.
+    pub fn contact_point_acceleration(
+        &self,
+        s: &TargetState,
+        acc: &TargetAcceleration,
+    ) -> Vector3<f64> {
+        let arm = s.attitude * self.contact_point;
+        acc.linear
+            + acc.angular.cross(&arm)
+            + s.angular_velocity.cross(&s.angular_velocity.cross(&arm))
+    }
+
+    /// Linear and angular momentum of the target (angular about the world origin).
+    pub fn momentum(&self, s: &TargetState) -> (Vector3<f64>, Vector3<f64>) {
+        let p = s.velocity * self.mass;
+        let r = s.attitude.to_rotation_matrix();
+        let i_w = r.matrix() * self.inertia * r.matrix().transpose();
+        (p, s.position.cross(&p) + i_w * s.angular_velocity)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spring_pushes_never_pulls() {
+        let law = ContactLaw::spring(1e4, 0.1).unwrap();
+        let n = Vector3::x();
+        let t = Vector3::new(2.5, 2.5, 0.0);
+        assert!(law.error(&n, &Vector3::new(2.4, 2.5, 0.0), &t).abs() < 1e-15);
+        let e = law.error(&n, &Vector3::new(2.40001, 2.5, 0.0), &t);
+        assert!((e - 1e-5).abs() < 1e-12);
+        assert!((law.force(e, 0.0) - 0.1).abs() < 1e-8);
+        assert_eq!(law.force(-1e-3, 5.0), 0.0);
+        let damped = ContactLaw {
+            hunt_crossley: 1e6,
+            ..law
+        };
+        assert_eq!(damped.force(1e-5, -1e3), 0.0, "Hunt-Crossley never pulls");
+        assert!(damped.force(1e-5, 1.0) > law.force(1e-5, 1.0));
+    }
+
+    #[test]
+    fn bad_parameters_are_errors() {
+        assert!(matches!(
+            ContactLaw::spring(0.0, 0.1),
+            Err(ContactError::InvalidParameter { .. })
+        ));
+        assert!(matches!(
+            ContactLaw::spring(1.0, -0.1),
+            Err(ContactError::InvalidParameter { .. })
+        ));
+        assert!(matches!(
+            ContactLaw::spring(f64::NAN, 0.1),
+            Err(ContactError::InvalidParameter { .. })
+        ));
+        assert!(TargetBody::new(-1.0, Matrix3::identity()).is_err());
+        assert!(TargetBody::new(1.0, Matrix3::zeros()).is_err());
+    }
+
+    #[test]
+    fn contact_frame_has_n_as_x_axis() {
+        let n = Vector3::new(1.0, 2.0, -0.5).normalize();
+        let r = contact_frame(&n, &Vector3::z());
+        assert!((r.column(0) - n).norm() < 1e-15);
+        assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-14);
+        assert!((r.determinant() - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn free_target_obeys_euler_equation() {
+        let mut t = TargetBody::new(
+            100.0,
+            Matrix3::from_diagonal(&Vector3::new(50.0, 60.0, 70.0)),
+        )
+        .unwrap();
+        t.attitude_mode = AttitudeMode::Free;
+        t.contact_point = Vector3::new(-1.0, 0.2, 0.0);
+        let s = TargetState {
+            angular_velocity: Vector3::new(0.1, -0.2, 0.05),
+            ..TargetState::at_rest(Vector3::zeros())
+        };
+        let f = Vector3::new(2.0, 0.0, 0.0);
+        let a = t.acceleration(&s, &f, &UnitQuaternion::identity());
+        let w = s.angular_velocity;
+        let lhs = t.inertia * a.angular + w.cross(&(t.inertia * w));
+        assert!((lhs - t.contact_point.cross(&f)).norm() < 1e-14);
+        assert!((a.linear - f / 100.0).norm() < 1e-16);
+    }
+}

@@ -1,0 +1,221 @@
+//! Gain design from a desired free-space response and the contact-phase response it implies
+//! (sections IV-V): eqs. (29)-(30), (46), (49)-(57), and the contact-retention envelope.
+
+use std::f64::consts::PI;
+
+use crate::ControlError;
+
+/// The designer's inputs: the free-space response and the contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DesignParams {
+    /// Free-space damping ratio `zeta_f`.
+    pub zeta_f: f64,
+    /// Free-space natural frequency `omega_n,f` (rad/s).
+    pub omega_nf: f64,
+    /// Impedance stiffness `k_d` (N/m).
+    pub k_d: f64,
+    /// Contact stiffness `k_e` (N/m).
+    pub k_e: f64,
+    /// Desired contact force `F_d` (N).
+    pub f_d: f64,
+}
+
+impl Default for DesignParams {
+    /// The paper's example: zeta_f = 1, omega_nf = 0.6 rad/s, k_d = 100 N/m, k_e = 10 kN/m,
+    /// F_d = 0.1 N.
+    fn default() -> Self {
+        Self {
+            zeta_f: 1.0,
+            omega_nf: 0.6,
+            k_d: 100.0,
+            k_e: 1e4,
+            f_d: 0.1,
+        }
+    }
+}
+
+/// The designed impedance and its contact-phase characteristics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImpedanceDesign {
+    /// The inputs.
+    pub params: DesignParams,
+    /// Desired inertia `m_d = k_d / omega_nf^2`, eq. (29).
+    pub m_d: f64,
+    /// Desired damping `b_d = 2 zeta_f omega_nf m_d`, eq. (30).
+    pub b_d: f64,
+    /// Contact damping ratio `zeta_c = zeta_f sqrt(k_d / (k_d + k_e))`, eq. (49).
+    pub zeta_c: f64,
+    /// Contact natural frequency `omega_n,c = omega_nf sqrt((k_d + k_e) / k_d)`, eq. (50).
+    pub omega_nc: f64,
+    /// Steady-state contact error `e_ss = F_d / (k_d + k_e)`, eq. (46).
+    pub e_ss: f64,
+    /// Impact velocity of minimum oscillation amplitude, eq. (55).
+    pub v_d: f64,
+}
+
+fn check(name: &'static str, value: f64) -> Result<(), ControlError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ControlError::InvalidParameter {
+            name,
+            value,
+            reason: "must be positive and finite",
+        })
+    }
+}
+
+impl ImpedanceDesign {
+    /// Designs the gains; every input must be positive and finite (`k_e > 0`: a contact spring).
+    pub fn new(params: DesignParams) -> Result<Self, ControlError> {
+        check("zeta_f", params.zeta_f)?;
+        check("omega_nf", params.omega_nf)?;
+        check("k_d", params.k_d)?;
+        check("k_e", params.k_e)?;
+        check("F_d", params.f_d)?;
+        let DesignParams {
+            zeta_f,
+            omega_nf,
+            k_d,
+            k_e,
+            f_d,
+        } = params;
+        let m_d = k_d / (omega_nf * omega_nf);
+        let b_d = 2.0 * zeta_f * omega_nf * m_d;
+        let k = k_d + k_e;
+        let zeta_c = zeta_f * (k_d / k).sqrt();
+        let omega_nc = omega_nf * (k / k_d).sqrt();
+        let e_ss = f_d / k;
+        let v_d = f_d * zeta_c / (m_d * omega_nc);
+        Ok(Self {
+            params,
+            m_d,
+            b_d,
+            zeta_c,
+            omega_nc,
+            e_ss,
+            v_d,
+        })
+    }
+
+    /// `k_d + k_e`.
+    pub fn contact_stiffness(&self) -> f64 {
+        self.params.k_d + self.params.k_e
+    }
+
+    /// Damped contact frequency `omega_d = omega_nc sqrt(1 - zeta_c^2)` (`None` if `zeta_c >= 1`).
+    pub fn damped_frequency(&self) -> Option<f64> {
+        (self.zeta_c < 1.0).then(|| self.omega_nc * (1.0 - self.zeta_c * self.zeta_c).sqrt())
+    }
+
+    /// Oscillation amplitude `A_c(v0)` of eq. (52) (`None` if `zeta_c >= 1`).
+    pub fn amplitude(&self, v0: f64) -> Option<f64> {
+        if self.zeta_c >= 1.0 {
+            return None;
+        }
+        let (m, w, z, f, k) = (
+            self.m_d,
+            self.omega_nc,
+            self.zeta_c,
+            self.params.f_d,
+            self.contact_stiffness(),
+        );
+        Some(
+            ((m * m * w * w * v0 * v0 - 2.0 * f * m * w * z * v0 + f * f)
+                / (k * k * (1.0 - z * z)))
+                .sqrt(),
+        )
+    }
+
+    /// `A_c,min = F_d / (k_d + k_e)`, eq. (56).
+    pub fn amplitude_min(&self) -> f64 {
+        self.e_ss
+    }
+
+    /// The undershoot of eq. (57) at `v0 = v_d` and its time
+    /// `t_u = (2 pi - asin(zeta_c)) / omega_d` (DESIGN.md), or `None` if `zeta_c >= 1`.
+    pub fn undershoot(&self) -> Option<(f64, f64)> {
+        let wd = self.damped_frequency()?;
+        let t_u = (2.0 * PI - self.zeta_c.asin()) / wd;
+        let e = self.e_ss
+            * (1.0 + (-self.zeta_c * self.omega_nc * t_u).exp() * (wd * t_u - PI / 2.0).sin());
+        Some((e, t_u))
+    }
+
+    /// The contact error of (41) with `e(0) = 0`, `e_dot(0) = v0` and `F_des = F_d`: eq. (51) in
+    /// the underdamped case, and the critically and overdamped solutions otherwise.
+    pub fn contact_error(&self, t: f64, v0: f64) -> f64 {
+        let (z, w, ess) = (self.zeta_c, self.omega_nc, self.e_ss);
+        let s = z * w;
+        if z < 1.0 {
+            let wd = w * (1.0 - z * z).sqrt();
+            let b = (v0 - s * ess) / wd;
+            ess + (-s * t).exp() * (-ess * (wd * t).cos() + b * (wd * t).sin())
+        } else if z == 1.0 {
+            ess + (-w * t).exp() * (-ess + (v0 - w * ess) * t)
+        } else {
+            let r = w * (z * z - 1.0).sqrt();
+            let (r1, r2) = (-s + r, -s - r);
+            // e = ess + c1 e^{r1 t} + c2 e^{r2 t}, c1 + c2 = -ess, r1 c1 + r2 c2 = v0.
+            let c1 = (v0 + r2 * ess) / (r1 - r2);
+            let c2 = -ess - c1;
+            ess + c1 * (r1 * t).exp() + c2 * (r2 * t).exp()
+        }
+    }
+
+    /// The first local minimum of the contact error after onset for impact velocity `v0 > 0`: its
+    /// value and time. `None` when there is none (`zeta_c >= 1`).
+    pub fn first_minimum(&self, v0: f64) -> Option<(f64, f64)> {
+        let wd = self.damped_frequency()?;
+        let (z, ess) = (self.zeta_c, self.e_ss);
+        let s = z * self.omega_nc;
+        // e - ess = R e^{-s t} sin(wd t + psi), e_dot = R w e^{-s t} cos(wd t + psi + phi).
+        let b = (v0 - s * ess) / wd;
+        let psi = (-ess).atan2(b);
+        let phi = z.asin();
+        let theta0 = psi + phi;
+        // Extrema where wd t + psi + phi = pi/2 + k pi; the first after t = 0 is a maximum
+        // (e_dot(0) = v0 > 0), the next the minimum.
+        let k = ((theta0 - PI / 2.0) / PI).floor() + 1.0;
+        let theta_min = PI / 2.0 + (k + 1.0) * PI;
+        let t = (theta_min - theta0) / wd;
+        Some((self.contact_error(t, v0), t))
+    }
+
+    /// The upper end `v_max` of the contact-retention envelope `(0, v_max]`: impact velocities up to
+    /// it keep `e > 0` over the whole response, faster ones make the first minimum reach zero.
+    /// `None` (no bound) when `zeta_c >= 1`. Found by bisection to full precision.
+    pub fn envelope_max(&self) -> Option<f64> {
+        self.damped_frequency()?;
+        let e_min = |v: f64| {
+            self.first_minimum(v)
+                .map(|(e, _)| e)
+                .unwrap_or(f64::INFINITY)
+        };
+        let (mut lo, mut hi) = (self.v_d, 2.0 * self.v_d);
+        while e_min(hi) > 0.0 {
+            lo = hi;
+            hi *= 2.0;
+            if !hi.is_finite() {
+                return None;
+            }
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if e_min(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(lo)
+    }
+
+    /// `v_max / v_d`, the envelope's margin over the design velocity.
+    pub fn envelope_ratio(&self) -> Option<f64> {
+        self.envelope_max().map(|v| v / self.v_d)
+    }
+}

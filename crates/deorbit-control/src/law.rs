@@ -1,0 +1,474 @@
+//! The impedance control law (24) with the desired-trajectory blend (44), the desired-force blend
+//! (45), the target-acceleration estimate for `x_d,c_ddot`, and the actuator mapping (25).
+//!
+//! **One controller, no switching.** The same gains and the same expression run in free space and
+//! in contact; only the measured contact force moves the blend weights.
+//!
+//! **Blend derivatives.** The paper does not say how to differentiate the blended `x_d`. The
+//! default, [`BlendDerivatives::Frozen`], holds the weights constant over the derivative:
+//! `x_d_dot = w_f x_d,f_dot + w_c x_d,c_dot` (likewise for the acceleration). The alternative
+//! [`BlendDerivatives::WithForceRate`] adds the weight-rate terms from the measured force rate,
+//! `x_d_dot += w_c_dot (x_d,c - x_d,f)`, `x_d_ddot += 2 w_c_dot (x_d,c_dot - x_d,f_dot)` (the
+//! `w_c_ddot` term needs the force's second derivative and is left out). Because `x_d,f` is planned
+//! relative to the target (DESIGN.md), `x_d,c - x_d,f` stays of order `v_d (t - T)` and the two
+//! choices differ little; the simulator's validation measures by how much.
+
+use deorbit_dynamics::{DynamicsWorkspace, OperationalSpace};
+use deorbit_kinematics::{ChaserModel, EndEffector, TaskSpace};
+use deorbit_planner::ApproachPlan;
+use faer::MatMut;
+use nalgebra::{Matrix3, Vector3, Vector6};
+
+use crate::{ControlError, ImpedanceDesign};
+
+/// The blend parameters of (44)-(45). DESIGN.md: `a1 = 1 / a2` so the trajectory weights sum to
+/// one exactly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BlendParams {
+    /// `a` of eq. (45) (N).
+    pub a: f64,
+    /// `a2` of eq. (44) (N); `a1 = 1 / a2`.
+    pub a2: f64,
+}
+
+impl BlendParams {
+    /// Both parameters at `1e-4 F_d`: small against the steady contact force (DESIGN.md).
+    pub fn for_force(f_d: f64) -> Self {
+        Self {
+            a: 1e-4 * f_d,
+            a2: 1e-4 * f_d,
+        }
+    }
+
+    /// Trajectory weights `(w_f, w_c)` of eq. (44) with `a1 = 1/a2`: `w_c = |F| / (|F| + a2)`,
+    /// `w_f = 1 / (1 + a1 |F|) = 1 - w_c`.
+    #[inline]
+    pub fn weights(&self, force: f64) -> (f64, f64) {
+        let wc = force / (force + self.a2);
+        (1.0 - wc, wc)
+    }
+
+    /// `d w_c / d|F|`.
+    #[inline]
+    pub fn weight_slope(&self, force: f64) -> f64 {
+        self.a2 / ((force + self.a2) * (force + self.a2))
+    }
+
+    /// The desired force of eq. (45): `F_d |F| / (|F| + a)`.
+    #[inline]
+    pub fn desired_force(&self, f_d: f64, force: f64) -> f64 {
+        f_d * force / (force + self.a)
+    }
+}
+
+/// How the blend's time derivatives are formed (module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BlendDerivatives {
+    /// Weights frozen over the derivative (default).
+    #[default]
+    Frozen,
+    /// Include the weight-rate terms from the measured force rate.
+    WithForceRate,
+}
+
+/// Optional actuator limits; outputs beyond them are clipped and reported.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ActuatorLimits {
+    /// Largest joint torque magnitude (N m or N), per joint.
+    pub joint_torque: Option<f64>,
+    /// Largest thruster force per axis (N).
+    pub base_force: Option<f64>,
+    /// Largest reaction-wheel torque per axis (N m).
+    pub base_torque: Option<f64>,
+}
+
+/// Everything the controller is configured with (its own model is passed to
+/// [`ImpedanceController::new`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerConfig {
+    /// The designed gains.
+    pub design: ImpedanceDesign,
+    /// Blend parameters.
+    pub blend: BlendParams,
+    /// Blend-derivative handling.
+    pub derivatives: BlendDerivatives,
+    /// Actuator limits.
+    pub limits: ActuatorLimits,
+    /// The controller's estimate of the target mass (kg), for `x_d,c_ddot = F_ext / m_t_hat`.
+    pub target_mass_estimate: f64,
+    /// Natural length `l0` of the wrist spring (m), known to the controller.
+    pub natural_length: f64,
+    /// The contact frame {n} at contact (world); its x-axis is the normal `n`.
+    pub contact_frame: Matrix3<f64>,
+    /// The approach plan (relative to the target).
+    pub plan: ApproachPlan,
+    /// Task space.
+    pub space: TaskSpace,
+}
+
+/// The controller's inputs at one instant: its sensors.
+#[derive(Clone, Copy, Debug)]
+pub struct Measurement<'a> {
+    /// Time (s).
+    pub t: f64,
+    /// Chaser configuration.
+    pub q: &'a [f64],
+    /// Chaser velocity.
+    pub u: &'a [f64],
+    /// Measured end-effector position and rotation (world); `None`: computed from `q` with the
+    /// controller's model.
+    pub ee_pose: Option<(Vector3<f64>, Matrix3<f64>)>,
+    /// Measured end-effector twist `[v; omega]` (world); `None`: computed from `(q, u)`.
+    pub ee_twist: Option<Vector6<f64>>,
+    /// Measured contact force on the target (world).
+    pub f_ext: Vector3<f64>,
+    /// Its time derivative (used only with [`BlendDerivatives::WithForceRate`]).
+    pub f_ext_rate: Vector3<f64>,
+    /// The target's contact point (world).
+    pub target_point: Vector3<f64>,
+    /// Velocity of the target's contact point (world).
+    pub target_velocity: Vector3<f64>,
+    /// Measured acceleration of the target's contact point; `None`: estimated as
+    /// `F_ext / m_t_hat`.
+    pub target_acceleration: Option<Vector3<f64>>,
+}
+
+/// The controller's outputs at one instant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControlOutput {
+    /// Generalized actuator force `Q_act = J_v^T F_act` (= `[F_s; n_s; tau]`, eq. 25), nv.
+    pub generalized_force: Vec<f64>,
+    /// The end-effector wrench `F_act` of eq. (24) (task dims).
+    pub f_act: Vector6<f64>,
+    /// Task error `e = x - x_d` (eq. 22).
+    pub error: Vector6<f64>,
+    /// Its rate.
+    pub error_rate: Vector6<f64>,
+    /// Desired task coordinates `x_d` (eq. 44).
+    pub desired: Vector6<f64>,
+    /// `x_d_dot` as used by the law.
+    pub desired_rate: Vector6<f64>,
+    /// `x_d_ddot` as used by the law.
+    pub desired_acceleration: Vector6<f64>,
+    /// Magnitude of the desired force of eq. (45).
+    pub f_des: f64,
+    /// Trajectory weights `(w_f, w_c)`.
+    pub weights: (f64, f64),
+    /// Whether any actuator limit clipped the output.
+    pub saturated: bool,
+    /// Condition estimate of `Lambda^-1`.
+    pub condition: f64,
+}
+
+/// The impedance controller (24), holding its own model of the chaser.
+pub struct ImpedanceController {
+    /// Configuration.
+    pub config: ControllerConfig,
+    model: ChaserModel,
+    ee: EndEffector,
+    dynamics: DynamicsWorkspace,
+    opspace: OperationalSpace,
+    hinv_c: Vec<f64>,
+    plan_x: [f64; 6],
+    plan_v: [f64; 6],
+    plan_a: [f64; 6],
+    out: ControlOutput,
+}
+
+impl ImpedanceController {
+    /// A controller with its own chaser model `model` (possibly different from the plant) and
+    /// end-effector `ee`.
+    pub fn new(
+        config: ControllerConfig,
+        model: ChaserModel,
+        ee: EndEffector,
+    ) -> Result<Self, ControlError> {
+        let m = config.space.dim();
+        if config.plan.components.len() != m {
+            return Err(ControlError::Dimension {
+                what: "approach plan components",
+                expected: m,
+                got: config.plan.components.len(),
+            });
+        }
+        if !(config.target_mass_estimate.is_finite() && config.target_mass_estimate > 0.0) {
+            return Err(ControlError::InvalidParameter {
+                name: "target mass estimate",
+                value: config.target_mass_estimate,
+                reason: "must be positive and finite",
+            });
+        }
+        for (name, v) in [("blend a", config.blend.a), ("blend a2", config.blend.a2)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ControlError::InvalidParameter {
+                    name,
+                    value: v,
+                    reason: "must be positive and finite",
+                });
+            }
+        }
+        let r = &config.contact_frame;
+        if (r.transpose() * r - Matrix3::identity()).norm() > 1e-9
+            || (r.determinant() - 1.0).abs() > 1e-9
+        {
+            return Err(ControlError::InvalidParameter {
+                name: "contact frame determinant",
+                value: r.determinant(),
+                reason: "must be a rotation matrix",
+            });
+        }
+        let nv = model.nv();
+        Ok(Self {
+            dynamics: DynamicsWorkspace::new(&model),
+            opspace: OperationalSpace::new(&model, config.space),
+            hinv_c: vec![0.0; nv],
+            plan_x: [0.0; 6],
+            plan_v: [0.0; 6],
+            plan_a: [0.0; 6],
+            out: ControlOutput {
+                generalized_force: vec![0.0; nv],
+                f_act: Vector6::zeros(),
+                error: Vector6::zeros(),
+                error_rate: Vector6::zeros(),
+                desired: Vector6::zeros(),
+                desired_rate: Vector6::zeros(),
+                desired_acceleration: Vector6::zeros(),
+                f_des: 0.0,
+                weights: (1.0, 0.0),
+                saturated: false,
+                condition: 1.0,
+            },
+            config,
+            model,
+            ee,
+        })
+    }
+
+    /// The controller's chaser model.
+    pub fn model(&self) -> &ChaserModel {
+        &self.model
+    }
+
+    /// The controller's dynamics workspace (valid after [`ImpedanceController::compute`]).
+    pub fn dynamics(&self) -> &DynamicsWorkspace {
+        &self.dynamics
+    }
+
+    /// The operational-space quantities of the last evaluation (W's condition, J_v, ...).
+    pub fn operational_space(&self) -> &OperationalSpace {
+        &self.opspace
+    }
+
+    /// Task-space vector of a world force along the task rows (planar: `(F_x, F_y, 0)`).
+    fn task_force(&self, f: &Vector3<f64>) -> Vector6<f64> {
+        match self.config.space {
+            TaskSpace::Planar => Vector6::new(f.x, f.y, 0.0, 0.0, 0.0, 0.0),
+            TaskSpace::Spatial => Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0),
+        }
+    }
+
+    /// Desired task coordinates `x_d,f` (relative plan composed with the target's motion) and
+    /// `x_d,c`, with their first two derivatives.
+    fn references(
+        &mut self,
+        m: &Measurement<'_>,
+        target_acc: &Vector3<f64>,
+    ) -> [[Vector6<f64>; 3]; 2] {
+        let cfg = &self.config;
+        cfg.plan
+            .sample_into(m.t, &mut self.plan_x, &mut self.plan_v, &mut self.plan_a);
+        let rn = &cfg.contact_frame;
+        let n = rn.column(0).into_owned();
+        let rc = m.target_point - n * cfg.natural_length;
+        let (px, pv, pa) = (&self.plan_x, &self.plan_v, &self.plan_a);
+        let (dim_pos, att) = match cfg.space {
+            TaskSpace::Planar => (2, 2),
+            TaskSpace::Spatial => (3, 3),
+        };
+        let to_vec = |p: &[f64; 6]| {
+            let mut v = Vector3::zeros();
+            for k in 0..dim_pos {
+                v[k] = p[k];
+            }
+            rn * v
+        };
+        let (dx, dv, da) = (to_vec(px), to_vec(pv), to_vec(pa));
+        let mut free = [Vector6::zeros(); 3];
+        let mut contact = [Vector6::zeros(); 3];
+        let base = [rc, m.target_velocity, *target_acc];
+        let rel = [dx, dv, da];
+        let plans = [px, pv, pa];
+        for d in 0..3 {
+            for k in 0..dim_pos {
+                free[d][k] = base[d][k] + rel[d][k];
+                contact[d][k] = base[d][k];
+            }
+            if cfg.space == TaskSpace::Spatial {
+                free[d][2] = base[d][2] + rel[d][2];
+                contact[d][2] = base[d][2];
+            }
+            for k in att..cfg.space.dim() {
+                free[d][k] = plans[d][k];
+                contact[d][k] = 0.0;
+            }
+        }
+        [free, contact]
+    }
+
+    /// Evaluates the law at measurement `m`.
+    pub fn compute(&mut self, m: &Measurement<'_>) -> Result<&ControlOutput, ControlError> {
+        let model = &self.model;
+        let dy = &mut self.dynamics;
+        dy.update(model, m.q, m.u)?;
+        dy.compute_mass_matrix(model);
+        dy.factorize(model)?;
+        dy.compute_bias(model);
+        let reference = self.config.contact_frame;
+        self.opspace.compute(model, dy, &self.ee, &reference)?;
+        let os = &self.opspace;
+        let dim = self.config.space.dim();
+        // Task state: from the model, or from the measured pose/twist when given.
+        let mut x = os.task.x;
+        let mut x_dot = os.task.x_dot;
+        if m.ee_pose.is_some() || m.ee_twist.is_some() {
+            let (p, r) = m.ee_pose.unwrap_or((os.position, os.rotation));
+            let tw = m.ee_twist.unwrap_or(os.twist);
+            let st = measured_task(self.config.space, &p, &r, &reference, &tw)?;
+            x = st.0;
+            x_dot = st.1;
+        }
+        // J_r H^-1 c - J_r_dot z_dot.
+        self.hinv_c.copy_from_slice(&dy.c);
+        let nv = model.nv();
+        dy.solve_in_place(MatMut::from_column_major_slice_mut(&mut self.hinv_c, nv, 1));
+        let mut drift = Vector6::zeros();
+        for r in 0..dim {
+            let mut s = 0.0;
+            for c in 0..nv {
+                s += os.jr[(r, c)] * self.hinv_c[c];
+            }
+            drift[r] = s - os.task.bias[r];
+        }
+        // Blend.
+        let cfg = &self.config;
+        let fmag = m.f_ext.norm();
+        let target_acc = m
+            .target_acceleration
+            .unwrap_or(m.f_ext / cfg.target_mass_estimate);
+        let [free, contact] = self.references(m, &target_acc);
+        let cfg = &self.config;
+        let (wf, wc) = cfg.blend.weights(fmag);
+        let mut xd = free[0] * wf + contact[0] * wc;
+        let mut xd_dot = free[1] * wf + contact[1] * wc;
+        let mut xd_ddot = free[2] * wf + contact[2] * wc;
+        if cfg.derivatives == BlendDerivatives::WithForceRate && fmag > 0.0 {
+            let fdot = m.f_ext.dot(&m.f_ext_rate) / fmag;
+            let wc_dot = cfg.blend.weight_slope(fmag) * fdot;
+            xd_dot += (contact[0] - free[0]) * wc_dot;
+            xd_ddot += (contact[1] - free[1]) * (2.0 * wc_dot);
+        }
+        for k in dim..6 {
+            xd[k] = 0.0;
+            xd_dot[k] = 0.0;
+            xd_ddot[k] = 0.0;
+        }
+        let e = x - xd;
+        let e_dot = x_dot - xd_dot;
+        // Eq. (45) along n, eq. (40).
+        let n = cfg.contact_frame.column(0).into_owned();
+        let f_des = cfg.blend.desired_force(cfg.design.params.f_d, fmag);
+        let f_des_task = self.task_force(&(n * f_des));
+        let f_ext_task = self.task_force(&m.f_ext);
+        let d = &cfg.design;
+        // Eq. (24): F_act = F_ext + W^-1 [M^-1 (F_des - F_ext - B e_dot - K e) + x_d_ddot + J_r H^-1 c - J_r_dot z_dot].
+        let mut y =
+            (f_des_task - f_ext_task - e_dot * d.b_d - e * d.params.k_d) / d.m_d + xd_ddot + drift;
+        for k in dim..6 {
+            y[k] = 0.0;
+        }
+        self.opspace.apply_w_inverse(&mut y);
+        let f_act = f_ext_task + y;
+        // Eq. (25) in the velocity form (J_q = I): Q_act = J_v^T F_act.
+        let rows = cfg.space.twist_rows();
+        let os = &self.opspace;
+        let q_act = &mut self.out.generalized_force;
+        for c in 0..nv {
+            let mut s = 0.0;
+            for (a, &ra) in rows.iter().enumerate() {
+                s += os.jv[(ra, c)] * f_act[a];
+            }
+            q_act[c] = s;
+        }
+        let saturated = saturate(&self.model, &cfg.limits, q_act);
+        self.out.f_act = f_act;
+        self.out.error = e;
+        self.out.error_rate = e_dot;
+        self.out.desired = xd;
+        self.out.desired_rate = xd_dot;
+        self.out.desired_acceleration = xd_ddot;
+        self.out.f_des = f_des;
+        self.out.weights = (wf, wc);
+        self.out.saturated = saturated;
+        self.out.condition = os.condition;
+        Ok(&self.out)
+    }
+}
+
+/// Task coordinates and rates from a measured pose and twist (no Jacobian needed).
+fn measured_task(
+    space: TaskSpace,
+    p: &Vector3<f64>,
+    r: &Matrix3<f64>,
+    reference: &Matrix3<f64>,
+    twist: &Vector6<f64>,
+) -> Result<(Vector6<f64>, Vector6<f64>), ControlError> {
+    match space {
+        TaskSpace::Planar => {
+            let rel = reference.transpose() * r;
+            let theta = rel[(1, 0)].atan2(rel[(0, 0)]);
+            Ok((
+                Vector6::new(p.x, p.y, theta, 0.0, 0.0, 0.0),
+                Vector6::new(twist[0], twist[1], twist[5], 0.0, 0.0, 0.0),
+            ))
+        }
+        TaskSpace::Spatial => {
+            let rel = nalgebra::Rotation3::from_matrix_unchecked(reference.transpose() * r);
+            let delta = deorbit_kinematics::euler::euler_from_rotation(&rel);
+            let w = reference.transpose() * Vector3::new(twist[3], twist[4], twist[5]);
+            let dd = deorbit_kinematics::euler::euler_rate_inverse(&delta, &w)?;
+            Ok((
+                Vector6::new(p.x, p.y, p.z, delta.x, delta.y, delta.z),
+                Vector6::new(twist[0], twist[1], twist[2], dd.x, dd.y, dd.z),
+            ))
+        }
+    }
+}
+
+/// Clips `Q_act` to the actuator limits in place; returns whether anything was clipped.
+pub fn saturate(model: &ChaserModel, limits: &ActuatorLimits, q_act: &mut [f64]) -> bool {
+    let nb = model.root().base_dofs();
+    let mut clipped = false;
+    let mut clip = |v: &mut f64, lim: Option<f64>| {
+        if let Some(l) = lim
+            && v.abs() > l
+        {
+            *v = v.signum() * l;
+            clipped = true;
+        }
+    };
+    let (lin, ang): (&[usize], &[usize]) = match nb {
+        6 => (&[0, 1, 2], &[3, 4, 5]),
+        3 => (&[0, 1], &[2]),
+        _ => (&[], &[]),
+    };
+    for &k in lin {
+        clip(&mut q_act[k], limits.base_force);
+    }
+    for &k in ang {
+        clip(&mut q_act[k], limits.base_torque);
+    }
+    for v in &mut q_act[nb..] {
+        clip(v, limits.joint_torque);
+    }
+    clipped
+}

@@ -1,0 +1,66 @@
+//! # deorbit-control
+//!
+//! The method's controller: gain design from a desired free-space response (eqs. 29-30, 46-50),
+//! the contact-phase response and the contact-retention envelope (eqs. 51-57), and the impedance
+//! control law (24) with the desired-trajectory blend (44), the desired-force blend (45) and the
+//! actuator mapping (25). The same gains and law run in free space and in contact.
+//!
+//! It uses the kinematics, dynamics and planner layers. It never reads the plant: the controller
+//! holds its own [`deorbit_kinematics::ChaserModel`] and target-mass estimate and sees only
+//! [`Measurement`]s, so a simulator can feed it delayed, noisy or wrong ones. Nothing in
+//! [`ImpedanceController::compute`] allocates.
+//!
+//! | paper equation | where |
+//! |---|---|
+//! | (29)-(30), (46), (49)-(50), (55) | [`ImpedanceDesign::new`] |
+//! | (51)-(52) | [`ImpedanceDesign::contact_error`], [`ImpedanceDesign::amplitude`] |
+//! | (56)-(57) | [`ImpedanceDesign::amplitude_min`], [`ImpedanceDesign::undershoot`] |
+//! | envelope `(0, v_max]` | [`ImpedanceDesign::envelope_max`] |
+//! | (24), (44), (45), (25) | [`ImpedanceController::compute`], [`BlendParams`] |
+
+mod design;
+mod law;
+
+pub use design::{DesignParams, ImpedanceDesign};
+pub use law::{
+    ActuatorLimits, BlendDerivatives, BlendParams, ControlOutput, ControllerConfig,
+    ImpedanceController, Measurement, saturate,
+};
+
+use deorbit_dynamics::DynamicsError;
+use deorbit_kinematics::KinematicsError;
+
+/// Errors of the control layer.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// A design or configuration parameter is out of range.
+    #[error("invalid {name} = {value}: {reason}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+    /// Inputs of mismatched size.
+    #[error("{what} has {got} entries, expected {expected}")]
+    Dimension {
+        /// Which input.
+        what: &'static str,
+        /// Expected size.
+        expected: usize,
+        /// Given size.
+        got: usize,
+    },
+    /// A dynamics failure (H not positive definite, kinematic singularity, bad state).
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+}
+
+impl From<KinematicsError> for ControlError {
+    fn from(e: KinematicsError) -> Self {
+        ControlError::Dynamics(DynamicsError::Kinematics(e))
+    }
+}

@@ -1,0 +1,185 @@
+//! With the exact model, the law (24) through the dynamics produces exactly the end-effector
+//! acceleration the impedance (23) prescribes, planar and 3-D.
+
+use deorbit_control::{
+    ActuatorLimits, BlendDerivatives, BlendParams, ControllerConfig, DesignParams,
+    ImpedanceController, ImpedanceDesign, Measurement,
+};
+use deorbit_dynamics::{DynamicsWorkspace, OperationalSpace};
+use deorbit_kinematics::catalog::{UR5_EE_LINK, planar_table1_model, ur5_on_base};
+use deorbit_kinematics::{ChaserModel, EndEffector, RootJoint, TABLE1_EE_LINK, TaskSpace};
+use deorbit_planner::{ApproachPlan, PolynomialOrder};
+use nalgebra::{Isometry3, Matrix3, UnitQuaternion, Vector3, Vector6};
+
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+    }
+}
+
+fn check(
+    model: ChaserModel,
+    ee: EndEffector,
+    space: TaskSpace,
+    contact_frame: Matrix3<f64>,
+    joints: &[f64],
+    derivatives: BlendDerivatives,
+) -> f64 {
+    let mut rng = Lcg(99);
+    let design = ImpedanceDesign::new(DesignParams::default()).unwrap();
+    let dim = space.dim();
+    let start: Vec<f64> = (0..dim).map(|_| rng.next()).collect();
+    let plan = ApproachPlan::new(
+        PolynomialOrder::Quintic,
+        100.0,
+        &start,
+        &vec![0.0; dim],
+        design.v_d,
+    )
+    .unwrap();
+    let config = ControllerConfig {
+        design,
+        blend: BlendParams::for_force(0.1),
+        derivatives,
+        limits: ActuatorLimits::default(),
+        target_mass_estimate: 100.0,
+        natural_length: 0.1,
+        contact_frame,
+        plan,
+        space,
+    };
+    let mut ctl = ImpedanceController::new(config, model.clone(), ee.clone()).unwrap();
+    let mut dy = DynamicsWorkspace::new(&model);
+    let mut os = OperationalSpace::new(&model, space);
+    let nv = model.nv();
+    let mut worst = 0.0f64;
+    for trial in 0..10 {
+        let mut q = model.neutral_configuration();
+        let nb = model.root().base_coords();
+        for (k, v) in q[nb..].iter_mut().enumerate() {
+            *v = joints[k] + 0.2 * rng.next();
+        }
+        if model.root() == RootJoint::Free {
+            let quat =
+                UnitQuaternion::from_euler_angles(0.3 * rng.next(), 0.3 * rng.next(), rng.next());
+            q[3..7].copy_from_slice(&[quat.w, quat.i, quat.j, quat.k]);
+        }
+        let u: Vec<f64> = (0..nv).map(|_| 0.1 * rng.next()).collect();
+        // Free space on even trials, in contact (a force along n plus a little tangential) on odd.
+        let f_ext = if trial % 2 == 0 {
+            Vector3::zeros()
+        } else {
+            contact_frame.column(0) * (0.1 + 0.05 * rng.next())
+                + Vector3::new(0.01 * rng.next(), 0.01 * rng.next(), 0.0)
+        };
+        let f_ext = if space == TaskSpace::Planar {
+            Vector3::new(f_ext.x, f_ext.y, 0.0)
+        } else {
+            f_ext
+        };
+        let m = Measurement {
+            t: 50.0 + 60.0 * rng.next(),
+            q: &q,
+            u: &u,
+            ee_pose: None,
+            ee_twist: None,
+            f_ext,
+            f_ext_rate: Vector3::new(rng.next(), rng.next(), 0.0) * 1e-3,
+            target_point: Vector3::new(2.5, 2.5, 0.0)
+                + Vector3::new(rng.next(), rng.next(), 0.0) * 0.1,
+            target_velocity: Vector3::new(rng.next(), rng.next(), 0.0) * 1e-3,
+            target_acceleration: None,
+        };
+        let out = ctl.compute(&m).unwrap().clone();
+        // Plant with the exact model: H u_dot + c = Q_act - J_v^T [F_ext; 0].
+        dy.update(&model, &q, &u).unwrap();
+        let mut q_total = out.generalized_force.clone();
+        let mut q_ext = vec![0.0; nv];
+        dy.add_ee_wrench(&model, &ee, &f_ext, &Vector3::zeros(), &mut q_ext);
+        for k in 0..nv {
+            q_total[k] -= q_ext[k];
+        }
+        let mut u_dot = vec![0.0; nv];
+        dy.forward_dynamics(&model, &q_total, &mut u_dot).unwrap();
+        os.compute(&model, &mut dy, &ee, &contact_frame).unwrap();
+        let mut x_ddot = Vector6::zeros();
+        for r in 0..dim {
+            x_ddot[r] = (0..nv).map(|c| os.jr[(r, c)] * u_dot[c]).sum::<f64>() + os.task.bias[r];
+        }
+        let d = &ctl.config.design;
+        let n = contact_frame.column(0);
+        let mut f_des = Vector6::zeros();
+        let mut f_task = Vector6::zeros();
+        let rows = if space == TaskSpace::Planar { 2 } else { 3 };
+        for k in 0..rows {
+            f_des[k] = n[k] * out.f_des;
+            f_task[k] = f_ext[k];
+        }
+        let expected = out.desired_acceleration
+            + (f_des - f_task - out.error_rate * d.b_d - out.error * d.params.k_d) / d.m_d;
+        for r in 0..dim {
+            let res = (x_ddot[r] - expected[r]).abs() / (expected.norm() + 1e-300);
+            worst = worst.max(res);
+            assert!(
+                res < 1e-10,
+                "{space:?} trial {trial} row {r}: {} vs {}",
+                x_ddot[r],
+                expected[r]
+            );
+        }
+    }
+    worst
+}
+
+#[test]
+fn law_reproduces_the_impedance_planar() {
+    let model = planar_table1_model(RootJoint::Planar).unwrap();
+    let ee = model
+        .end_effector(TABLE1_EE_LINK, Isometry3::identity())
+        .unwrap();
+    for d in [BlendDerivatives::Frozen, BlendDerivatives::WithForceRate] {
+        let worst = check(
+            model.clone(),
+            ee.clone(),
+            TaskSpace::Planar,
+            Matrix3::identity(),
+            &[0.5, -1.0, 1.0],
+            d,
+        );
+        println!("planar ({d:?}): worst relative residual {worst:.2e}");
+    }
+}
+
+#[test]
+fn law_reproduces_the_impedance_in_3d() {
+    let model = ur5_on_base(RootJoint::Free).unwrap();
+    let tool = Isometry3::from_parts(
+        Vector3::zeros().into(),
+        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -std::f64::consts::FRAC_PI_2),
+    );
+    let ee = model.end_effector(UR5_EE_LINK, tool).unwrap();
+    // Contact frame = the tool's attitude at the nominal posture, so delta_E is small.
+    let joints = [0.3, -1.0, 1.2, -0.8, 1.1, 0.4];
+    let mut q = model.neutral_configuration();
+    q[7..].copy_from_slice(&joints);
+    let frame = Matrix3::from(
+        deorbit_kinematics::ee_pose_at(&model, &ee, &q)
+            .unwrap()
+            .rotation
+            .to_rotation_matrix(),
+    );
+    let worst = check(
+        model,
+        ee,
+        TaskSpace::Spatial,
+        frame,
+        &joints,
+        BlendDerivatives::Frozen,
+    );
+    println!("3-D: worst relative residual {worst:.2e}");
+}

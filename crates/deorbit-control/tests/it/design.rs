@@ -1,0 +1,88 @@
+//! The design formulas against the paper's example, and bad parameters.
+
+use deorbit_control::{ControlError, DesignParams, ImpedanceDesign};
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn paper_example_figures() {
+    let d = ImpedanceDesign::new(DesignParams::default()).unwrap();
+    assert!(rel(d.m_d, 277.8) < 2e-4, "m_d {}", d.m_d);
+    assert!(rel(d.b_d, 333.3) < 2e-4, "b_d {}", d.b_d);
+    assert!(rel(d.v_d, 5.94e-6) < 1e-3, "v_d {}", d.v_d);
+    assert!(rel(d.e_ss, 9.90e-6) < 1e-3, "e_ss {}", d.e_ss);
+    assert!(rel(d.zeta_c, 0.0995) < 1e-3, "zeta_c {}", d.zeta_c);
+    assert!(rel(d.omega_nc, 6.03) < 1e-3, "omega_nc {}", d.omega_nc);
+    let (e_u, t_u) = d.undershoot().unwrap();
+    assert!(rel(e_u, 4.59e-6) < 1e-3, "e_u {e_u}");
+    assert!(rel(t_u, 1.031) < 1e-3, "t_u {t_u}");
+    assert!(rel(d.amplitude(d.v_d).unwrap(), d.amplitude_min()) < 1e-12);
+    // The first minimum of (51) at v_d is the undershoot of (57).
+    let (e_min, t_min) = d.first_minimum(d.v_d).unwrap();
+    assert!(rel(e_min, e_u) < 1e-12 && rel(t_min, t_u) < 1e-12);
+    let ratio = d.envelope_ratio().unwrap();
+    println!(
+        "paper example: v_max = {:.4e} m/s = {ratio:.3} v_d",
+        d.envelope_max().unwrap()
+    );
+    assert!((ratio - 14.7).abs() < 0.05, "v_max / v_d = {ratio}");
+}
+
+#[test]
+fn overdamped_contact_has_no_undershoot_and_no_bound() {
+    let d = ImpedanceDesign::new(DesignParams {
+        zeta_f: 30.0,
+        ..DesignParams::default()
+    })
+    .unwrap();
+    assert!(d.zeta_c > 1.0);
+    assert_eq!(d.undershoot(), None);
+    assert_eq!(d.envelope_max(), None);
+    assert_eq!(d.amplitude(d.v_d), None);
+}
+
+#[test]
+fn each_bad_parameter_is_an_error_naming_it() {
+    let base = DesignParams::default();
+    let cases: [(DesignParams, &str); 7] = [
+        (
+            DesignParams {
+                zeta_f: 0.0,
+                ..base
+            },
+            "zeta_f",
+        ),
+        (
+            DesignParams {
+                omega_nf: -1.0,
+                ..base
+            },
+            "omega_nf",
+        ),
+        (
+            DesignParams {
+                k_d: f64::NAN,
+                ..base
+            },
+            "k_d",
+        ),
+        (DesignParams { k_e: 0.0, ..base }, "k_e"),
+        (DesignParams { k_e: -5.0, ..base }, "k_e"),
+        (
+            DesignParams {
+                f_d: f64::INFINITY,
+                ..base
+            },
+            "F_d",
+        ),
+        (DesignParams { f_d: 0.0, ..base }, "F_d"),
+    ];
+    for (p, name) in cases {
+        match ImpedanceDesign::new(p) {
+            Err(ControlError::InvalidParameter { name: n, .. }) => assert_eq!(n, name),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+}

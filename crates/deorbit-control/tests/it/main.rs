@@ -1,0 +1,5 @@
+//! Integration tests of deorbit-control.
+
+mod closed_loop;
+mod design;
+mod envelope;

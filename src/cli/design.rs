@@ -1,0 +1,90 @@
+//! `deorbit design`: size the impedance from the desired free-space response (DESIGN.md contract).
+
+use deorbit::control::{DesignParams, ImpedanceDesign};
+use serde_json::json;
+
+/// Arguments of `deorbit design`.
+#[derive(clap::Args)]
+pub struct DesignArgs {
+    /// Free-space damping ratio zeta_f.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    zeta_f: f64,
+    /// Free-space natural frequency omega_n,f (rad/s).
+    #[arg(long, default_value_t = 0.6, allow_negative_numbers = true)]
+    omega_nf: f64,
+    /// Impedance stiffness k_d (N/m).
+    #[arg(long, default_value_t = 100.0, allow_negative_numbers = true)]
+    k_d: f64,
+    /// Contact (wrist) stiffness k_e (N/m).
+    #[arg(long, default_value_t = 1e4, allow_negative_numbers = true)]
+    k_e: f64,
+    /// Desired contact force F_d (N).
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    f_d: f64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the verb.
+pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
+    let d = ImpedanceDesign::new(DesignParams {
+        zeta_f: args.zeta_f,
+        omega_nf: args.omega_nf,
+        k_d: args.k_d,
+        k_e: args.k_e,
+        f_d: args.f_d,
+    })?;
+    let undershoot = d.undershoot();
+    let v_max = d.envelope_max();
+    if args.json {
+        let out = json!({
+            "m_d": d.m_d,
+            "b_d": d.b_d,
+            "k_d": d.params.k_d,
+            "zeta_c": d.zeta_c,
+            "omega_nc": d.omega_nc,
+            "v_d": d.v_d,
+            "e_ss": d.e_ss,
+            "a_c_min": d.amplitude_min(),
+            "undershoot": undershoot.map(|u| u.0),
+            "v_max": v_max,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    let opt = |v: Option<f64>, unit: &str| {
+        v.map(|x| format!("{x:.4e} {unit}"))
+            .unwrap_or_else(|| "none (zeta_c >= 1)".into())
+    };
+    println!(
+        "impedance design (zeta_f = {}, omega_nf = {} rad/s, k_d = {} N/m, k_e = {} N/m, F_d = {} N)",
+        d.params.zeta_f, d.params.omega_nf, d.params.k_d, d.params.k_e, d.params.f_d
+    );
+    println!("  m_d       {:>14.4} kg        eq. (29)", d.m_d);
+    println!("  b_d       {:>14.4} N s/m     eq. (30)", d.b_d);
+    println!("  k_d       {:>14.4} N/m", d.params.k_d);
+    println!("  zeta_c    {:>14.4}           eq. (49)", d.zeta_c);
+    println!("  omega_nc  {:>14.4} rad/s     eq. (50)", d.omega_nc);
+    println!("  e_ss      {:>14.4e} m         eq. (46)", d.e_ss);
+    println!("  v_d       {:>14.4e} m/s       eq. (55)", d.v_d);
+    println!(
+        "  A_c,min   {:>14.4e} m         eq. (56)",
+        d.amplitude_min()
+    );
+    println!(
+        "  e_u,c     {:>24}   eq. (57){}",
+        opt(undershoot.map(|u| u.0), "m"),
+        undershoot
+            .map(|u| format!(" at t_u = {:.4} s", u.1))
+            .unwrap_or_default()
+    );
+    println!(
+        "  v_max     {:>24}   contact kept for impact velocities in (0, v_max]{}",
+        opt(v_max, "m/s"),
+        v_max
+            .map(|v| format!(" = {:.2} v_d", v / d.v_d))
+            .unwrap_or_default()
+    );
+    Ok(())
+}
