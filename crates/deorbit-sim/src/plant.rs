@@ -1,0 +1,235 @@
+//! The plant: the chaser's dynamics, the target's (eqs. 1-2) and the contact between them, as a
+//! tangent-space rate for the integrators, plus the observables a trace records.
+
+use deorbit_contact::{ContactLaw, TargetBody, TargetState};
+use deorbit_dynamics::DynamicsWorkspace;
+use deorbit_kinematics::{ChaserModel, EndEffector, RootJoint, dexp_inv, integrate_configuration};
+use nalgebra::{UnitQuaternion, Vector3, Vector6};
+
+/// The full plant state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlantState {
+    /// Chaser configuration.
+    pub q: Vec<f64>,
+    /// Chaser velocity.
+    pub u: Vec<f64>,
+    /// Target state.
+    pub target: TargetState,
+}
+
+/// Contact quantities at a state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactState {
+    /// Contact error (compression) e, eq. (42).
+    pub error: f64,
+    /// Its rate.
+    pub error_rate: f64,
+    /// Normal force magnitude.
+    pub force: f64,
+    /// Contact normal (world).
+    pub normal: Vector3<f64>,
+    /// End-effector position (world).
+    pub ee_position: Vector3<f64>,
+    /// End-effector twist (world).
+    pub ee_twist: Vector6<f64>,
+    /// Target contact point (world).
+    pub target_point: Vector3<f64>,
+    /// Target contact-point velocity (world).
+    pub target_point_velocity: Vector3<f64>,
+}
+
+impl ContactState {
+    /// The contact force on the target (world).
+    pub fn force_vector(&self) -> Vector3<f64> {
+        self.normal * self.force
+    }
+}
+
+/// Plant buffers: the plant's dynamics workspace and the stage state.
+pub struct Plant {
+    /// Plant chaser model.
+    pub model: ChaserModel,
+    /// End-effector frame.
+    pub ee: EndEffector,
+    /// Plant dynamics workspace.
+    pub dynamics: DynamicsWorkspace,
+    /// Target body.
+    pub target: TargetBody,
+    /// Contact law.
+    pub contact: ContactLaw,
+    /// Contact normal in the target body frame.
+    pub normal_body: Vector3<f64>,
+    /// Attitude the target's PD controller holds.
+    pub target_reference: UnitQuaternion<f64>,
+    /// The state at the start of the current step.
+    pub start: PlantState,
+    /// The stage state (scratch).
+    pub stage: PlantState,
+    force_buf: Vec<f64>,
+    ext_buf: Vec<f64>,
+    udot: Vec<f64>,
+    /// Untangled rate of the last evaluation (for first-same-as-last).
+    pub last_rate: Vec<f64>,
+    /// Contact state of the last evaluation.
+    pub last_contact: ContactState,
+    /// Target control torque of the last evaluation.
+    pub last_target_torque: Vector3<f64>,
+}
+
+impl Plant {
+    /// Tangent dimension of the plant state.
+    pub fn tangent_dim(model: &ChaserModel) -> usize {
+        2 * model.nv() + 12
+    }
+
+    /// Plant buffers starting from `state`.
+    pub fn new(
+        model: ChaserModel,
+        ee: EndEffector,
+        target: TargetBody,
+        contact: ContactLaw,
+        normal_body: Vector3<f64>,
+        state: PlantState,
+    ) -> Self {
+        let nv = model.nv();
+        let nt = Self::tangent_dim(&model);
+        Self {
+            dynamics: DynamicsWorkspace::new(&model),
+            target_reference: state.target.attitude,
+            stage: state.clone(),
+            start: state,
+            model,
+            ee,
+            target,
+            contact,
+            normal_body: normal_body.normalize(),
+            force_buf: vec![0.0; nv],
+            ext_buf: vec![0.0; nv],
+            udot: vec![0.0; nv],
+            last_rate: vec![0.0; nt],
+            last_contact: ContactState::default(),
+            last_target_torque: Vector3::zeros(),
+        }
+    }
+
+    /// `out = start (+) xi`.
+    pub fn retract(model: &ChaserModel, start: &PlantState, xi: &[f64], out: &mut PlantState) {
+        let nv = model.nv();
+        integrate_configuration(model, &start.q, &xi[..nv], &mut out.q);
+        for k in 0..nv {
+            out.u[k] = start.u[k] + xi[nv + k];
+        }
+        let o = 2 * nv;
+        let v3 = |i: usize| Vector3::new(xi[o + i], xi[o + i + 1], xi[o + i + 2]);
+        out.target.position = start.target.position + v3(0);
+        out.target.attitude = UnitQuaternion::from_scaled_axis(v3(3)) * start.target.attitude;
+        out.target.velocity = start.target.velocity + v3(6);
+        out.target.angular_velocity = start.target.angular_velocity + v3(9);
+    }
+
+    /// Updates the plant kinematics at `state` and computes the contact state there.
+    pub fn contact_state(&mut self, state: &PlantState) -> ContactState {
+        self.dynamics
+            .update_unchecked(&self.model, &state.q, &state.u);
+        self.contact_from_kinematics(&state.target)
+    }
+
+    fn contact_from_kinematics(&self, target: &TargetState) -> ContactState {
+        let kin = &self.dynamics.kin;
+        let (p, _) = kin.ee_position_rotation(&self.ee);
+        let tw = kin.ee_twist(&self.ee);
+        let normal = target.attitude * self.normal_body;
+        let tp = self.target.contact_point_world(target);
+        let tv = self.target.contact_point_velocity(target);
+        let v_ee = Vector3::new(tw[0], tw[1], tw[2]);
+        let error = self.contact.error(&normal, &p, &tp);
+        // d/dt of n . (r_E - r_t) with n turning with the target.
+        let error_rate =
+            normal.dot(&(v_ee - tv)) + target.angular_velocity.cross(&normal).dot(&(p - tp));
+        let force = self.contact.force(error, error_rate);
+        ContactState {
+            error,
+            error_rate,
+            force,
+            normal,
+            ee_position: p,
+            ee_twist: tw,
+            target_point: tp,
+            target_point_velocity: tv,
+        }
+    }
+
+    /// The tangent rate at offset `xi` from `self.start` under actuator force `q_act` computed by
+    /// `actuate(state, contact, dynamics, out)` (continuous control) or held.
+    pub fn rate(
+        &mut self,
+        xi: &[f64],
+        out: &mut [f64],
+        mut actuate: impl FnMut(&PlantState, &ContactState, &mut [f64]) -> Result<(), crate::SimError>,
+    ) -> Result<(), crate::SimError> {
+        let nv = self.model.nv();
+        let mut stage = std::mem::replace(&mut self.stage, self.start.clone_shallow());
+        Self::retract(&self.model, &self.start, xi, &mut stage);
+        let cs = self.contact_state(&stage);
+        actuate(&stage, &cs, &mut self.force_buf)?;
+        // H u_dot + c = Q_act - J_v^T [F_ext; 0].
+        self.ext_buf.fill(0.0);
+        let f = cs.force_vector();
+        self.dynamics.add_ee_wrench(
+            &self.model,
+            &self.ee,
+            &f,
+            &Vector3::zeros(),
+            &mut self.ext_buf,
+        );
+        for k in 0..nv {
+            self.force_buf[k] -= self.ext_buf[k];
+        }
+        self.dynamics
+            .forward_dynamics(&self.model, &self.force_buf, &mut self.udot)?;
+        let acc = self
+            .target
+            .acceleration(&stage.target, &f, &self.target_reference);
+        // Raw rates, then the dexp^-1 corrections of the rotation parts at offset xi.
+        let o = 2 * nv;
+        out[..nv].copy_from_slice(&stage.u);
+        out[nv..o].copy_from_slice(&self.udot);
+        let put = |out: &mut [f64], i: usize, v: &Vector3<f64>| {
+            out[o + i] = v.x;
+            out[o + i + 1] = v.y;
+            out[o + i + 2] = v.z;
+        };
+        put(out, 0, &stage.target.velocity);
+        put(out, 3, &stage.target.angular_velocity);
+        put(out, 6, &acc.linear);
+        put(out, 9, &acc.angular);
+        self.last_rate.copy_from_slice(out);
+        if self.model.root() == RootJoint::Free {
+            let th = Vector3::new(xi[3], xi[4], xi[5]);
+            let w = Vector3::new(out[3], out[4], out[5]);
+            let r = dexp_inv(&th, &w);
+            out[3] = r.x;
+            out[4] = r.y;
+            out[5] = r.z;
+        }
+        let th = Vector3::new(xi[o + 3], xi[o + 4], xi[o + 5]);
+        let r = dexp_inv(&th, &stage.target.angular_velocity);
+        put(out, 3, &r);
+        self.last_contact = cs;
+        self.last_target_torque = acc.control_torque;
+        self.stage = stage;
+        Ok(())
+    }
+}
+
+impl PlantState {
+    /// A clone that reuses no buffers (used only to swap out the stage buffer without
+    /// allocating: the vectors are moved back immediately).
+    fn clone_shallow(&self) -> PlantState {
+        PlantState {
+            q: Vec::new(),
+            u: Vec::new(),
+            target: self.target,
+        }
+    }
+}

@@ -1,0 +1,991 @@
+//! The closed loop: plant + controller integrated with event location, sampled control, traces
+//! and the run summary.
+
+use std::time::Instant;
+
+use deorbit_control::{
+    ControlOutput, ControllerConfig, ImpedanceController, ImpedanceDesign, Measurement,
+};
+use deorbit_kinematics::{RootJoint, TaskSpace, check_configuration, check_velocity};
+use deorbit_planner::ApproachPlan;
+use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
+
+use crate::integrator::{IntegratorKind, RkStepper};
+use crate::plant::{ContactState, Plant, PlantState};
+use crate::{Scenario, SimError};
+
+/// Names of the trace columns (DESIGN.md's required ones first).
+pub fn trace_columns(num_joints: usize) -> Vec<String> {
+    let mut c: Vec<String> = [
+        "t",
+        "contact_error",
+        "contact_error_rate",
+        "f_ext",
+        "f_des",
+        "ee_velocity_n",
+        "target_velocity_n",
+        "in_contact",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for i in 1..=num_joints {
+        c.push(format!("tau_{i}"));
+    }
+    for s in [
+        "base_force_x",
+        "base_force_y",
+        "base_force_z",
+        "base_torque_x",
+        "base_torque_y",
+        "base_torque_z",
+    ] {
+        c.push(s.to_string());
+    }
+    for s in [
+        "ee_x",
+        "ee_y",
+        "ee_z",
+        "target_x",
+        "target_y",
+        "target_z",
+        "tracking_error",
+        "w_c",
+        "w_condition",
+        "target_torque_x",
+        "target_torque_y",
+        "target_torque_z",
+    ] {
+        c.push(s.to_string());
+    }
+    c
+}
+
+/// A decimated trace: `columns` names, `data` row-major.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    /// Column names.
+    pub columns: Vec<String>,
+    /// Row-major values.
+    pub data: Vec<f64>,
+}
+
+impl Trace {
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        if self.columns.is_empty() {
+            0
+        } else {
+            self.data.len() / self.columns.len()
+        }
+    }
+
+    /// Row `i`.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let n = self.columns.len();
+        &self.data[i * n..(i + 1) * n]
+    }
+
+    /// Column `name`, or `None`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.columns.iter().position(|c| c == name)?;
+        Some((0..self.rows()).map(|i| self.row(i)[j]).collect())
+    }
+}
+
+/// What a run measured (DESIGN.md summary keys, and more).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// The design the controller used.
+    pub design: ImpedanceDesign,
+    /// Upper end of the contact-retention envelope (`None`: unbounded).
+    pub v_max: Option<f64>,
+    /// The impact velocity the approach was planned for.
+    pub planned_impact_velocity: f64,
+    /// Whether contact was made.
+    pub contact_made: bool,
+    /// First contact onset time.
+    pub contact_onset_time: Option<f64>,
+    /// Relative velocity along n at onset.
+    pub impact_velocity: Option<f64>,
+    /// e at its first local minimum after onset, and when.
+    pub first_undershoot: Option<(f64, f64)>,
+    /// Smallest e after the first maximum following onset, until contact is first lost (the
+    /// depth of the deepest undershoot; the onset itself, where e = 0, is excluded).
+    pub min_contact_error: Option<f64>,
+    /// Whether contact was lost after onset.
+    pub contact_lost: bool,
+    /// Number of losses.
+    pub contact_losses: usize,
+    /// Times of losses.
+    pub loss_times: Vec<f64>,
+    /// Mean e over whole contact periods from onset + 5/(zeta_c omega_nc) to the end.
+    pub steady_state_error: Option<f64>,
+    /// Mean F_ext over the same window.
+    pub steady_state_force: Option<f64>,
+    /// Peak |tau_i|.
+    pub peak_joint_torques: Vec<f64>,
+    /// Peak |base force| per world axis.
+    pub peak_base_force: [f64; 3],
+    /// Peak |base torque| per world axis.
+    pub peak_base_torque: [f64; 3],
+    /// Target CoM velocity at the end.
+    pub target_final_velocity: [f64; 3],
+    /// Largest norm of the position part of the task error before contact.
+    pub max_free_space_tracking_error: f64,
+    /// Largest condition estimate of Lambda^-1 seen.
+    pub max_w_condition: f64,
+    /// Whether an actuator limit clipped the command.
+    pub saturated: bool,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: usize,
+    /// End time reached.
+    pub end_time: f64,
+    /// Wall time (s).
+    pub wall_time_s: f64,
+}
+
+/// The result of a run.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// Summary figures.
+    pub summary: Summary,
+    /// The trace (empty if disabled).
+    pub trace: Trace,
+    /// Final plant state.
+    pub final_state: PlantState,
+}
+
+struct Sampled {
+    q: Vec<f64>,
+    u: Vec<f64>,
+    contact: ContactState,
+    ee_rotation: Matrix3<f64>,
+}
+
+/// SplitMix64 + Box-Muller: seeded Gaussian noise without extra dependencies.
+struct Noise {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl Noise {
+    fn new(seed: u64) -> Self {
+        Self {
+            state: seed ^ 0x5DEE_CE66_D1CE_4E5B,
+            spare: None,
+        }
+    }
+    fn uniform(&mut self) -> f64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn gauss(&mut self) -> f64 {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let (a, b) = (self.uniform(), self.uniform());
+        let r = (-2.0 * a.ln()).sqrt();
+        let th = 2.0 * std::f64::consts::PI * b;
+        self.spare = Some(r * th.sin());
+        r * th.cos()
+    }
+    fn vec3(&mut self, s: f64) -> Vector3<f64> {
+        if s > 0.0 {
+            Vector3::new(self.gauss(), self.gauss(), self.gauss()) * s
+        } else {
+            Vector3::zeros()
+        }
+    }
+}
+
+/// Builds the controller configuration and plan of a scenario.
+pub fn controller_for(
+    scenario: &Scenario,
+) -> Result<(ImpedanceController, ApproachPlan), SimError> {
+    let design = ImpedanceDesign::new(scenario.design)?;
+    let impact = scenario.trajectory.impact_velocity.unwrap_or(design.v_d);
+    // Initial end-effector pose relative to the contact pose, in {n}.
+    let model = &scenario.chaser;
+    check_configuration(model, &scenario.q0)?;
+    check_velocity(model, &scenario.u0, "initial velocity u0")?;
+    let rn = scenario.contact_attitude;
+    let normal_world = scenario.target_state.attitude * scenario.normal_body.normalize();
+    if (rn.column(0) - normal_world).norm() > 1e-6 {
+        return Err(SimError::Scenario(format!(
+            "the contact attitude's x-axis {:?} is not the contact normal {:?}",
+            rn.column(0).as_slice(),
+            normal_world.as_slice()
+        )));
+    }
+    let mut ws = deorbit_kinematics::KinematicsWorkspace::new(model);
+    ws.update_configuration(model, &scenario.q0);
+    ws.update_velocity(model, &scenario.u0);
+    let (p, r) = ws.ee_position_rotation(&scenario.ee);
+    let tw = ws.ee_twist(&scenario.ee);
+    let rc = scenario.target.contact_point_world(&scenario.target_state)
+        - rn.column(0) * scenario.contact.natural_length;
+    let rel_p = rn.transpose() * (p - rc);
+    let rel_v = rn.transpose()
+        * (Vector3::new(tw[0], tw[1], tw[2])
+            - scenario
+                .target
+                .contact_point_velocity(&scenario.target_state));
+    let (start, start_v): (Vec<f64>, Vec<f64>) = match scenario.space {
+        TaskSpace::Planar => {
+            let rel = rn.transpose() * r;
+            let th = rel[(1, 0)].atan2(rel[(0, 0)]);
+            (vec![rel_p.x, rel_p.y, th], vec![rel_v.x, rel_v.y, tw[5]])
+        }
+        TaskSpace::Spatial => {
+            let rel = nalgebra::Rotation3::from_matrix_unchecked(rn.transpose() * r);
+            let d = deorbit_kinematics::euler::euler_from_rotation(&rel);
+            let w = rn.transpose() * Vector3::new(tw[3], tw[4], tw[5]);
+            let dd = deorbit_kinematics::euler::euler_rate_inverse(&d, &w)?;
+            (
+                vec![rel_p.x, rel_p.y, rel_p.z, d.x, d.y, d.z],
+                vec![rel_v.x, rel_v.y, rel_v.z, dd.x, dd.y, dd.z],
+            )
+        }
+    };
+    let plan = ApproachPlan::new(
+        scenario.trajectory.order,
+        scenario.trajectory.duration,
+        &start,
+        &start_v,
+        impact,
+    )?;
+    let ctl_model = scenario
+        .controller
+        .model
+        .clone()
+        .unwrap_or_else(|| model.clone());
+    let config = ControllerConfig {
+        design,
+        blend: scenario
+            .controller
+            .blend
+            .unwrap_or(deorbit_control::BlendParams::for_force(scenario.design.f_d)),
+        derivatives: scenario.controller.derivatives,
+        limits: scenario.controller.limits,
+        target_mass_estimate: scenario
+            .controller
+            .target_mass_estimate
+            .unwrap_or(scenario.target.mass),
+        natural_length: scenario.contact.natural_length,
+        contact_frame: rn,
+        plan: plan.clone(),
+        space: scenario.space,
+    };
+    Ok((
+        ImpedanceController::new(config, ctl_model, scenario.ee.clone())?,
+        plan,
+    ))
+}
+
+fn measurement<'a>(t: f64, s: &'a Sampled) -> Measurement<'a> {
+    Measurement {
+        t,
+        q: &s.q,
+        u: &s.u,
+        ee_pose: Some((s.contact.ee_position, s.ee_rotation)),
+        ee_twist: Some(s.contact.ee_twist),
+        f_ext: s.contact.force_vector(),
+        f_ext_rate: Vector3::zeros(),
+        target_point: s.contact.target_point,
+        target_velocity: s.contact.target_point_velocity,
+        target_acceleration: None,
+    }
+}
+
+/// What the last right-hand-side evaluation commanded (for peaks and reports).
+#[derive(Clone, Debug, Default)]
+struct StageRecord {
+    command: Vec<f64>,
+    condition: f64,
+    saturated: bool,
+    tracking: f64,
+    evaluations: usize,
+}
+
+/// A failure inside a step becomes a divergence at the step's time (DESIGN: NaN or divergence
+/// stops the run with a typed error carrying the time).
+fn at_time(t: f64) -> impl Fn(SimError) -> SimError {
+    move |e| match e {
+        SimError::Diverged { .. } => e,
+        other => SimError::Diverged {
+            time: t,
+            what: other.to_string(),
+        },
+    }
+}
+
+fn task_position_error(space: TaskSpace, e: &Vector6<f64>) -> f64 {
+    match space {
+        TaskSpace::Planar => e.fixed_rows::<2>(0).norm(),
+        TaskSpace::Spatial => e.fixed_rows::<3>(0).norm(),
+    }
+}
+
+fn continuous_measurement<'a>(
+    t: f64,
+    st: &'a PlantState,
+    cs: &ContactState,
+    k_e: f64,
+) -> Measurement<'a> {
+    Measurement {
+        t,
+        q: &st.q,
+        u: &st.u,
+        ee_pose: None,
+        ee_twist: None,
+        f_ext: cs.force_vector(),
+        f_ext_rate: cs.normal
+            * if cs.force > 0.0 {
+                k_e * cs.error_rate
+            } else {
+                0.0
+            },
+        target_point: cs.target_point,
+        target_velocity: cs.target_point_velocity,
+        target_acceleration: None,
+    }
+}
+
+/// The plant's tangent rate with the controller in the loop (continuous) or the held command.
+#[allow(clippy::too_many_arguments)]
+fn closed_loop_rate(
+    plant: &mut Plant,
+    ctl: &mut ImpedanceController,
+    held: Option<&[f64]>,
+    space: TaskSpace,
+    k_e: f64,
+    t: f64,
+    xi: &[f64],
+    out: &mut [f64],
+    rec: &mut StageRecord,
+) -> Result<(), SimError> {
+    rec.evaluations += 1;
+    plant.rate(xi, out, |st, cs, q_act| {
+        if let Some(h) = held {
+            q_act.copy_from_slice(h);
+            rec.command.copy_from_slice(h);
+            return Ok(());
+        }
+        let o = ctl.compute(&continuous_measurement(t, st, cs, k_e))?;
+        q_act.copy_from_slice(&o.generalized_force);
+        rec.command.copy_from_slice(&o.generalized_force);
+        rec.condition = o.condition;
+        rec.saturated = o.saturated;
+        rec.tracking = task_position_error(space, &o.error);
+        Ok(())
+    })
+}
+
+/// Runs a scenario to its end time. `progress(t)` is called after every accepted step.
+pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<RunResult, SimError> {
+    let wall = Instant::now();
+    validate(scenario)?;
+    let (mut ctl, plan) = controller_for(scenario)?;
+    let design = ctl.config.design;
+    let model = scenario.chaser.clone();
+    let space = scenario.space;
+    let nv = model.nv();
+    let nb = model.root().base_dofs();
+    let nj = model.num_joints();
+    let init = PlantState {
+        q: scenario.q0.clone(),
+        u: scenario.u0.clone(),
+        target: scenario.target_state,
+    };
+    let mut plant = Plant::new(
+        model.clone(),
+        scenario.ee.clone(),
+        scenario.target.clone(),
+        scenario.contact,
+        scenario.normal_body,
+        init.clone(),
+    );
+    let nt = Plant::tangent_dim(&model);
+    let mut stepper = RkStepper::new(nt);
+    let opts = &scenario.controller;
+    let period = opts.period;
+    let k_e = scenario.contact.stiffness;
+    let t_end = scenario.duration;
+
+    let mut held = vec![0.0; nv];
+    let mut held_out: Option<ControlOutput> = None;
+    let mut delay_line: Vec<Sampled> = Vec::with_capacity(opts.delay_periods + 1);
+    let mut noise = Noise::new(opts.noise.seed);
+    let mut sample_index: usize = 0;
+    let mut next_sample = 0.0f64;
+
+    let mut rec = StageRecord {
+        command: vec![0.0; nv],
+        ..StageRecord::default()
+    };
+    let mut peaks_tau = vec![0.0f64; nj];
+    let mut peak_f = [0.0f64; 3];
+    let mut peak_n = [0.0f64; 3];
+    let mut max_track = 0.0f64;
+    let mut max_cond = 0.0f64;
+    let mut saturated = false;
+
+    let columns = trace_columns(nj);
+    let mut trace = Trace {
+        columns: columns.clone(),
+        data: Vec::new(),
+    };
+    let trace_dt = scenario.trace.interval;
+    if let Some(dt) = trace_dt {
+        trace
+            .data
+            .reserve(((t_end / dt) as usize + 2) * columns.len());
+    }
+    let mut next_trace = if trace_dt.is_some() {
+        0.0
+    } else {
+        f64::INFINITY
+    };
+    let mut row: Vec<f64> = Vec::with_capacity(columns.len());
+
+    let mut t = 0.0f64;
+    let mut contact_now = plant.contact_state(&init).error > 0.0;
+    let mut onset: Option<f64> = None;
+    let mut impact_velocity = None;
+    let mut losses: Vec<f64> = Vec::new();
+    let mut first_min: Option<(f64, f64)> = None;
+    let mut min_error: Option<f64> = None;
+    let mut prev_rate = 0.0f64;
+    let mut past_first_max = false;
+    let wd = design.damped_frequency();
+    let mut ss_window: Option<(f64, f64)> = None;
+    let mut next_ss = f64::INFINITY;
+    let (mut ss_sum_e, mut ss_sum_f, mut ss_n) = (0.0f64, 0.0f64, 0usize);
+
+    let (mut steps, mut rejected) = (0usize, 0usize);
+    let (mut h, max_step, rtol, atol, fixed) = match scenario.integrator {
+        IntegratorKind::Rk4 { dt } => (dt, dt, 0.0, 0.0, true),
+        IntegratorKind::Dopri5 {
+            rtol,
+            atol,
+            max_step,
+        } => (1e-3f64.min(max_step), max_step, rtol, atol, false),
+    };
+    let mut scale = vec![0.0; nt];
+    let mut fsal = vec![0.0; nt];
+    let mut have_fsal = false;
+    let mut k1 = vec![0.0; nt];
+    let mut xi_buf = vec![0.0; nt];
+    let mut probe = init.clone();
+    let mut sample_state = init.clone();
+
+    while t < t_end * (1.0 - 1e-15) {
+        // Sampled control: measure and command at the sample instant (zero-order hold).
+        if let Some(tc) = period
+            && t >= next_sample - 1e-9 * tc
+        {
+            let start = plant.start.clone();
+            let cs = plant.contact_state(&start);
+            let (_, r) = plant.dynamics.kin.ee_position_rotation(&plant.ee);
+            let mut s = Sampled {
+                q: start.q.clone(),
+                u: start.u.clone(),
+                contact: cs,
+                ee_rotation: r,
+            };
+            let nz = &opts.noise;
+            if nz.any() {
+                let fvec = s.contact.force_vector() + noise.vec3(nz.force);
+                let fmag = fvec.norm();
+                if fmag > 0.0 {
+                    s.contact.normal = fvec / fmag;
+                }
+                s.contact.force = fmag;
+                s.contact.ee_position += noise.vec3(nz.position);
+                let dv = noise.vec3(nz.velocity);
+                let dw = noise.vec3(nz.angular_velocity);
+                s.contact.ee_twist += Vector6::new(dv.x, dv.y, dv.z, dw.x, dw.y, dw.z);
+                let da = noise.vec3(nz.attitude);
+                s.ee_rotation = UnitQuaternion::from_scaled_axis(da)
+                    .to_rotation_matrix()
+                    .matrix()
+                    * s.ee_rotation;
+                if space == TaskSpace::Planar {
+                    s.contact.ee_position.z = cs.ee_position.z;
+                    s.contact.normal.z = 0.0;
+                }
+            }
+            if delay_line.len() > opts.delay_periods {
+                delay_line.remove(0);
+            }
+            delay_line.push(s);
+            let out = ctl
+                .compute(&measurement(t, &delay_line[0]))
+                .map_err(|e| at_time(t)(e.into()))?;
+            held.copy_from_slice(&out.generalized_force);
+            held_out = Some(out.clone());
+            sample_index += 1;
+            next_sample = sample_index as f64 * tc;
+            have_fsal = false;
+        }
+        let t_stop = if period.is_some() {
+            t_end.min(next_sample)
+        } else {
+            t_end
+        };
+        let mut step_h = h.min(max_step);
+        if t + step_h >= t_stop - 1e-12 * t_stop.max(1.0) {
+            step_h = t_stop - t;
+        }
+        let held_ref = period.map(|_| held.as_slice());
+        let t0 = t;
+        let err = if fixed {
+            stepper
+                .rk4(t0, step_h, |tt, xi, out| {
+                    closed_loop_rate(
+                        &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                    )
+                })
+                .map_err(at_time(t0))?;
+            0.0
+        } else {
+            fill_scale(&model, &plant.start, rtol, atol, &mut scale);
+            let first = have_fsal.then_some(fsal.as_slice());
+            stepper
+                .dopri5(t0, step_h, first, &scale, |tt, xi, out| {
+                    closed_loop_rate(
+                        &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                    )
+                })
+                .map_err(at_time(t0))?
+        };
+        if !err.is_finite() {
+            return Err(SimError::Diverged {
+                time: t,
+                what: "error estimate is not finite".into(),
+            });
+        }
+        if err > 1.0 {
+            rejected += 1;
+            if !have_fsal {
+                fsal.copy_from_slice(stepper.first_rate());
+                have_fsal = true;
+            }
+            h = step_h * (0.9 * err.powf(-0.2)).max(0.2);
+            if h < 1e-12 * (1.0 + t) {
+                return Err(SimError::Diverged {
+                    time: t,
+                    what: format!("step size underflow ({h:e} s)"),
+                });
+            }
+            continue;
+        }
+        // Candidate end state; a contact onset or loss inside the step is located by bisection on
+        // the step size, and the step ends just past it (the integrator restarts there).
+        Plant::retract(&model, &plant.start, &stepper.end, &mut probe);
+        let mut cs_end = plant.contact_state(&probe);
+        let mut accepted_h = step_h;
+        let event = (cs_end.error > 0.0) != contact_now;
+        if event {
+            k1.copy_from_slice(stepper.first_rate());
+            let (mut lo, mut hi) = (0.0f64, step_h);
+            let tol = 1e-12 * (1.0 + t0);
+            let mut last = step_h;
+            while hi - lo > tol {
+                let mid = 0.5 * (lo + hi);
+                if fixed {
+                    stepper
+                        .rk4(t0, mid, |tt, xi, out| {
+                            closed_loop_rate(
+                                &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                            )
+                        })
+                        .map_err(at_time(t0))?;
+                } else {
+                    stepper
+                        .dopri5(t0, mid, Some(&k1), &scale, |tt, xi, out| {
+                            closed_loop_rate(
+                                &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                            )
+                        })
+                        .map_err(at_time(t0))?;
+                }
+                last = mid;
+                Plant::retract(&model, &plant.start, &stepper.end, &mut probe);
+                let e = plant.contact_state(&probe).error;
+                if (e > 0.0) != contact_now {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            if last != hi {
+                if fixed {
+                    stepper
+                        .rk4(t0, hi, |tt, xi, out| {
+                            closed_loop_rate(
+                                &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                            )
+                        })
+                        .map_err(at_time(t0))?;
+                } else {
+                    stepper
+                        .dopri5(t0, hi, Some(&k1), &scale, |tt, xi, out| {
+                            closed_loop_rate(
+                                &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                            )
+                        })
+                        .map_err(at_time(t0))?;
+                }
+            }
+            accepted_h = hi;
+            Plant::retract(&model, &plant.start, &stepper.end, &mut probe);
+            cs_end = plant.contact_state(&probe);
+        }
+        if !fixed {
+            stepper.prepare_dense(accepted_h);
+        }
+        let t1 = t0 + accepted_h;
+        let dense =
+            |tt: f64, plant: &mut Plant, xi: &mut [f64], st: &mut PlantState| -> ContactState {
+                let theta = ((tt - t0) / accepted_h).clamp(0.0, 1.0);
+                if fixed {
+                    for i in 0..nt {
+                        xi[i] = theta * stepper.end[i];
+                    }
+                } else {
+                    stepper.dense_offset(theta, xi);
+                }
+                Plant::retract(&model, &plant.start, xi, st);
+                plant.contact_state(st)
+            };
+        // The first local minimum of e after onset (e_dot turns from - to +): golden section on the
+        // dense output.
+        if onset.is_some() && losses.is_empty() && contact_now {
+            if prev_rate > 0.0 && cs_end.error_rate <= 0.0 {
+                past_first_max = true;
+            }
+            if past_first_max {
+                min_error = Some(min_error.map_or(cs_end.error, |m| m.min(cs_end.error)));
+            }
+            if first_min.is_none() && prev_rate < 0.0 && cs_end.error_rate >= 0.0 {
+                let (mut a, mut b) = (t0, t1);
+                let g = 0.5 * (5f64.sqrt() - 1.0);
+                for _ in 0..60 {
+                    let c = b - g * (b - a);
+                    let d = a + g * (b - a);
+                    let ec = dense(c, &mut plant, &mut xi_buf, &mut sample_state).error;
+                    let ed = dense(d, &mut plant, &mut xi_buf, &mut sample_state).error;
+                    if ec < ed {
+                        b = d;
+                    } else {
+                        a = c;
+                    }
+                }
+                let tm = 0.5 * (a + b);
+                let em = dense(tm, &mut plant, &mut xi_buf, &mut sample_state).error;
+                first_min = Some((em, tm));
+                min_error = Some(min_error.map_or(em, |m| m.min(em)));
+            }
+        }
+        if let Some((ws, dt_ss)) = ss_window {
+            while next_ss <= t1 {
+                if next_ss >= ws {
+                    let c = dense(next_ss, &mut plant, &mut xi_buf, &mut sample_state);
+                    ss_sum_e += c.error;
+                    ss_sum_f += c.force;
+                    ss_n += 1;
+                }
+                next_ss += dt_ss;
+            }
+        }
+        while next_trace <= t1 + 1e-9 * (1.0 + t1) {
+            let tt = next_trace.min(t1);
+            let c = dense(tt, &mut plant, &mut xi_buf, &mut sample_state);
+            let out: Option<ControlOutput> = match period {
+                Some(_) => held_out.clone(),
+                None => Some(
+                    ctl.compute(&continuous_measurement(tt, &sample_state, &c, k_e))
+                        .map_err(|e| at_time(tt)(e.into()))?
+                        .clone(),
+                ),
+            };
+            let cmd = out
+                .as_ref()
+                .map(|o| o.generalized_force.as_slice())
+                .unwrap_or(&held);
+            row.clear();
+            let vn = c
+                .normal
+                .dot(&Vector3::new(c.ee_twist[0], c.ee_twist[1], c.ee_twist[2]));
+            let tvn = c.normal.dot(&c.target_point_velocity);
+            let f_des = out.as_ref().map_or(0.0, |o| o.f_des);
+            row.extend_from_slice(&[
+                tt,
+                c.error,
+                c.error_rate,
+                c.force,
+                f_des,
+                vn,
+                tvn,
+                if c.error > 0.0 { 1.0 } else { 0.0 },
+            ]);
+            row.extend_from_slice(&cmd[nb..]);
+            let (bf, bt) = base_wrench(model.root(), cmd);
+            row.extend_from_slice(&[bf.x, bf.y, bf.z, bt.x, bt.y, bt.z]);
+            let tp = sample_state.target.position;
+            let track = out
+                .as_ref()
+                .map_or(0.0, |o| task_position_error(space, &o.error));
+            let (wc, cond) = out
+                .as_ref()
+                .map_or((0.0, 0.0), |o| (o.weights.1, o.condition));
+            row.extend_from_slice(&[
+                c.ee_position.x,
+                c.ee_position.y,
+                c.ee_position.z,
+                tp.x,
+                tp.y,
+                tp.z,
+                track,
+                wc,
+                cond,
+            ]);
+            let f = c.force_vector();
+            let torque = plant
+                .target
+                .acceleration(&sample_state.target, &f, &plant.target_reference)
+                .control_torque;
+            row.extend_from_slice(&[torque.x, torque.y, torque.z]);
+            trace.data.extend_from_slice(&row);
+            next_trace = match trace_dt {
+                Some(dt) => {
+                    let n = (trace.rows()) as f64;
+                    let nt_ = n * dt;
+                    if nt_ > t_end + 1e-9 {
+                        f64::INFINITY
+                    } else {
+                        nt_
+                    }
+                }
+                None => f64::INFINITY,
+            };
+        }
+        // Accept the step.
+        std::mem::swap(&mut plant.start, &mut probe);
+        t = t1;
+        steps += 1;
+        // Command at the step's end: Dormand-Prince's last stage is evaluated exactly there; RK4's
+        // is not, so RK4 evaluates it once more.
+        if fixed && period.is_none() {
+            let st = plant.start.clone();
+            let o = ctl
+                .compute(&continuous_measurement(t, &st, &cs_end, k_e))
+                .map_err(|e| at_time(t)(e.into()))?;
+            rec.command.copy_from_slice(&o.generalized_force);
+            rec.condition = o.condition;
+            rec.saturated = o.saturated;
+            rec.tracking = task_position_error(space, &o.error);
+        }
+        if let Some(o) = &held_out {
+            rec.condition = o.condition;
+            rec.saturated = o.saturated;
+            rec.tracking = task_position_error(space, &o.error);
+        }
+        max_cond = max_cond.max(rec.condition);
+        saturated |= rec.saturated;
+        if onset.is_none() {
+            max_track = max_track.max(rec.tracking);
+        }
+        for j in 0..nj {
+            peaks_tau[j] = peaks_tau[j].max(rec.command[nb + j].abs());
+        }
+        let (bf, bt) = base_wrench(model.root(), &rec.command);
+        for k in 0..3 {
+            peak_f[k] = peak_f[k].max(bf[k].abs());
+            peak_n[k] = peak_n[k].max(bt[k].abs());
+        }
+        if event {
+            contact_now = !contact_now;
+            if contact_now && onset.is_none() {
+                onset = Some(t);
+                impact_velocity = Some(cs_end.error_rate);
+                if let Some(wd) = wd {
+                    let p = 2.0 * std::f64::consts::PI / wd;
+                    let start = t + 5.0 / (design.zeta_c * design.omega_nc);
+                    let k = ((t_end - start) / p).floor();
+                    if k >= 1.0 {
+                        let dt_ss = p / 400.0;
+                        let ws = t_end - k * p;
+                        ss_window = Some((ws, dt_ss));
+                        next_ss = ws + 0.5 * dt_ss;
+                    }
+                }
+            } else if !contact_now {
+                losses.push(t);
+            }
+            have_fsal = false;
+        } else if !fixed {
+            fsal.copy_from_slice(&plant.last_rate);
+            have_fsal = true;
+        }
+        prev_rate = cs_end.error_rate;
+        if !fixed {
+            h = accepted_h * (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
+            if event {
+                h = h.max(1e-6);
+            }
+        }
+        if plant
+            .start
+            .q
+            .iter()
+            .chain(plant.start.u.iter())
+            .any(|v| !v.is_finite())
+        {
+            return Err(SimError::Diverged {
+                time: t,
+                what: "plant state".into(),
+            });
+        }
+        progress(t);
+    }
+    let steady = (ss_n > 0).then(|| (ss_sum_e / ss_n as f64, ss_sum_f / ss_n as f64));
+    let v = plant.start.target.velocity;
+    Ok(RunResult {
+        summary: Summary {
+            design,
+            v_max: design.envelope_max(),
+            planned_impact_velocity: plan.impact_velocity,
+            contact_made: onset.is_some(),
+            contact_onset_time: onset,
+            impact_velocity,
+            first_undershoot: first_min,
+            min_contact_error: min_error,
+            contact_lost: !losses.is_empty(),
+            contact_losses: losses.len(),
+            loss_times: losses,
+            steady_state_error: steady.map(|s| s.0),
+            steady_state_force: steady.map(|s| s.1),
+            peak_joint_torques: peaks_tau,
+            peak_base_force: peak_f,
+            peak_base_torque: peak_n,
+            target_final_velocity: [v.x, v.y, v.z],
+            max_free_space_tracking_error: max_track,
+            max_w_condition: max_cond,
+            saturated,
+            steps,
+            rejected_steps: rejected,
+            rhs_evaluations: rec.evaluations,
+            end_time: t,
+            wall_time_s: wall.elapsed().as_secs_f64(),
+        },
+        trace,
+        final_state: plant.start,
+    })
+}
+
+fn base_wrench(root: RootJoint, q_act: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+    match root {
+        RootJoint::Free => (
+            Vector3::new(q_act[0], q_act[1], q_act[2]),
+            Vector3::new(q_act[3], q_act[4], q_act[5]),
+        ),
+        RootJoint::Planar => (
+            Vector3::new(q_act[0], q_act[1], 0.0),
+            Vector3::new(0.0, 0.0, q_act[2]),
+        ),
+        RootJoint::Fixed => (Vector3::zeros(), Vector3::zeros()),
+    }
+}
+
+fn fill_scale(
+    model: &deorbit_kinematics::ChaserModel,
+    s: &PlantState,
+    rtol: f64,
+    atol: f64,
+    scale: &mut [f64],
+) {
+    let nv = model.nv();
+    let nb = model.root().base_coords();
+    let nbv = model.root().base_dofs();
+    for k in 0..nv {
+        let qv = if k < nbv {
+            if model.root() == RootJoint::Free && k >= 3 {
+                1.0
+            } else {
+                s.q[k].abs()
+            }
+        } else {
+            s.q[nb + k - nbv].abs()
+        };
+        scale[k] = atol + rtol * qv;
+        scale[nv + k] = atol + rtol * s.u[k].abs();
+    }
+    let o = 2 * nv;
+    for i in 0..3 {
+        scale[o + i] = atol + rtol * s.target.position[i].abs();
+        scale[o + 3 + i] = atol + rtol;
+        scale[o + 6 + i] = atol + rtol * s.target.velocity[i].abs();
+        scale[o + 9 + i] = atol + rtol * s.target.angular_velocity[i].abs();
+    }
+}
+
+/// Checks a scenario's numbers before running it.
+pub fn validate(s: &Scenario) -> Result<(), SimError> {
+    let bad = |what: &str, v: f64| SimError::Scenario(format!("{what} = {v} is invalid"));
+    if !(s.duration.is_finite() && s.duration > 0.0) {
+        return Err(bad("duration", s.duration));
+    }
+    match s.integrator {
+        IntegratorKind::Rk4 { dt } => {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(bad("integrator dt", dt));
+            }
+        }
+        IntegratorKind::Dopri5 {
+            rtol,
+            atol,
+            max_step,
+        } => {
+            for (n, v) in [("rtol", rtol), ("atol", atol), ("max_step", max_step)] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(bad(n, v));
+                }
+            }
+        }
+    }
+    if let Some(p) = s.controller.period
+        && !(p.is_finite() && p > 0.0)
+    {
+        return Err(bad("control period", p));
+    }
+    if s.controller.period.is_none() && (s.controller.delay_periods > 0 || s.controller.noise.any())
+    {
+        return Err(SimError::Scenario(
+            "measurement delay and noise need a control period".into(),
+        ));
+    }
+    if let Some(dt) = s.trace.interval
+        && !(dt.is_finite() && dt > 0.0)
+    {
+        return Err(bad("trace interval", dt));
+    }
+    s.contact.validate()?;
+    s.target.validate()?;
+    if s.space == TaskSpace::Planar && s.chaser.root() != RootJoint::Planar {
+        return Err(SimError::Scenario(
+            "a planar task space needs a planar root".into(),
+        ));
+    }
+    Ok(())
+}

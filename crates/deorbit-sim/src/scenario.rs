@@ -1,0 +1,196 @@
+//! What a run simulates: chaser, target, contact, design, trajectory, controller options and
+//! integrator settings, and the paper's planar example as the default.
+
+use deorbit_contact::{ContactLaw, TargetBody, TargetState};
+use deorbit_control::{ActuatorLimits, BlendDerivatives, BlendParams, DesignParams};
+use deorbit_kinematics::{
+    ChaserModel, EndEffector, IkOptions, RootJoint, TABLE1_EE_LINK, TaskSpace, planar_table1,
+    solve_ik,
+};
+use deorbit_planner::PolynomialOrder;
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+
+use crate::{IntegratorKind, SimError};
+
+/// Measurement noise (white, seeded), standard deviations.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NoiseOptions {
+    /// On each component of the measured contact force (N).
+    pub force: f64,
+    /// On each component of the measured end-effector position (m).
+    pub position: f64,
+    /// On each component of the measured end-effector attitude, as a small rotation (rad).
+    pub attitude: f64,
+    /// On each component of the measured end-effector linear velocity (m/s).
+    pub velocity: f64,
+    /// On each component of the measured end-effector angular velocity (rad/s).
+    pub angular_velocity: f64,
+    /// Seed of the noise generator.
+    pub seed: u64,
+}
+
+impl NoiseOptions {
+    /// Whether any noise is on.
+    pub fn any(&self) -> bool {
+        self.force > 0.0
+            || self.position > 0.0
+            || self.attitude > 0.0
+            || self.velocity > 0.0
+            || self.angular_velocity > 0.0
+    }
+}
+
+/// How the controller is run and what it believes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerOptions {
+    /// Control period (s); `None`: the law is evaluated at every right-hand-side evaluation.
+    pub period: Option<f64>,
+    /// Measurement delay in control periods (needs a period).
+    pub delay_periods: usize,
+    /// Measurement noise (sampled at each control period; needs a period).
+    pub noise: NoiseOptions,
+    /// The controller's own chaser model; `None`: the plant's.
+    pub model: Option<ChaserModel>,
+    /// The controller's target-mass estimate; `None`: the true mass.
+    pub target_mass_estimate: Option<f64>,
+    /// Actuator limits.
+    pub limits: ActuatorLimits,
+    /// Blend parameters (44)-(45); `None`: `BlendParams::for_force(F_d)`.
+    pub blend: Option<BlendParams>,
+    /// Blend-derivative handling.
+    pub derivatives: BlendDerivatives,
+}
+
+impl Default for ControllerOptions {
+    fn default() -> Self {
+        Self {
+            period: None,
+            delay_periods: 0,
+            noise: NoiseOptions::default(),
+            model: None,
+            target_mass_estimate: None,
+            limits: ActuatorLimits::default(),
+            blend: None,
+            derivatives: BlendDerivatives::Frozen,
+        }
+    }
+}
+
+/// The approach trajectory.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrajectoryOptions {
+    /// Approach duration T (s).
+    pub duration: f64,
+    /// Polynomial order.
+    pub order: PolynomialOrder,
+    /// Impact velocity along n; `None`: the design's `v_d` (eq. 55).
+    pub impact_velocity: Option<f64>,
+}
+
+/// Trace recording.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceOptions {
+    /// Time between trace rows (s); `None`: no trace.
+    pub interval: Option<f64>,
+}
+
+/// A complete simulation scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// Name, for reports.
+    pub name: String,
+    /// The plant's chaser model.
+    pub chaser: ChaserModel,
+    /// The end-effector (contact) frame; its x-axis is n at contact.
+    pub ee: EndEffector,
+    /// Initial chaser configuration.
+    pub q0: Vec<f64>,
+    /// Initial chaser velocity.
+    pub u0: Vec<f64>,
+    /// Task space of the impedance.
+    pub space: TaskSpace,
+    /// The target.
+    pub target: TargetBody,
+    /// Its initial state.
+    pub target_state: TargetState,
+    /// Contact normal in the target's body frame (the end-effector pushes along it).
+    pub normal_body: Vector3<f64>,
+    /// The wrist's contact law.
+    pub contact: ContactLaw,
+    /// Gain design inputs.
+    pub design: DesignParams,
+    /// Approach trajectory.
+    pub trajectory: TrajectoryOptions,
+    /// The end-effector attitude at contact (world); its x-axis must be the contact normal.
+    pub contact_attitude: Matrix3<f64>,
+    /// Controller options.
+    pub controller: ControllerOptions,
+    /// Integrator.
+    pub integrator: IntegratorKind,
+    /// End time (s).
+    pub duration: f64,
+    /// Trace recording.
+    pub trace: TraceOptions,
+}
+
+/// The joint angles of the paper's example by inverse kinematics: end-effector at (0.1, 0.1) m at
+/// 60 deg with the base CoM at (-2.0, 0.05) m, orientation 0. Of the two elbow branches this is
+/// the one with joint 2 positive (elbow turned counter-clockwise), which keeps joint 2 away from
+/// zero, the arm's singularity, over the whole approach.
+pub fn paper_initial_configuration(
+    model: &ChaserModel,
+    ee: &EndEffector,
+) -> Result<Vec<f64>, SimError> {
+    let target = Isometry3::from_parts(
+        Translation3::new(0.1, 0.1, 0.0),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 60f64.to_radians()),
+    );
+    let q0 = [-2.0, 0.05, 0.0, -0.3, 2.4, 0.0];
+    let opts = IkOptions {
+        space: TaskSpace::Planar,
+        ..IkOptions::default()
+    };
+    Ok(solve_ik(model, ee, &target, &q0, &opts)?.q)
+}
+
+impl Scenario {
+    /// The paper's planar example (section V): the Table I chaser, target 100 kg / 50 kg m^2 at
+    /// rest at (2.5, 2.5) m, l0 = 0.1 m, k_e = 10 kN/m, k_d = 100 N/m, F_d = 0.1 N, zeta_f = 1,
+    /// omega_nf = 0.6 rad/s, end-effector from (0.1, 0.1) m at 60 deg to the contact pose at 0 deg
+    /// (n = +x) in T = 100 s, run to 130 s with continuous control and Dormand-Prince 5(4).
+    pub fn paper_planar() -> Result<Self, SimError> {
+        let chaser = planar_table1().build(RootJoint::Planar)?;
+        let ee = chaser.end_effector(TABLE1_EE_LINK, Isometry3::identity())?;
+        let q0 = paper_initial_configuration(&chaser, &ee)?;
+        let nv = chaser.nv();
+        let target = TargetBody::new(
+            100.0,
+            Matrix3::from_diagonal(&Vector3::new(50.0, 50.0, 50.0)),
+        )?;
+        Ok(Self {
+            name: "paper_planar".into(),
+            chaser,
+            ee,
+            q0,
+            u0: vec![0.0; nv],
+            space: TaskSpace::Planar,
+            target,
+            target_state: TargetState::at_rest(Vector3::new(2.5, 2.5, 0.0)),
+            normal_body: Vector3::x(),
+            contact: ContactLaw::spring(1e4, 0.1)?,
+            design: DesignParams::default(),
+            trajectory: TrajectoryOptions {
+                duration: 100.0,
+                order: PolynomialOrder::Quintic,
+                impact_velocity: None,
+            },
+            contact_attitude: Matrix3::identity(),
+            controller: ControllerOptions::default(),
+            integrator: IntegratorKind::default(),
+            duration: 130.0,
+            trace: TraceOptions {
+                interval: Some(0.01),
+            },
+        })
+    }
+}

@@ -1,0 +1,3 @@
+//! Integration tests of deorbit-sim.
+
+mod paper;

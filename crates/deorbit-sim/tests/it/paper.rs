@@ -1,0 +1,194 @@
+//! The paper's planar example in full multibody simulation against the closed-form theory.
+
+use deorbit_sim::{IntegratorKind, Scenario, SimError, TraceOptions, simulate};
+
+fn paper() -> Scenario {
+    Scenario::paper_planar().unwrap()
+}
+
+#[test]
+fn contact_error_follows_the_analytic_response_and_impact_is_at_v_d() {
+    let mut s = paper();
+    s.duration = 104.0;
+    s.trace = TraceOptions {
+        interval: Some(0.002),
+    };
+    let r = simulate(&s, |_| {}).unwrap();
+    let sum = &r.summary;
+    let d = sum.design;
+    let onset = sum.contact_onset_time.unwrap();
+    let v0 = sum.impact_velocity.unwrap();
+    println!(
+        "onset {onset} s, impact velocity {v0:e} (v_d {:e}, rel {:.2e})",
+        d.v_d,
+        (v0 - d.v_d).abs() / d.v_d
+    );
+    assert!(
+        (v0 - d.v_d).abs() < 1e-3 * d.v_d,
+        "impact velocity {v0:e} vs v_d {:e}",
+        d.v_d
+    );
+    let periods = 3.0 * 2.0 * std::f64::consts::PI / d.damped_frequency().unwrap();
+    let t = r.trace.column("t").unwrap();
+    let e = r.trace.column("contact_error").unwrap();
+    let mut worst = 0.0f64;
+    let mut n = 0;
+    for (ti, ei) in t.iter().zip(&e) {
+        if *ti > onset && *ti < onset + periods {
+            let analytic = d.contact_error(ti - onset, d.v_d);
+            worst = worst.max((ei - analytic).abs() / d.e_ss);
+            n += 1;
+        }
+    }
+    println!("worst |e - e_analytic| / e_ss over three periods ({n} samples): {worst:.3e}");
+    assert!(n > 1000);
+    assert!(worst < 0.01, "{worst}");
+    let (e_u, _) = sum.first_undershoot.unwrap();
+    let (e_u57, _) = d.undershoot().unwrap();
+    assert!(
+        (e_u - e_u57).abs() < 0.01 * d.e_ss,
+        "first undershoot {e_u:e} vs (57) {e_u57:e}"
+    );
+}
+
+#[test]
+fn free_space_tracking_error_stays_below_1e_8_m_at_tolerance_1e_10() {
+    let mut s = paper();
+    s.duration = 100.0;
+    s.trace = TraceOptions { interval: None };
+    s.integrator = IntegratorKind::Dopri5 {
+        rtol: 1e-10,
+        atol: 1e-10,
+        max_step: 0.5,
+    };
+    let r = simulate(&s, |_| {}).unwrap();
+    println!(
+        "max free-space tracking error {:.3e} m in {} steps",
+        r.summary.max_free_space_tracking_error, r.summary.steps
+    );
+    assert!(r.summary.max_free_space_tracking_error < 1e-8);
+}
+
+/// First zero crossing of the analytic e(t) after its first maximum.
+fn analytic_loss_time(d: &deorbit_control::ImpedanceDesign, v0: f64) -> f64 {
+    let (_, t_min) = d.first_minimum(v0).unwrap();
+    let (mut lo, mut hi) = (
+        t_min - std::f64::consts::PI / d.damped_frequency().unwrap(),
+        t_min,
+    );
+    assert!(d.contact_error(lo, v0) > 0.0 && d.contact_error(hi, v0) < 0.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if d.contact_error(mid, v0) > 0.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    lo
+}
+
+#[test]
+fn envelope_edges_keep_and_lose_contact_as_predicted() {
+    let base = paper();
+    let d = deorbit_control::ImpedanceDesign::new(base.design).unwrap();
+    let v_max = d.envelope_max().unwrap();
+    for (factor, keeps) in [(0.9, true), (1.2, false)] {
+        let mut s = base.clone();
+        s.duration = 106.0;
+        s.trace = TraceOptions { interval: None };
+        s.trajectory.impact_velocity = Some(factor * v_max);
+        let r = simulate(&s, |_| {}).unwrap();
+        let sum = &r.summary;
+        assert_eq!(sum.contact_lost, !keeps, "{factor} v_max: {sum:?}");
+        if !keeps {
+            let onset = sum.contact_onset_time.unwrap();
+            let measured = sum.loss_times[0] - onset;
+            let analytic = analytic_loss_time(&d, sum.impact_velocity.unwrap());
+            println!(
+                "1.2 v_max: contact lost {measured:.5} s after onset, analytic {analytic:.5} s"
+            );
+            assert!((measured - analytic).abs() < 0.01 * analytic);
+        } else {
+            println!(
+                "0.9 v_max: min contact error {:.3e} m",
+                sum.min_contact_error.unwrap()
+            );
+            assert!(sum.min_contact_error.unwrap() > 0.0);
+        }
+    }
+}
+
+#[test]
+fn same_inputs_give_bit_identical_traces() {
+    let mut s = paper();
+    s.duration = 102.0;
+    s.trace = TraceOptions {
+        interval: Some(0.05),
+    };
+    let a = simulate(&s, |_| {}).unwrap();
+    let b = simulate(&s, |_| {}).unwrap();
+    assert_eq!(a.trace.data.len(), b.trace.data.len());
+    assert!(
+        a.trace
+            .data
+            .iter()
+            .zip(&b.trace.data)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
+    assert_eq!(a.final_state, b.final_state);
+}
+
+#[test]
+fn rk4_agrees_with_dormand_prince() {
+    let mut s = paper();
+    s.duration = 103.0;
+    s.trace = TraceOptions { interval: None };
+    let dp = simulate(&s, |_| {}).unwrap().summary;
+    s.integrator = IntegratorKind::Rk4 { dt: 2e-3 };
+    let rk = simulate(&s, |_| {}).unwrap().summary;
+    let e_ss = dp.design.e_ss;
+    let (a, b) = (
+        dp.first_undershoot.unwrap().0,
+        rk.first_undershoot.unwrap().0,
+    );
+    println!("first undershoot: DP5 {a:e}, RK4 {b:e}");
+    assert!((a - b).abs() < 1e-3 * e_ss);
+    assert!((dp.contact_onset_time.unwrap() - rk.contact_onset_time.unwrap()).abs() < 1e-6);
+}
+
+#[test]
+fn bad_scenarios_are_typed_errors() {
+    let mut s = paper();
+    s.duration = -1.0;
+    assert!(matches!(simulate(&s, |_| {}), Err(SimError::Scenario(_))));
+    let mut s = paper();
+    s.controller.delay_periods = 2;
+    assert!(matches!(simulate(&s, |_| {}), Err(SimError::Scenario(_))));
+    let mut s = paper();
+    s.design.k_e = 0.0;
+    assert!(matches!(simulate(&s, |_| {}), Err(SimError::Control(_))));
+    let mut s = paper();
+    s.q0.pop();
+    assert!(matches!(simulate(&s, |_| {}), Err(SimError::Kinematics(_))));
+    let mut s = paper();
+    s.contact_attitude = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.0, -1.0, 1.0));
+    assert!(matches!(simulate(&s, |_| {}), Err(SimError::Scenario(_))));
+}
+
+#[test]
+fn a_diverging_run_stops_with_the_time() {
+    // A gain so stiff for a coarse fixed step that RK4 blows up.
+    let mut s = paper();
+    s.design.omega_nf = 200.0;
+    s.integrator = IntegratorKind::Rk4 { dt: 0.5 };
+    s.trace = TraceOptions { interval: None };
+    match simulate(&s, |_| {}) {
+        Err(SimError::Diverged { time, what }) => {
+            println!("diverged at {time} s: {what}");
+            assert!(time > 0.0 && time < 130.0);
+        }
+        Err(other) => panic!("expected divergence, got {other}"),
+        Ok(r) => panic!("expected divergence, got {:?}", r.summary.end_time),
+    }
+}
