@@ -8,3 +8,8 @@ pub use deorbit_control as control;
 pub use deorbit_dynamics as dynamics;
 pub use deorbit_kinematics as kinematics;
 pub use deorbit_planner as planner;
+pub use deorbit_sim as sim;
+
+pub mod output;
+pub mod plot;
+pub mod scenario;

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 
 mod design;
 mod inspect;
+mod simulate;
 
 /// Contact-based de-orbiting of satellites by a free-floating space robot.
 #[derive(Parser)]
@@ -25,6 +26,11 @@ enum Command {
         after_help = "Examples:\n  deorbit design                      # the paper's example\n  deorbit design --zeta-f 0.8 --omega-nf 1.2 --k-d 50 --k-e 2e4 --f-d 1 --json"
     )]
     Design(design::DesignArgs),
+    /// Simulate a scenario (default: the paper's planar example); write summary.json, traces.csv and plots.
+    #[command(
+        after_help = "Examples:\n  deorbit simulate                          # the paper's example, outputs in out/\n  deorbit simulate examples/paper_planar.toml --out runs/paper"
+    )]
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Parses the command line and runs the verb.
@@ -33,5 +39,6 @@ pub fn run() -> anyhow::Result<()> {
     match cli.command {
         Command::Inspect(args) => inspect::run(&args),
         Command::Design(args) => design::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
     }
 }

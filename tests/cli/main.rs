@@ -2,6 +2,7 @@
 
 mod design;
 mod inspect;
+mod simulate;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

@@ -1,2 +1,205 @@
-//! Project automation: `cargo xtask <task>`.
-fn main() {}
+//! Project automation, run as `cargo xtask <task>` (release build):
+//! - `validate [planar]`: the paper's planar example checked against the paper; writes
+//!   `target/validate/planar/` (summary.json, traces.csv, Fig. 4 plots) and exits non-zero if a
+//!   check fails.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use deorbit::output::{summary_json, write_run};
+use deorbit::sim::simulate;
+
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .parent()
+                .expect("workspace root")
+                .join("target")
+        })
+}
+
+struct Check {
+    name: &'static str,
+    paper: String,
+    measured: String,
+    pass: bool,
+}
+
+fn validate_planar() -> anyhow::Result<bool> {
+    let scenario = deorbit::scenario::paper_planar()?;
+    let result = simulate(&scenario, |_| {}).context("simulating the paper example")?;
+    let s = &result.summary;
+    let d = &s.design;
+    let e_ss = d.e_ss;
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    let mut checks = vec![
+        Check {
+            name: "m_d (kg)",
+            paper: "277.8".into(),
+            measured: format!("{:.2}", d.m_d),
+            pass: (d.m_d - 277.8).abs() < 0.05,
+        },
+        Check {
+            name: "b_d (N s/m)",
+            paper: "333.3".into(),
+            measured: format!("{:.2}", d.b_d),
+            pass: (d.b_d - 333.3).abs() < 0.05,
+        },
+        Check {
+            name: "v_d (m/s)",
+            paper: "5.9e-6".into(),
+            measured: format!("{:.3e}", d.v_d),
+            pass: (d.v_d - 5.9e-6).abs() < 0.05e-6,
+        },
+        Check {
+            name: "e_ss (m)",
+            paper: "about 1e-5".into(),
+            measured: format!("{:.3e}", e_ss),
+            pass: rel(e_ss, 1e-5) < 0.02,
+        },
+        Check {
+            name: "contact never lost",
+            paper: "yes".into(),
+            measured: if s.contact_lost {
+                format!("NO ({} losses)", s.contact_losses)
+            } else if s.contact_made {
+                "yes".into()
+            } else {
+                "no contact".into()
+            },
+            pass: s.contact_made && !s.contact_lost,
+        },
+    ];
+    let impact = s.impact_velocity.unwrap_or(f64::NAN);
+    checks.push(Check {
+        name: "impact velocity (m/s)",
+        paper: format!("v_d = {:.4e}", d.v_d),
+        measured: format!("{impact:.4e}"),
+        pass: rel(impact, d.v_d) < 1e-3,
+    });
+    let (e_u57, t_u) = d.undershoot().unwrap_or((f64::NAN, f64::NAN));
+    let (e_u, t_m) = s.first_undershoot.unwrap_or((f64::NAN, f64::NAN));
+    let onset = s.contact_onset_time.unwrap_or(f64::NAN);
+    checks.push(Check {
+        name: "first undershoot (m)",
+        paper: format!("eq. (57): {e_u57:.4e} at {t_u:.3} s"),
+        measured: format!("{e_u:.4e} at {:.3} s", t_m - onset),
+        pass: (e_u - e_u57).abs() < 0.01 * e_ss,
+    });
+    let sse = s.steady_state_error.unwrap_or(f64::NAN);
+    checks.push(Check {
+        name: "steady-state error (m)",
+        paper: format!("eq. (46): {e_ss:.4e}"),
+        measured: format!("{sse:.4e}"),
+        pass: rel(sse, e_ss) < 0.01,
+    });
+    let ssf = s.steady_state_force.unwrap_or(f64::NAN);
+    checks.push(Check {
+        name: "steady-state force (N)",
+        paper: format!(
+            "F_d k_e/(k_d+k_e) = {:.4e}",
+            d.params.f_d * d.params.k_e / (d.params.k_d + d.params.k_e)
+        ),
+        measured: format!("{ssf:.4e}"),
+        pass: rel(
+            ssf,
+            d.params.f_d * d.params.k_e / (d.params.k_d + d.params.k_e),
+        ) < 0.01,
+    });
+    let info = [
+        (
+            "peak joint torques (N m)",
+            "small and smooth (Fig. 4b)".to_string(),
+            format!("{:.3?}", s.peak_joint_torques),
+        ),
+        (
+            "peak base force (N)",
+            "small and smooth (Fig. 4c)".to_string(),
+            format!("{:.3?}", &s.peak_base_force[..2]),
+        ),
+        (
+            "peak base moment (N m)",
+            "small and smooth (Fig. 4c)".to_string(),
+            format!("{:.3}", s.peak_base_torque[2]),
+        ),
+        (
+            "v_max (m/s)",
+            "not given".to_string(),
+            format!(
+                "{:.4e} = {:.2} v_d",
+                s.v_max.unwrap_or(f64::NAN),
+                s.v_max.unwrap_or(f64::NAN) / d.v_d
+            ),
+        ),
+        (
+            "free-space tracking error (m)",
+            "-".to_string(),
+            format!("{:.2e}", s.max_free_space_tracking_error),
+        ),
+        (
+            "steps / RHS evaluations",
+            "-".to_string(),
+            format!("{} / {}", s.steps, s.rhs_evaluations),
+        ),
+        (
+            "wall time (s)",
+            "-".to_string(),
+            format!("{:.3}", s.wall_time_s),
+        ),
+    ];
+    println!("validate planar: the paper's example (Nanos et al., section V)");
+    println!(
+        "  {:<30} {:<36} {:<28} check",
+        "quantity", "paper", "deorbit"
+    );
+    for c in &checks {
+        println!(
+            "  {:<30} {:<36} {:<28} {}",
+            c.name,
+            c.paper,
+            c.measured,
+            if c.pass { "ok" } else { "FAIL" }
+        );
+    }
+    for (n, p, m) in &info {
+        println!("  {n:<30} {p:<36} {m:<28}");
+    }
+    let dir = target_dir().join("validate").join("planar");
+    let files = write_run(&dir, s, &result.trace)?;
+    let mut json = summary_json(s);
+    json["checks"] = serde_json::json!(checks.iter().map(|c| serde_json::json!({"name": c.name, "paper": c.paper, "measured": c.measured, "pass": c.pass})).collect::<Vec<_>>());
+    deorbit::output::write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
+    println!("wrote {} files to {}", files.len(), dir.display());
+    Ok(checks.iter().all(|c| c.pass))
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("validate") => match args.get(1).map(String::as_str) {
+            None | Some("planar") | Some("all") => validate_planar(),
+            Some(other) => Err(anyhow::anyhow!(
+                "unknown validation case '{other}' (planar)"
+            )),
+        },
+        Some(other) => Err(anyhow::anyhow!("unknown task '{other}'; tasks: validate")),
+        None => Err(anyhow::anyhow!("usage: cargo xtask validate [planar]")),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => {
+            eprintln!("error: a validation check failed");
+            ExitCode::FAILURE
+        }
+        Err(e) => {
+            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -26,9 +26,12 @@ pub enum IntegratorKind {
 
 impl Default for IntegratorKind {
     fn default() -> Self {
+        // Tight enough that the paper example's figures do not move when it is tightened further
+        // (first undershoot within 4e-4 e_ss of eq. 57 at 1e-7 ... 1e-10), loose enough to run
+        // the 130 s example in ~5,700 right-hand-side evaluations.
         IntegratorKind::Dopri5 {
-            rtol: 1e-9,
-            atol: 1e-12,
+            rtol: 1e-8,
+            atol: 1e-11,
             max_step: 0.5,
         }
     }

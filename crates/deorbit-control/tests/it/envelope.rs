@@ -79,8 +79,11 @@ proptest! {
     fn closed_form_matches_numerical_solution(zeta_f in 0.05f64..3.0, omega_nf in 0.05f64..5.0, lkd in 0.0f64..4.0, lke in 0.0f64..6.0, lfd in -3.0f64..2.0, vr in 0.0f64..20.0) {
         let d = ImpedanceDesign::new(DesignParams { zeta_f, omega_nf, k_d: 10f64.powf(lkd), k_e: 10f64.powf(lke), f_d: 10f64.powf(lfd) }).unwrap();
         let v0 = vr * d.v_d;
-        let t_end = 4.0 / (d.zeta_c * d.omega_nc).min(d.omega_nc);
-        let steps = (2000.0 * t_end * d.omega_nc).clamp(2000.0, 200_000.0) as usize;
+        // Four decay times or twenty periods, whichever is shorter, at 400 RK4 steps a period so
+        // the numerical reference itself is accurate to ~1e-10 of the amplitude.
+        let period = 2.0 * std::f64::consts::PI / d.omega_nc;
+        let t_end = (4.0 / (d.zeta_c * d.omega_nc)).min(20.0 * period);
+        let steps = ((t_end / period) * 400.0).max(2000.0) as usize;
         for (t, e) in numeric(&d, v0, t_end, steps).into_iter().step_by(97) {
             let c = d.contact_error(t, v0);
             prop_assert!((c - e).abs() < 1e-7 * (d.e_ss + v0 / d.omega_nc), "t {} closed {} numeric {}", t, c, e);

@@ -1,0 +1,321 @@
+//! Plots of a run mirroring the paper's Fig. 4: (a) contact error, end-effector and target
+//! velocities along n, and the contact force; (b) joint torques; (c) base force and moment; plus
+//! the free-space approach. SVG and PNG, drawn with plotters' pure-Rust backends and a bundled
+//! font (no system fonts needed).
+
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+use deorbit_sim::Trace;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::output::{OutputError, temp_path};
+
+static FONT: Once = Once::new();
+
+fn register_font() {
+    FONT.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        );
+    });
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
+
+/// One sub-chart: a title, a y label and the series (label, values).
+struct Panel<'a> {
+    title: String,
+    y_label: &'a str,
+    series: Vec<(String, Vec<f64>)>,
+}
+
+fn draw_panels<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    t: &[f64],
+    panels: &[Panel<'_>],
+) -> Result<(), String> {
+    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    let area = area
+        .titled(title, ("sans-serif", 26))
+        .map_err(|e| e.to_string())?;
+    let parts = area.split_evenly((panels.len(), 1));
+    let (t0, t1) = (
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(1.0),
+    );
+    let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
+    for (panel, part) in panels.iter().zip(parts.iter()) {
+        // Leave out series that are identically zero when others are not (planar runs have no
+        // out-of-plane force or moment).
+        let nonzero: Vec<&(String, Vec<f64>)> = panel
+            .series
+            .iter()
+            .filter(|(_, v)| v.iter().any(|x| *x != 0.0))
+            .collect();
+        let series: Vec<&(String, Vec<f64>)> = if nonzero.is_empty() {
+            panel.series.iter().collect()
+        } else {
+            nonzero
+        };
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (_, v) in &series {
+            for &x in v.iter().filter(|x| x.is_finite()) {
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+        if !lo.is_finite() {
+            (lo, hi) = (-1.0, 1.0);
+        }
+        let pad = if hi > lo {
+            0.08 * (hi - lo)
+        } else {
+            lo.abs().max(1e-12) * 0.1
+        };
+        let (lo, hi) = (lo - pad, hi + pad);
+        let zero = 1e-9 * lo.abs().max(hi.abs());
+        let mut chart = ChartBuilder::on(part)
+            .caption(&panel.title, ("sans-serif", 18))
+            .margin(8)
+            .margin_right(24)
+            .x_label_area_size(32)
+            .y_label_area_size(78)
+            .build_cartesian_2d(t0..t1, lo..hi)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("t (s)")
+            .y_desc(panel.y_label)
+            .y_label_formatter(&|v| {
+                if v.abs() <= zero {
+                    "0".to_string()
+                } else if v.abs() < 1e-2 {
+                    format!("{v:.1e}")
+                } else {
+                    format!("{v:.3}")
+                }
+            })
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (k, (label, v)) in series.iter().enumerate() {
+            let color = COLORS[k % COLORS.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    t.iter().zip(v).map(|(&a, &b)| (a, b)),
+                    color.stroke_width(2),
+                ))
+                .map_err(|e| e.to_string())?
+                .label(label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                });
+        }
+        if series.len() > 1 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 13))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(|e| e.to_string())?;
+        }
+    }
+    area.present().map_err(|e| e.to_string())
+}
+
+/// Draws one figure to `<stem>.svg` and `<stem>.png` in `dir` (atomically).
+fn figure(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    t: &[f64],
+    panels: &[Panel<'_>],
+    size: (u32, u32),
+) -> Result<Vec<PathBuf>, OutputError> {
+    register_font();
+    let mut out = Vec::new();
+    for ext in ["svg", "png"] {
+        let path = dir.join(format!("{stem}.{ext}"));
+        let tmp = temp_path(&path).with_extension(format!("tmp.{ext}"));
+        let res = if ext == "svg" {
+            let area = SVGBackend::new(&tmp, size).into_drawing_area();
+            draw_panels(&area, title, t, panels)
+        } else {
+            let area = BitMapBackend::new(&tmp, size).into_drawing_area();
+            draw_panels(&area, title, t, panels)
+        };
+        let fail = |message: String| OutputError::Plot {
+            path: path.display().to_string(),
+            message,
+        };
+        if let Err(e) = res {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(fail(e));
+        }
+        std::fs::rename(&tmp, &path).map_err(|e| fail(e.to_string()))?;
+        out.push(path);
+    }
+    Ok(out)
+}
+
+fn col(trace: &Trace, name: &str) -> Vec<f64> {
+    trace
+        .column(name)
+        .unwrap_or_else(|| vec![f64::NAN; trace.rows()])
+}
+
+/// Draws Fig. 4 (a)-(c) for the contact phase and the approach figure. `onset` selects the contact
+/// window (from a little before onset to the end); without contact everything is the approach.
+pub fn plot_run(
+    dir: &Path,
+    trace: &Trace,
+    onset: Option<f64>,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let t_all = col(trace, "t");
+    let t_onset = onset.or_else(|| {
+        let ic = col(trace, "in_contact");
+        t_all
+            .iter()
+            .zip(&ic)
+            .find(|(_, c)| **c > 0.5)
+            .map(|(t, _)| *t)
+    });
+    let start = t_onset.map(|t| (t - 1.0).max(0.0)).unwrap_or(0.0);
+    let idx: Vec<usize> = (0..trace.rows()).filter(|&i| t_all[i] >= start).collect();
+    let pick = |name: &str| -> Vec<f64> {
+        let c = col(trace, name);
+        idx.iter().map(|&i| c[i]).collect()
+    };
+    let t: Vec<f64> = idx.iter().map(|&i| t_all[i]).collect();
+    let mut files = Vec::new();
+    let a = [
+        Panel {
+            title: "position error along n".into(),
+            y_label: "e (m)",
+            series: vec![("e".into(), pick("contact_error"))],
+        },
+        Panel {
+            title: "velocities along n".into(),
+            y_label: "v (m/s)",
+            series: vec![
+                ("chaser end-effector".into(), pick("ee_velocity_n")),
+                ("target".into(), pick("target_velocity_n")),
+            ],
+        },
+        Panel {
+            title: "contact force".into(),
+            y_label: "F_ext (N)",
+            series: vec![
+                ("F_ext".into(), pick("f_ext")),
+                ("F_des".into(), pick("f_des")),
+            ],
+        },
+    ];
+    files.extend(figure(
+        dir,
+        "fig4a_contact",
+        "Fig. 4(a): contact error, velocities and force",
+        &t,
+        &a,
+        (900, 900),
+    )?);
+    let taus: Vec<(String, Vec<f64>)> = trace
+        .columns
+        .iter()
+        .filter(|c| c.starts_with("tau_"))
+        .map(|c| (format!("joint {}", &c[4..]), pick(c)))
+        .collect();
+    let b = [Panel {
+        title: "joint torques".into(),
+        y_label: "tau (N m)",
+        series: taus,
+    }];
+    files.extend(figure(
+        dir,
+        "fig4b_joint_torques",
+        "Fig. 4(b): joint torques",
+        &t,
+        &b,
+        (900, 450),
+    )?);
+    let c = [
+        Panel {
+            title: "base force (thrusters)".into(),
+            y_label: "F_s (N)",
+            series: ["x", "y", "z"]
+                .iter()
+                .map(|a| (format!("F_{a}"), pick(&format!("base_force_{a}"))))
+                .collect(),
+        },
+        Panel {
+            title: "base moment (reaction wheels)".into(),
+            y_label: "n_s (N m)",
+            series: ["x", "y", "z"]
+                .iter()
+                .map(|a| (format!("n_{a}"), pick(&format!("base_torque_{a}"))))
+                .collect(),
+        },
+    ];
+    files.extend(figure(
+        dir,
+        "fig4c_base_wrench",
+        "Fig. 4(c): force and moment on the chaser base",
+        &t,
+        &c,
+        (900, 700),
+    )?);
+    let end = t_onset.unwrap_or(f64::INFINITY);
+    let fidx: Vec<usize> = (0..trace.rows()).filter(|&i| t_all[i] <= end).collect();
+    let fpick = |name: &str| -> Vec<f64> {
+        let c = col(trace, name);
+        fidx.iter().map(|&i| c[i]).collect()
+    };
+    let ft: Vec<f64> = fidx.iter().map(|&i| t_all[i]).collect();
+    let approach = [
+        Panel {
+            title: "end-effector and target positions".into(),
+            y_label: "position (m)",
+            series: vec![
+                ("EE x".into(), fpick("ee_x")),
+                ("EE y".into(), fpick("ee_y")),
+                ("target x".into(), fpick("target_x")),
+                ("target y".into(), fpick("target_y")),
+            ],
+        },
+        Panel {
+            title: "free-space tracking error |e|".into(),
+            y_label: "|e| (m)",
+            series: vec![("|e|".into(), fpick("tracking_error"))],
+        },
+        Panel {
+            title: "contact error (negative: gap)".into(),
+            y_label: "e (m)",
+            series: vec![("e".into(), fpick("contact_error"))],
+        },
+    ];
+    if ft.len() > 1 {
+        files.extend(figure(
+            dir,
+            "approach",
+            "Free-space approach",
+            &ft,
+            &approach,
+            (900, 900),
+        )?);
+    }
+    Ok(files)
+}

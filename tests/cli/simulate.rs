@@ -1,0 +1,123 @@
+//! `deorbit simulate`, `check`-style scenario errors, and the TOML round trip.
+
+use serde_json::Value;
+
+use crate::{assert_one_line_error, deorbit, scratch};
+
+#[test]
+fn default_run_writes_the_contract_outputs() {
+    let dir = scratch("simulate_default");
+    let out = deorbit(&["simulate", "--out", dir.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("contact kept"), "{text}");
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "schema_version",
+        "m_d",
+        "b_d",
+        "zeta_c",
+        "omega_nc",
+        "v_d",
+        "e_ss",
+        "v_max",
+        "contact_onset_time",
+        "impact_velocity",
+        "first_undershoot",
+        "contact_lost",
+        "contact_losses",
+        "steady_state_error",
+        "steady_state_force",
+        "peak_joint_torques",
+        "peak_base_force",
+        "peak_base_torque",
+        "target_final_velocity",
+        "wall_time_s",
+        "contact_made",
+    ] {
+        assert!(v.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["contact_lost"], false);
+    assert_eq!(v["peak_joint_torques"].as_array().unwrap().len(), 3);
+    assert_eq!(v["peak_base_force"].as_array().unwrap().len(), 3);
+    let csv = std::fs::read_to_string(dir.join("traces.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("t,contact_error,contact_error_rate,f_ext,f_des,ee_velocity_n,target_velocity_n,in_contact,tau_1,tau_2,tau_3,base_force_x,base_force_y,base_force_z,base_torque_x,base_torque_y,base_torque_z"), "{header}");
+    for f in [
+        "fig4a_contact.png",
+        "fig4a_contact.svg",
+        "fig4b_joint_torques.png",
+        "fig4c_base_wrench.svg",
+        "approach.png",
+    ] {
+        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 1000, "{f}");
+    }
+    // No temporary files left behind.
+    assert!(
+        std::fs::read_dir(&dir).unwrap().all(|e| !e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .contains(".tmp"))
+    );
+}
+
+#[test]
+fn a_refused_scenario_writes_nothing_and_names_the_key_and_line() {
+    let dir = scratch("simulate_bad");
+    let scen = dir.join("bad.toml");
+    let text = std::fs::read_to_string("examples/paper_planar.toml")
+        .unwrap()
+        .replace("k_d = 100.0", "k_d = 100.0\nkd_typo = 3");
+    std::fs::write(&scen, text).unwrap();
+    let out_dir = dir.join("out");
+    let out = deorbit(&[
+        "simulate",
+        scen.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&out, "kd_typo");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("line 33"), "{err}");
+    assert!(!out_dir.exists(), "a refused scenario must write nothing");
+    // A missing required key says which.
+    let text = std::fs::read_to_string("examples/paper_planar.toml")
+        .unwrap()
+        .replace("mass = 100.0\n", "");
+    std::fs::write(&scen, text).unwrap();
+    assert_one_line_error(
+        &deorbit(&[
+            "simulate",
+            scen.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]),
+        "missing field `mass`",
+    );
+    // A bad value names the key.
+    let text = std::fs::read_to_string("examples/paper_planar.toml")
+        .unwrap()
+        .replace("k_e = 10000.0", "k_e = -1.0");
+    std::fs::write(&scen, text).unwrap();
+    assert_one_line_error(
+        &deorbit(&[
+            "simulate",
+            scen.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ]),
+        "contact",
+    );
+    assert_one_line_error(
+        &deorbit(&["simulate", "no/such/file.toml"]),
+        "no/such/file.toml",
+    );
+    assert!(!out_dir.exists());
+}

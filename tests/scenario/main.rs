@@ -1,0 +1,47 @@
+//! Scenario files: the embedded default equals the programmatic paper example, and a TOML round
+//! trip simulates bit-identically.
+
+use deorbit::scenario::{PAPER_PLANAR_TOML, ScenarioFile, paper_planar};
+use deorbit::sim::{Scenario, TraceOptions, simulate};
+
+#[test]
+fn embedded_default_equals_the_programmatic_paper_example() {
+    let from_toml = paper_planar().unwrap();
+    let programmatic = Scenario::paper_planar().unwrap();
+    assert_eq!(from_toml, programmatic);
+}
+
+#[test]
+fn round_trip_through_toml_is_bit_identical() {
+    let file = ScenarioFile::parse(PAPER_PLANAR_TOML, "paper").unwrap();
+    let text = file.to_toml();
+    let back = ScenarioFile::parse(&text, "round trip").unwrap();
+    assert_eq!(file, back);
+    let mut a = file.build(std::path::Path::new("."), "a").unwrap();
+    let mut b = back.build(std::path::Path::new("."), "b").unwrap();
+    for s in [&mut a, &mut b] {
+        s.duration = 101.5;
+        s.trace = TraceOptions {
+            interval: Some(0.05),
+        };
+    }
+    let (ra, rb) = (simulate(&a, |_| {}).unwrap(), simulate(&b, |_| {}).unwrap());
+    assert!(ra.trace.data.len() > 100);
+    assert!(
+        ra.trace
+            .data
+            .iter()
+            .zip(&rb.trace.data)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
+}
+
+#[test]
+fn every_example_file_builds() {
+    for entry in std::fs::read_dir("examples").unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            deorbit::scenario::load(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        }
+    }
+}
