@@ -319,3 +319,41 @@ pub fn plot_run(
     }
     Ok(files)
 }
+
+/// Draws the approach plan: each component's value and rate against time (`plan.svg`, `plan.png`).
+pub fn plot_plan(
+    dir: &Path,
+    t: &[f64],
+    labels: &[&str],
+    values: &[Vec<f64>],
+    rates: &[Vec<f64>],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let panels = [
+        Panel {
+            title: "relative pose of the end-effector to the contact pose (in {n})".into(),
+            y_label: "x_d,f (m, rad)",
+            series: labels
+                .iter()
+                .zip(values)
+                .map(|(l, v)| (l.to_string(), v.clone()))
+                .collect(),
+        },
+        Panel {
+            title: "rates".into(),
+            y_label: "x_d,f dot (m/s, rad/s)",
+            series: labels
+                .iter()
+                .zip(rates)
+                .map(|(l, v)| (l.to_string(), v.clone()))
+                .collect(),
+        },
+    ];
+    figure(
+        dir,
+        "plan",
+        "Approach trajectory s(t), eq. (28)",
+        t,
+        &panels,
+        (900, 700),
+    )
+}

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 
 mod design;
 mod inspect;
+mod plan;
 mod simulate;
 
 /// Contact-based de-orbiting of satellites by a free-floating space robot.
@@ -31,6 +32,17 @@ enum Command {
         after_help = "Examples:\n  deorbit simulate                          # the paper's example, outputs in out/\n  deorbit simulate examples/paper_planar.toml --out runs/paper"
     )]
     Simulate(simulate::SimulateArgs),
+    /// Print the approach trajectory's coefficients and profile (eq. 28); write plan.csv and a plot.
+    #[command(
+        after_help = "Examples:\n  deorbit plan                               # the paper's example\n  deorbit plan examples/paper_planar.toml --out out/plan"
+    )]
+    Plan(plan::PlanArgs),
+    /// Re-draw the plots of a run from its traces.csv.
+    #[command(after_help = "Example:\n  deorbit plot out/traces.csv --out out/replot")]
+    Plot(plan::PlotArgs),
+    /// Validate a scenario file without running it.
+    #[command(after_help = "Example:\n  deorbit check examples/paper_planar.toml")]
+    Check(plan::CheckArgs),
 }
 
 /// Parses the command line and runs the verb.
@@ -40,5 +52,8 @@ pub fn run() -> anyhow::Result<()> {
         Command::Inspect(args) => inspect::run(&args),
         Command::Design(args) => design::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Plan(args) => plan::plan(&args),
+        Command::Plot(args) => plan::plot(&args),
+        Command::Check(args) => plan::check(&args),
     }
 }

@@ -2,6 +2,7 @@
 
 mod design;
 mod inspect;
+mod plan;
 mod simulate;
 
 use std::path::{Path, PathBuf};

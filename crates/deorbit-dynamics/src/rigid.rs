@@ -130,17 +130,21 @@ impl DynamicsWorkspace {
             self.composite[p].add_assign(&ci);
         }
         let dof_body = model.dof_body();
-        let dof_parent = model.dof_parent();
-        // Coordinates on different branches do not couple: start from zero.
-        self.h.fill(0.0);
-        for l in (0..self.nv).rev() {
+        // Column l holds S_k . (I^c_l S_l) for the ancestors k <= l (upper triangle); coordinates
+        // on different branches do not couple, so the column starts from zero. Then mirror.
+        let nv = self.nv;
+        for l in (0..nv).rev() {
             let f = self.composite[dof_body[l]].mul_motion(&self.kin.subspace[l]);
-            let mut k = Some(l);
-            while let Some(kk) = k {
-                let v = self.kin.subspace[kk].dot(&f);
-                self.h[(kk, l)] = v;
-                self.h[(l, kk)] = v;
-                k = dof_parent[kk];
+            let col = self.h.col_as_slice_mut(l);
+            col.fill(0.0);
+            for &kk in model.dof_support(l) {
+                col[kk] = self.kin.subspace[kk].dot(&f);
+            }
+        }
+        for l in 0..nv {
+            for k in 0..l {
+                let v = self.h.col_as_slice(l)[k];
+                self.h.col_as_slice_mut(k)[l] = v;
             }
         }
     }

@@ -32,6 +32,9 @@ pub struct KinematicsWorkspace {
     /// Base angular velocity (world).
     pub base_omega: Vector3<f64>,
     joint_rot: Vec<Matrix3<f64>>,
+    // R_place [k]x and R_place [k]x^2 per joint, for Rodrigues' formula in one product.
+    joint_rot_k: Vec<Matrix3<f64>>,
+    joint_rot_k2: Vec<Matrix3<f64>>,
     joint_trans: Vec<Vector3<f64>>,
 }
 
@@ -100,14 +103,22 @@ impl KinematicsWorkspace {
         let nb = model.bodies().len();
         let mut joint_rot = Vec::with_capacity(nb);
         let mut joint_trans = Vec::with_capacity(nb);
+        let mut joint_rot_k = Vec::with_capacity(nb);
+        let mut joint_rot_k2 = Vec::with_capacity(nb);
         for b in model.bodies() {
             match &b.joint {
                 Some(j) => {
-                    joint_rot.push(*j.placement.rotation.to_rotation_matrix().matrix());
+                    let r = *j.placement.rotation.to_rotation_matrix().matrix();
+                    let k = skew(&j.axis);
+                    joint_rot.push(r);
+                    joint_rot_k.push(r * k);
+                    joint_rot_k2.push(r * k * k);
                     joint_trans.push(j.placement.translation.vector);
                 }
                 None => {
                     joint_rot.push(Matrix3::identity());
+                    joint_rot_k.push(Matrix3::zeros());
+                    joint_rot_k2.push(Matrix3::zeros());
                     joint_trans.push(Vector3::zeros());
                 }
             }
@@ -123,6 +134,8 @@ impl KinematicsWorkspace {
             base_com_vel: Vector3::zeros(),
             base_omega: Vector3::zeros(),
             joint_rot,
+            joint_rot_k,
+            joint_rot_k2,
             joint_trans,
         }
     }
@@ -158,18 +171,20 @@ impl KinematicsWorkspace {
             let p = b.parent.expect("non-base body has a parent");
             let qi = q[nbq + i - 1];
             let rp = self.rot[p];
-            let r_place = rp * self.joint_rot[i];
             let mut origin = self.pos[p] + rp * self.joint_trans[i];
-            let axis_w = r_place * j.axis;
             if j.prismatic {
+                let r_place = rp * self.joint_rot[i];
+                let axis_w = r_place * j.axis;
                 origin += axis_w * qi;
                 self.rot[i] = r_place;
                 self.subspace[nbv + i - 1] = Motion::prismatic(axis_w);
             } else {
+                // Rodrigues: R_place Rot(k, q) = R_place + sin q R_place [k] + (1 - cos q) R_place [k]^2.
                 let (s, c) = qi.sin_cos();
-                let k = skew(&j.axis);
-                let rj = Matrix3::identity() + k * s + k * k * (1.0 - c);
-                self.rot[i] = r_place * rj;
+                let local =
+                    self.joint_rot[i] + self.joint_rot_k[i] * s + self.joint_rot_k2[i] * (1.0 - c);
+                self.rot[i] = rp * local;
+                let axis_w = rp * (self.joint_rot[i] * j.axis);
                 self.subspace[nbv + i - 1] = Motion::revolute(axis_w, origin);
             }
             self.pos[i] = origin;

@@ -169,6 +169,9 @@ pub struct ChaserModel {
     links: Vec<String>,
     dof_parent: Vec<Option<usize>>,
     dof_body: Vec<usize>,
+    // For each coordinate, itself and every coordinate up the tree (descending), flattened.
+    support: Vec<usize>,
+    support_start: Vec<usize>,
 }
 
 impl ChaserModel {
@@ -239,6 +242,14 @@ impl ChaserModel {
     /// For each velocity coordinate, the body it moves.
     pub fn dof_body(&self) -> &[usize] {
         &self.dof_body
+    }
+
+    /// Coordinate `k` and every coordinate up the tree from it, in descending order (the
+    /// coordinates whose motion moves the body of `k`). Precomputed, so loops over it are not
+    /// bound by walking parent links.
+    #[inline]
+    pub fn dof_support(&self, k: usize) -> &[usize] {
+        &self.support[self.support_start[k]..self.support_start[k + 1]]
     }
 
     /// Velocity index of the joint of body `body` (>= 1).
@@ -654,6 +665,16 @@ fn build_model(spec: ChaserBuilder, root: RootJoint) -> Result<ChaserModel, Kine
         });
         dof_body.push(i);
     }
+    let mut support = Vec::new();
+    let mut support_start = vec![0];
+    for k in 0..dof_parent.len() {
+        let mut x = Some(k);
+        while let Some(d) = x {
+            support.push(d);
+            x = dof_parent[d];
+        }
+        support_start.push(support.len());
+    }
     let model = ChaserModel {
         name,
         root,
@@ -662,6 +683,8 @@ fn build_model(spec: ChaserBuilder, root: RootJoint) -> Result<ChaserModel, Kine
         links: links.iter().map(|l| l.name.clone()).collect(),
         dof_parent,
         dof_body,
+        support,
+        support_start,
     };
     check_base(&model)?;
     if root == RootJoint::Planar {

@@ -1,0 +1,157 @@
+//! `deorbit plan`, `deorbit plot` and `deorbit check`: the approach trajectory, re-drawing plots
+//! from a trace file, and validating a scenario without running it.
+
+use std::path::PathBuf;
+
+use deorbit::kinematics::TaskSpace;
+use deorbit::output::{ensure_dir, read_trace_csv, write_atomic};
+use deorbit::plot::{plot_plan, plot_run};
+
+fn load(path: &Option<PathBuf>) -> anyhow::Result<deorbit::sim::Scenario> {
+    Ok(match path {
+        None => deorbit::scenario::paper_planar()?,
+        Some(p) => deorbit::scenario::load(p)?,
+    })
+}
+
+/// Arguments of `deorbit plan`.
+#[derive(clap::Args)]
+pub struct PlanArgs {
+    /// Scenario file (TOML); default: the paper's planar example.
+    scenario: Option<PathBuf>,
+    /// Output folder for plan.csv and the plot.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+/// Runs `plan`.
+pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
+    let scenario = load(&args.scenario)?;
+    let (_, plan) = deorbit::sim::controller_for(&scenario)?;
+    let labels: &[&str] = match scenario.space {
+        TaskSpace::Planar => &["x_n (m)", "y_n (m)", "theta (rad)"],
+        TaskSpace::Spatial => &[
+            "x_n (m)",
+            "y_n (m)",
+            "z_n (m)",
+            "roll (rad)",
+            "pitch (rad)",
+            "yaw (rad)",
+        ],
+    };
+    println!(
+        "approach plan of {}: {:?} polynomial, T = {} s, impact velocity {:.4e} m/s along n",
+        scenario.name, plan.order, plan.duration, plan.impact_velocity
+    );
+    println!(
+        "components are the end-effector pose relative to the contact pose, in the contact frame {{n}}; p(t) = sum c_k t^k"
+    );
+    println!(
+        "  {:<12} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13}",
+        "component", "c0", "c1", "c2", "c3", "c4", "c5"
+    );
+    for (l, c) in labels.iter().zip(&plan.components) {
+        let k = c.coefficients;
+        println!(
+            "  {:<12} {:>13.5e} {:>13.5e} {:>13.5e} {:>13.5e} {:>13.5e} {:>13.5e}",
+            l, k[0], k[1], k[2], k[3], k[4], k[5]
+        );
+    }
+    let n = 501;
+    let t: Vec<f64> = (0..n)
+        .map(|i| plan.duration * i as f64 / (n - 1) as f64)
+        .collect();
+    let dim = plan.components.len();
+    let mut values = vec![Vec::with_capacity(n); dim];
+    let mut rates = vec![Vec::with_capacity(n); dim];
+    let mut csv = String::from("t");
+    for l in labels {
+        csv.push_str(&format!(
+            ",{},{}_rate",
+            l.split(' ').next().unwrap_or(l),
+            l.split(' ').next().unwrap_or(l)
+        ));
+    }
+    csv.push('\n');
+    for &ti in &t {
+        csv.push_str(&format!("{ti:e}"));
+        for (k, c) in plan.components.iter().enumerate() {
+            let (p, v, _) = c.sample(ti);
+            values[k].push(p);
+            rates[k].push(v);
+            csv.push_str(&format!(",{p:e},{v:e}"));
+        }
+        csv.push('\n');
+    }
+    ensure_dir(&args.out)?;
+    write_atomic(&args.out.join("plan.csv"), csv.as_bytes())?;
+    let files = plot_plan(&args.out, &t, labels, &values, &rates)?;
+    println!(
+        "wrote plan.csv and {} plot files to {}",
+        files.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Arguments of `deorbit plot`.
+#[derive(clap::Args)]
+pub struct PlotArgs {
+    /// A traces.csv written by `deorbit simulate`.
+    traces: PathBuf,
+    /// Output folder (default: the trace's folder).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Runs `plot`.
+pub fn plot(args: &PlotArgs) -> anyhow::Result<()> {
+    let trace = read_trace_csv(&args.traces)?;
+    if trace.rows() == 0 {
+        anyhow::bail!("{}: the trace has no rows", args.traces.display());
+    }
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.traces.parent().map(PathBuf::from).unwrap_or_default());
+    let dir = if dir.as_os_str().is_empty() {
+        PathBuf::from(".")
+    } else {
+        dir
+    };
+    ensure_dir(&dir)?;
+    let files = plot_run(&dir, &trace, None)?;
+    println!(
+        "drew {} plot files from {} rows into {}",
+        files.len(),
+        trace.rows(),
+        dir.display()
+    );
+    Ok(())
+}
+
+/// Arguments of `deorbit check`.
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+}
+
+/// Runs `check`.
+pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
+    let s = deorbit::scenario::load(&args.scenario)?;
+    let d = deorbit::control::ImpedanceDesign::new(s.design)?;
+    println!(
+        "ok: {} ({}): {} root, {} joints, nv = {}, target {} kg; v_d = {:.4e} m/s, T = {} s, run to {} s",
+        args.scenario.display(),
+        s.name,
+        s.chaser.root().name(),
+        s.chaser.num_joints(),
+        s.chaser.nv(),
+        s.target.mass,
+        d.v_d,
+        s.trajectory.duration,
+        s.duration
+    );
+    Ok(())
+}
