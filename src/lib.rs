@@ -1,7 +1,10 @@
-//! # deorbit
+#![doc = include_str!("../README.md")]
 //!
-//! Facade over the deorbit layers: contact-based de-orbiting of satellites by a free-floating
-//! space robot with one impedance controller for free space and contact.
+//! ## This crate
+//!
+//! The facade over the deorbit layers (re-exported below) and the file formats: scenario TOML
+//! ([`scenario`]), summary JSON and trace CSV ([`output`]), plots ([`plot`]). The `deorbit` binary
+//! is built on it.
 
 pub use deorbit_contact as contact;
 pub use deorbit_control as control;

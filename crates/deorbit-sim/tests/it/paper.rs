@@ -192,3 +192,20 @@ fn a_diverging_run_stops_with_the_time() {
         Ok(r) => panic!("expected divergence, got {:?}", r.summary.end_time),
     }
 }
+
+#[test]
+fn blend_derivative_choice_changes_the_response_by_little() {
+    // Frozen weights (default) against the weight-rate terms from the measured force rate.
+    let mut s = paper();
+    s.duration = 110.0;
+    s.trace = TraceOptions { interval: None };
+    let frozen = simulate(&s, |_| {}).unwrap().summary;
+    s.controller.derivatives = deorbit_control::BlendDerivatives::WithForceRate;
+    let rate = simulate(&s, |_| {}).unwrap().summary;
+    let e_ss = frozen.design.e_ss;
+    let du = (frozen.first_undershoot.unwrap().0 - rate.first_undershoot.unwrap().0).abs() / e_ss;
+    let dv = (frozen.impact_velocity.unwrap() - rate.impact_velocity.unwrap()).abs() / frozen.design.v_d;
+    println!("blend derivatives: first undershoot differs by {du:.3e} e_ss, impact velocity by {dv:.3e} v_d");
+    assert!(!rate.contact_lost && !frozen.contact_lost);
+    assert!(du < 1e-2, "{du}");
+}
