@@ -204,8 +204,11 @@ fn blend_derivative_choice_changes_the_response_by_little() {
     let rate = simulate(&s, |_| {}).unwrap().summary;
     let e_ss = frozen.design.e_ss;
     let du = (frozen.first_undershoot.unwrap().0 - rate.first_undershoot.unwrap().0).abs() / e_ss;
-    let dv = (frozen.impact_velocity.unwrap() - rate.impact_velocity.unwrap()).abs() / frozen.design.v_d;
-    println!("blend derivatives: first undershoot differs by {du:.3e} e_ss, impact velocity by {dv:.3e} v_d");
+    let dv =
+        (frozen.impact_velocity.unwrap() - rate.impact_velocity.unwrap()).abs() / frozen.design.v_d;
+    println!(
+        "blend derivatives: first undershoot differs by {du:.3e} e_ss, impact velocity by {dv:.3e} v_d"
+    );
     assert!(!rate.contact_lost && !frozen.contact_lost);
     assert!(du < 1e-2, "{du}");
 }
