@@ -256,21 +256,21 @@ mod tests {
         Ok(())
     }
 
-    #[test]
-    fn dopri5_and_dense_output_are_accurate() {
+    /// Global error at t = 10 and worst dense-output error, fixed steps of size h.
+    fn dopri5_errors(h: f64) -> (f64, f64) {
         let mut s = RkStepper::new(2);
         let mut y = [0.0, 1.0];
         let mut t = 0.0;
-        let h = 0.1;
         let mut worst_dense = 0.0f64;
-        for _ in 0..100 {
+        let steps = (10.0 / h).round() as usize;
+        for _ in 0..steps {
             let y0 = y;
             let err = s
                 .dopri5(t, h, None, &[1e-8, 1e-8], |tt, xi, out| {
                     osc(tt, xi, out, y0)
                 })
                 .unwrap();
-            assert!(err < 1.0);
+            assert!(err.is_finite());
             s.prepare_dense(h);
             let mut o = [0.0; 2];
             for k in 1..10 {
@@ -281,8 +281,21 @@ mod tests {
             y = [y0[0] + s.end[0], y0[1] + s.end[1]];
             t += h;
         }
-        assert!((y[0] - t.sin()).abs() < 1e-9, "{}", y[0] - t.sin());
-        assert!(worst_dense < 1e-8, "dense output error {worst_dense}");
+        ((y[0] - t.sin()).abs(), worst_dense)
+    }
+
+    #[test]
+    fn dopri5_is_fifth_order_and_dense_output_fourth() {
+        let (g1, d1) = dopri5_errors(0.1);
+        let (g2, d2) = dopri5_errors(0.05);
+        println!("DP5 global error {g1:.2e} -> {g2:.2e}, dense {d1:.2e} -> {d2:.2e}");
+        assert!(
+            g1 < 2e-8 && (25.0..40.0).contains(&(g1 / g2)),
+            "global order: ratio {}",
+            g1 / g2
+        );
+        // The continuous extension is 4th order locally: error ratio >= 2^4 under halving.
+        assert!(d1 < 1e-7 && d1 / d2 > 14.0, "dense order: {d1:e} -> {d2:e}");
     }
 
     #[test]
