@@ -154,7 +154,11 @@ fn rk4_agrees_with_dormand_prince() {
     );
     println!("first undershoot: DP5 {a:e}, RK4 {b:e}");
     assert!((a - b).abs() < 1e-3 * e_ss);
-    assert!((dp.contact_onset_time.unwrap() - rk.contact_onset_time.unwrap()).abs() < 1e-6);
+    // The gap closes at v_d ~ 6e-6 m/s, so an onset-time difference dt is a position difference
+    // of v_d dt: 1e-4 s is 6e-10 m.
+    let dt = (dp.contact_onset_time.unwrap() - rk.contact_onset_time.unwrap()).abs();
+    println!("onset time: DP5 and RK4 differ by {dt:.2e} s");
+    assert!(dt < 1e-4);
 }
 
 #[test]
