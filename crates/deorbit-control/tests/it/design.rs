@@ -86,3 +86,102 @@ fn each_bad_parameter_is_an_error_naming_it() {
         }
     }
 }
+
+#[test]
+fn controller_configuration_errors() {
+    use deorbit_control::{
+        ActuatorLimits, BlendDerivatives, BlendParams, ControllerConfig, ImpedanceController,
+    };
+    use deorbit_kinematics::{RootJoint, TABLE1_EE_LINK, TaskSpace, catalog::planar_table1_model};
+    use deorbit_planner::{ApproachPlan, PolynomialOrder};
+    let model = planar_table1_model(RootJoint::Planar).unwrap();
+    let ee = model
+        .end_effector(TABLE1_EE_LINK, nalgebra::Isometry3::identity())
+        .unwrap();
+    let design = ImpedanceDesign::new(DesignParams::default()).unwrap();
+    let good = ControllerConfig {
+        design,
+        blend: BlendParams::for_force(0.1),
+        derivatives: BlendDerivatives::Frozen,
+        limits: ActuatorLimits::default(),
+        target_mass_estimate: 100.0,
+        natural_length: 0.1,
+        contact_frame: nalgebra::Matrix3::identity(),
+        plan: ApproachPlan::new(
+            PolynomialOrder::Quintic,
+            10.0,
+            &[1.0, 0.0, 0.0],
+            &[0.0; 3],
+            design.v_d,
+        )
+        .unwrap(),
+        space: TaskSpace::Planar,
+    };
+    assert!(ImpedanceController::new(good.clone(), model.clone(), ee.clone()).is_ok());
+    let wrong_dim = ControllerConfig {
+        plan: ApproachPlan::new(PolynomialOrder::Quintic, 10.0, &[1.0; 6], &[0.0; 6], 1e-6)
+            .unwrap(),
+        ..good.clone()
+    };
+    assert!(matches!(
+        ImpedanceController::new(wrong_dim, model.clone(), ee.clone()),
+        Err(ControlError::Dimension {
+            expected: 3,
+            got: 6,
+            ..
+        })
+    ));
+    let bad_mass = ControllerConfig {
+        target_mass_estimate: 0.0,
+        ..good.clone()
+    };
+    assert!(matches!(
+        ImpedanceController::new(bad_mass, model.clone(), ee.clone()),
+        Err(ControlError::InvalidParameter {
+            name: "target mass estimate",
+            ..
+        })
+    ));
+    let bad_frame = ControllerConfig {
+        contact_frame: nalgebra::Matrix3::identity() * 2.0,
+        ..good.clone()
+    };
+    assert!(matches!(
+        ImpedanceController::new(bad_frame, model.clone(), ee.clone()),
+        Err(ControlError::InvalidParameter { .. })
+    ));
+    // A bad measurement surfaces as a dynamics error.
+    let mut ctl = ImpedanceController::new(good, model, ee).unwrap();
+    let q = [0.0; 2];
+    let m = deorbit_control::Measurement {
+        t: 0.0,
+        q: &q,
+        u: &q,
+        ee_pose: None,
+        ee_twist: None,
+        f_ext: nalgebra::Vector3::zeros(),
+        f_ext_rate: nalgebra::Vector3::zeros(),
+        target_point: nalgebra::Vector3::zeros(),
+        target_velocity: nalgebra::Vector3::zeros(),
+        target_acceleration: None,
+    };
+    assert!(matches!(ctl.compute(&m), Err(ControlError::Dynamics(_))));
+}
+
+#[test]
+fn saturation_clips_each_actuator_class() {
+    use deorbit_control::{ActuatorLimits, saturate};
+    let model =
+        deorbit_kinematics::catalog::planar_table1_model(deorbit_kinematics::RootJoint::Planar)
+            .unwrap();
+    let limits = ActuatorLimits {
+        joint_torque: Some(1.0),
+        base_force: Some(2.0),
+        base_torque: Some(3.0),
+    };
+    let mut q = [5.0, -5.0, -5.0, 0.5, -7.0, 1.5];
+    assert!(saturate(&model, &limits, &mut q));
+    assert_eq!(q, [2.0, -2.0, -3.0, 0.5, -1.0, 1.0]);
+    let mut q = [0.1; 6];
+    assert!(!saturate(&model, &limits, &mut q));
+}

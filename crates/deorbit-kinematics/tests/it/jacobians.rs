@@ -220,3 +220,42 @@ fn planar_root_agrees_with_free_root_restricted_to_the_plane() {
         assert!((wp.ee_bias_acceleration(&ee_p) - wf.ee_bias_acceleration(&ee_f)).norm() < 1e-12);
     }
 }
+
+#[test]
+fn euler_form_maps_are_consistent() {
+    use deorbit_kinematics::task::{Form, actuator_map, base_jacobian, euler_form_map};
+    let mut rng = Rng::new(61);
+    for (label, model, _) in test_models() {
+        let q = random_q(&model, &mut rng);
+        let zdot = random_u(&model, &mut rng, 1.0);
+        let nv = model.nv();
+        let e = euler_form_map(&model, &q).unwrap();
+        let u: Vec<f64> = (0..nv)
+            .map(|r| (0..nv).map(|c| e[(r, c)] * zdot[c]).sum())
+            .collect();
+        // J_s z_dot (Euler form) = J_s u (velocity form) = the base's [r_C0_dot; omega_0].
+        let js_e = base_jacobian(&model, &q, Form::Euler).unwrap();
+        let js_u = base_jacobian(&model, &q, Form::Velocity).unwrap();
+        for r in 0..model.root().base_dofs() {
+            let a: f64 = (0..nv).map(|c| js_e[(r, c)] * zdot[c]).sum();
+            let b: f64 = (0..nv).map(|c| js_u[(r, c)] * u[c]).sum();
+            assert!((a - b).abs() < 1e-12 && (b - u[r]).abs() < 1e-15, "{label}");
+        }
+        // J_q maps actuator efforts to generalized forces with the same power in both forms.
+        let act = random_u(&model, &mut rng, 1.0);
+        let jq_e = actuator_map(&model, &q, Form::Euler).unwrap();
+        let jq_u = actuator_map(&model, &q, Form::Velocity).unwrap();
+        let qe: Vec<f64> = (0..nv)
+            .map(|r| (0..nv).map(|c| jq_e[(r, c)] * act[c]).sum())
+            .collect();
+        let qu: Vec<f64> = (0..nv)
+            .map(|r| (0..nv).map(|c| jq_u[(r, c)] * act[c]).sum())
+            .collect();
+        let pe: f64 = (0..nv).map(|k| qe[k] * zdot[k]).sum();
+        let pu: f64 = (0..nv).map(|k| qu[k] * u[k]).sum();
+        assert!(
+            (pe - pu).abs() < 1e-12 * (1.0 + pu.abs()),
+            "{label}: power {pe} vs {pu}"
+        );
+    }
+}

@@ -1,3 +1,4 @@
 //! Integration tests of deorbit-sim.
 
+mod options;
 mod paper;

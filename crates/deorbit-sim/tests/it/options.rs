@@ -1,0 +1,129 @@
+//! Sampled control, delay, noise, model errors, actuator limits and a drifting target.
+
+use deorbit_sim::{NoiseOptions, Scenario, TraceOptions, simulate};
+use nalgebra::Vector3;
+
+fn short() -> Scenario {
+    let mut s = Scenario::paper_planar().unwrap();
+    s.duration = 106.0;
+    s.trace = TraceOptions { interval: None };
+    s
+}
+
+#[test]
+fn sampled_control_with_zero_order_hold_keeps_contact() {
+    let mut s = short();
+    s.controller.period = Some(1e-3);
+    let r = simulate(&s, |_| {}).unwrap().summary;
+    let d = r.design;
+    let (e_u, _) = r.first_undershoot.unwrap();
+    println!(
+        "1 kHz ZOH: impact {:.4e} (v_d {:.4e}), first undershoot {:.4e} (eq. 57 {:.4e})",
+        r.impact_velocity.unwrap(),
+        d.v_d,
+        e_u,
+        d.undershoot().unwrap().0
+    );
+    assert!(!r.contact_lost && r.contact_made);
+    assert!((e_u - d.undershoot().unwrap().0).abs() < 0.05 * d.e_ss);
+}
+
+#[test]
+fn measurement_delay_is_applied_and_a_long_one_deepens_the_undershoot() {
+    let mut s = short();
+    s.controller.period = Some(1e-3);
+    let none = simulate(&s, |_| {}).unwrap().summary;
+    s.controller.delay_periods = 5;
+    let small = simulate(&s, |_| {}).unwrap().summary;
+    s.controller.delay_periods = 100;
+    let large = simulate(&s, |_| {}).unwrap().summary;
+    let m = |r: &deorbit_sim::Summary| r.min_contact_error.unwrap();
+    println!(
+        "min contact error: no delay {:.3e}, 5 ms {:.3e}, 100 ms {:.3e}",
+        m(&none),
+        m(&small),
+        m(&large)
+    );
+    assert!(!small.contact_lost, "5 ms of delay is tolerated");
+    // The delay is really applied: a long one deepens the undershoot (a short one shifts the
+    // impact velocity and can even raise the minimum).
+    assert!(m(&large) < 0.5 * m(&none));
+    assert_ne!(m(&small), m(&none));
+}
+
+#[test]
+fn noise_is_seeded_and_deterministic() {
+    let mut s = short();
+    s.controller.period = Some(1e-3);
+    // Force noise below the blend parameter a2 = 1e-5 N (noise above it makes the blend weights
+    // jump in free space; the robustness campaigns quantify that).
+    s.controller.noise = NoiseOptions {
+        force: 1e-7,
+        position: 1e-9,
+        seed: 7,
+        ..NoiseOptions::default()
+    };
+    let a = simulate(&s, |_| {}).unwrap();
+    let b = simulate(&s, |_| {}).unwrap();
+    assert_eq!(a.final_state, b.final_state);
+    s.controller.noise.seed = 8;
+    let c = simulate(&s, |_| {}).unwrap();
+    assert_ne!(
+        a.final_state, c.final_state,
+        "another seed gives another run"
+    );
+    assert!(!a.summary.contact_lost);
+}
+
+#[test]
+fn controller_model_errors_and_mass_estimate_are_used() {
+    let mut s = short();
+    let wrong = s
+        .chaser
+        .with_inertias(|_, b| {
+            deorbit_kinematics::RigidInertia::new(b.mass * 1.1, b.com, b.inertia * 0.9)
+        })
+        .unwrap();
+    s.controller.model = Some(wrong);
+    s.controller.target_mass_estimate = Some(150.0);
+    let r = simulate(&s, |_| {}).unwrap().summary;
+    let exact = simulate(&short(), |_| {}).unwrap().summary;
+    println!(
+        "model errors: first undershoot {:.4e} vs exact model {:.4e}",
+        r.first_undershoot.unwrap().0,
+        exact.first_undershoot.unwrap().0
+    );
+    assert_ne!(r.first_undershoot, exact.first_undershoot);
+    assert!(r.contact_made);
+}
+
+#[test]
+fn actuator_limits_clip_and_are_reported() {
+    let mut s = short();
+    // The unlimited run peaks at 0.62 N m on joint 1 just after onset.
+    s.controller.limits.joint_torque = Some(0.5);
+    let r = simulate(&s, |_| {}).unwrap().summary;
+    assert!(r.saturated);
+    assert!(
+        r.peak_joint_torques.iter().all(|t| *t <= 0.5 + 1e-15),
+        "{:?}",
+        r.peak_joint_torques
+    );
+    let free = simulate(&short(), |_| {}).unwrap().summary;
+    assert!(!free.saturated);
+}
+
+#[test]
+fn a_drifting_target_is_met_at_v_d_relative_to_it() {
+    let mut s = short();
+    s.target_state.velocity = Vector3::new(2e-3, -1e-3, 0.0);
+    let r = simulate(&s, |_| {}).unwrap().summary;
+    let d = r.design;
+    let v = r.impact_velocity.unwrap();
+    println!(
+        "drifting target: relative impact velocity {v:.4e} (v_d {:.4e})",
+        d.v_d
+    );
+    assert!(!r.contact_lost);
+    assert!((v - d.v_d).abs() < 1e-2 * d.v_d);
+}
