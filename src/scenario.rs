@@ -228,10 +228,10 @@ pub struct DesignFile {
     pub k_d: f64,
     /// F_d (N).
     pub f_d: f64,
-    /// `a` of eq. (45) (N); default 1e-4 F_d.
+    /// `a` of eq. (45) (N); default 1e-4 of the steady contact force.
     #[serde(default)]
     pub a: Option<f64>,
-    /// `a2` of eq. (44) (N), `a1 = 1/a2`; default 1e-4 F_d.
+    /// `a2` of eq. (44) (N), `a1 = 1/a2`; default 1e-4 of the steady contact force.
     #[serde(default)]
     pub a2: Option<f64>,
     /// `frozen` (default) or `force_rate`.
@@ -559,7 +559,10 @@ impl ScenarioFile {
         };
         deorbit_control::ImpedanceDesign::new(design)
             .map_err(|e| invalid("design", e.to_string()))?;
-        let defaults = BlendParams::for_force(d.f_d);
+        let defaults = BlendParams::for_design(
+            &deorbit_control::ImpedanceDesign::new(design)
+                .map_err(|e| invalid("design", e.to_string()))?,
+        );
         let blend = (d.a.is_some() || d.a2.is_some()).then(|| BlendParams {
             a: d.a.unwrap_or(defaults.a),
             a2: d.a2.unwrap_or(defaults.a2),
@@ -680,6 +683,7 @@ impl ScenarioFile {
             integrator,
             duration: s.duration,
             trace,
+            steady_state: None,
         };
         deorbit_sim::validate(&scenario).map_err(|e| invalid("scenario", e.to_string()))?;
         deorbit_sim::controller_for(&scenario).map_err(|e| invalid("scenario", e.to_string()))?;

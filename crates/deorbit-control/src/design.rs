@@ -98,6 +98,11 @@ impl ImpedanceDesign {
         })
     }
 
+    /// The steady contact force `k_e e_ss = F_d k_e / (k_d + k_e)` (N).
+    pub fn steady_force(&self) -> f64 {
+        self.params.k_e * self.e_ss
+    }
+
     /// `k_d + k_e`.
     pub fn contact_stiffness(&self) -> f64 {
         self.params.k_d + self.params.k_e

@@ -21,6 +21,9 @@ use nalgebra::{Matrix3, Vector3, Vector6};
 
 use crate::{ControlError, ImpedanceDesign};
 
+/// Default blend parameters as a fraction of the steady contact force ([`BlendParams::for_design`]).
+pub const BLEND_FRACTION: f64 = 1e-6;
+
 /// The blend parameters of (44)-(45). DESIGN.md: `a1 = 1 / a2` so the trajectory weights sum to
 /// one exactly.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,11 +35,21 @@ pub struct BlendParams {
 }
 
 impl BlendParams {
-    /// Both parameters at `1e-4 F_d`: small against the steady contact force (DESIGN.md).
-    pub fn for_force(f_d: f64) -> Self {
+    /// Both parameters at [`BLEND_FRACTION`] of the steady contact force
+    /// `F_ss = F_d k_e / (k_d + k_e)`: small against the force that holds contact (DESIGN.md).
+    ///
+    /// In contact the leftover weight `w_f = a2 / (|F| + a2)` multiplies `x_d,f - x_d,c`, which
+    /// grows as `v_d (t - T)` while `x_d,f` keeps advancing, so the contact error drifts from (46)
+    /// by about `(a2 / F_ss) v_d (t - T)`, i.e. `(a2 / F_ss) zeta_c omega_nc (t - T)` of `e_ss`.
+    /// Two choices that look natural fail: `a2 = 1e-4 F_d` (with a soft wrist, `k_e << k_d`,
+    /// `F_ss` is far below `F_d`), and `a2 = 1e-4 F_ss` (a 200 s contact phase of a well damped
+    /// design drifts by 2%). `1e-6 F_ss` keeps the drift below 5e-4 `e_ss` over the whole
+    /// parameter space of the property sweeps and over a 10-minute push.
+    pub fn for_design(design: &crate::ImpedanceDesign) -> Self {
+        let f_ss = design.steady_force();
         Self {
-            a: 1e-4 * f_d,
-            a2: 1e-4 * f_d,
+            a: BLEND_FRACTION * f_ss,
+            a2: BLEND_FRACTION * f_ss,
         }
     }
 

@@ -23,7 +23,7 @@ mod law;
 
 pub use design::{DesignParams, ImpedanceDesign};
 pub use law::{
-    ActuatorLimits, BlendDerivatives, BlendParams, ControlOutput, ControllerConfig,
+    ActuatorLimits, BLEND_FRACTION, BlendDerivatives, BlendParams, ControlOutput, ControllerConfig,
     ImpedanceController, Measurement, saturate,
 };
 

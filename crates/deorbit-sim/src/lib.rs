@@ -9,16 +9,18 @@
 //!
 //! It uses every layer below and never reads or writes files (the root package does).
 
+mod cases;
 mod integrator;
 mod plant;
 mod run;
 mod scenario;
 
+pub use cases::PlanarCase;
 pub use integrator::{IntegratorKind, RkStepper};
 pub use plant::{ContactState, Plant, PlantState};
 pub use run::{RunResult, Summary, Trace, controller_for, simulate, trace_columns, validate};
 pub use scenario::{
-    ControllerOptions, NoiseOptions, Scenario, TraceOptions, TrajectoryOptions,
+    ControllerOptions, NoiseOptions, Scenario, SteadyStateOptions, TraceOptions, TrajectoryOptions,
     paper_initial_configuration,
 };
 

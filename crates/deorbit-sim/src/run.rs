@@ -273,7 +273,7 @@ pub fn controller_for(
         blend: scenario
             .controller
             .blend
-            .unwrap_or(deorbit_control::BlendParams::for_force(scenario.design.f_d)),
+            .unwrap_or(deorbit_control::BlendParams::for_design(&design)),
         derivatives: scenario.controller.derivatives,
         limits: scenario.controller.limits,
         target_mass_estimate: scenario
@@ -467,7 +467,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
     let mut prev_rate = 0.0f64;
     let mut past_first_max = false;
     let wd = design.damped_frequency();
-    let mut ss_window: Option<(f64, f64)> = None;
+    let mut ss_window: Option<(f64, f64, f64)> = None;
     let mut next_ss = f64::INFINITY;
     let (mut ss_sum_e, mut ss_sum_f, mut ss_n) = (0.0f64, 0.0f64, 0usize);
 
@@ -697,8 +697,8 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
                 min_error = Some(min_error.map_or(em, |m| m.min(em)));
             }
         }
-        if let Some((ws, dt_ss)) = ss_window {
-            while next_ss <= t1 {
+        if let Some((ws, we, dt_ss)) = ss_window {
+            while next_ss <= t1 && next_ss < we {
                 if next_ss >= ws {
                     let c = dense(next_ss, &mut plant, &mut xi_buf, &mut sample_state);
                     ss_sum_e += c.error;
@@ -821,12 +821,22 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
                 impact_velocity = Some(cs_end.error_rate);
                 if let Some(wd) = wd {
                     let p = 2.0 * std::f64::consts::PI / wd;
-                    let start = t + 5.0 / (design.zeta_c * design.omega_nc);
-                    let k = ((t_end - start) / p).floor();
-                    if k >= 1.0 {
+                    let settle = 5.0 / (design.zeta_c * design.omega_nc);
+                    let window = match scenario.steady_state {
+                        // DESIGN.md: whole periods from onset + 5 / (zeta_c omega_nc) to the end.
+                        None => {
+                            let k = ((t_end - t - settle) / p).floor();
+                            (k >= 1.0).then(|| (t_end - k * p, t_end))
+                        }
+                        Some(o) => {
+                            let start = t + settle.min(o.max_settle_periods * p);
+                            let end = start + o.periods as f64 * p;
+                            (o.periods >= 1 && end <= t_end * (1.0 + 1e-12)).then_some((start, end))
+                        }
+                    };
+                    if let Some((ws, we)) = window {
                         let dt_ss = p / 400.0;
-                        let ws = t_end - k * p;
-                        ss_window = Some((ws, dt_ss));
+                        ss_window = Some((ws, we, dt_ss));
                         next_ss = ws + 0.5 * dt_ss;
                     }
                 }

@@ -55,7 +55,7 @@ pub struct ControllerOptions {
     pub target_mass_estimate: Option<f64>,
     /// Actuator limits.
     pub limits: ActuatorLimits,
-    /// Blend parameters (44)-(45); `None`: `BlendParams::for_force(F_d)`.
+    /// Blend parameters (44)-(45); `None`: `BlendParams::for_design`.
     pub blend: Option<BlendParams>,
     /// Blend-derivative handling.
     pub derivatives: BlendDerivatives,
@@ -131,6 +131,21 @@ pub struct Scenario {
     pub duration: f64,
     /// Trace recording.
     pub trace: TraceOptions,
+    /// Steady-state window; `None`: DESIGN.md's (whole periods from onset + 5/(zeta_c omega_nc)
+    /// to the end of the run).
+    pub steady_state: Option<SteadyStateOptions>,
+}
+
+/// A steady-state window for short runs (sweeps): settle for `min(5 / (zeta_c omega_nc),
+/// max_settle_periods * P)` after onset, then average over `periods` whole contact periods P. The
+/// mean of a lightly damped oscillation over whole periods is within about `zeta_c` of its
+/// amplitude of the steady value, so capping the settling keeps the mean accurate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SteadyStateOptions {
+    /// Largest settling time, in contact periods.
+    pub max_settle_periods: f64,
+    /// Whole periods averaged.
+    pub periods: usize,
 }
 
 /// The joint angles of the paper's example by inverse kinematics: end-effector at (0.1, 0.1) m at
@@ -191,6 +206,7 @@ impl Scenario {
             trace: TraceOptions {
                 interval: Some(0.01),
             },
+            steady_state: None,
         })
     }
 }

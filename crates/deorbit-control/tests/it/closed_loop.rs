@@ -44,7 +44,7 @@ fn check(
     .unwrap();
     let config = ControllerConfig {
         design,
-        blend: BlendParams::for_force(0.1),
+        blend: BlendParams::for_design(&design),
         derivatives,
         limits: ActuatorLimits::default(),
         target_mass_estimate: 100.0,

@@ -101,7 +101,7 @@ fn controller_configuration_errors() {
     let design = ImpedanceDesign::new(DesignParams::default()).unwrap();
     let good = ControllerConfig {
         design,
-        blend: BlendParams::for_force(0.1),
+        blend: BlendParams::for_design(&design),
         derivatives: BlendDerivatives::Frozen,
         limits: ActuatorLimits::default(),
         target_mass_estimate: 100.0,

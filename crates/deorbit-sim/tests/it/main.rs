@@ -1,4 +1,5 @@
 //! Integration tests of deorbit-sim.
 
+mod cases;
 mod options;
 mod paper;

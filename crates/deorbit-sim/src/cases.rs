@@ -1,0 +1,124 @@
+//! Parameterised planar contact cases around the paper's chaser, for property tests and sweeps:
+//! any design, target mass, contact normal and target position, a short approach that starts at
+//! rest a small gap before the contact pose, and a run just long enough for the undershoot and a
+//! steady-state window.
+
+use std::f64::consts::PI;
+
+use deorbit_contact::{ContactLaw, TargetBody, TargetState};
+use deorbit_control::{DesignParams, ImpedanceDesign};
+use deorbit_kinematics::{
+    IkOptions, RootJoint, TABLE1_EE_LINK, TaskSpace, planar_table1, solve_ik,
+};
+use deorbit_planner::PolynomialOrder;
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+
+use crate::{
+    ControllerOptions, IntegratorKind, Scenario, SimError, SteadyStateOptions, TraceOptions,
+    TrajectoryOptions,
+};
+
+/// One planar case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanarCase {
+    /// Gain design inputs.
+    pub design: DesignParams,
+    /// Target mass (kg); its inertia is 0.5 kg m^2 per kg.
+    pub target_mass: f64,
+    /// Angle of the contact normal from +x in the plane (rad).
+    pub normal_angle: f64,
+    /// Offset of the target from the paper's (2.5, 2.5) m.
+    pub target_offset: [f64; 2],
+    /// Distance the end-effector starts before the contact pose, along n (m); `None`:
+    /// `v_imp T / 2`, a gentle approach from rest whose speed never exceeds the impact velocity
+    /// (so integration errors in free space stay small against `v_d`; an approach from metres
+    /// away at `v_d ~ 1e-8 m/s` would need tolerances far below the default).
+    pub gap: Option<f64>,
+    /// Approach time T (s).
+    pub approach_time: f64,
+    /// Impact velocity as a multiple of v_d (1 on design).
+    pub impact_ratio: f64,
+    /// Contact periods the steady-state window may wait for settling (at most).
+    pub settle_periods: f64,
+    /// Contact periods averaged for the steady state.
+    pub average_periods: usize,
+}
+
+impl PlanarCase {
+    /// The paper's design and geometry with a short, gentle 5 s approach.
+    pub fn paper() -> Self {
+        Self {
+            design: DesignParams::default(),
+            target_mass: 100.0,
+            normal_angle: 0.0,
+            target_offset: [0.0, 0.0],
+            gap: None,
+            approach_time: 5.0,
+            impact_ratio: 1.0,
+            settle_periods: 20.0,
+            average_periods: 10,
+        }
+    }
+
+    /// The scenario of this case.
+    pub fn scenario(&self) -> Result<Scenario, SimError> {
+        let design = ImpedanceDesign::new(self.design)?;
+        let chaser = planar_table1().build(RootJoint::Planar)?;
+        let ee = chaser.end_effector(TABLE1_EE_LINK, Isometry3::identity())?;
+        let n = Vector3::new(self.normal_angle.cos(), self.normal_angle.sin(), 0.0);
+        let target_pos = Vector3::new(
+            2.5 + self.target_offset[0],
+            2.5 + self.target_offset[1],
+            0.0,
+        );
+        let l0 = 0.1;
+        let v_imp = self.impact_ratio * design.v_d;
+        let gap = self.gap.unwrap_or(0.5 * v_imp * self.approach_time);
+        let start = target_pos - n * (l0 + gap);
+        let attitude = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.normal_angle);
+        let pose = Isometry3::from_parts(Translation3::from(start), attitude);
+        // The elbow branch of the paper's initial posture (joint 2 < 0 at the far contact pose).
+        let guess = [-2.0, 0.05, 0.0, 0.6, -1.2, 0.6 + self.normal_angle];
+        let opts = IkOptions {
+            space: TaskSpace::Planar,
+            ..IkOptions::default()
+        };
+        let q0 = solve_ik(&chaser, &ee, &pose, &guess, &opts)?.q;
+        let nv = chaser.nv();
+        let target = TargetBody::new(
+            self.target_mass,
+            Matrix3::from_diagonal_element(0.5 * self.target_mass),
+        )?;
+        let contact = ContactLaw::spring(self.design.k_e, l0)?;
+        let p = 2.0 * PI / design.damped_frequency().unwrap_or(design.omega_nc);
+        let settle = (5.0 / (design.zeta_c * design.omega_nc)).min(self.settle_periods * p);
+        let duration = self.approach_time + settle + (self.average_periods as f64 + 0.5) * p;
+        Ok(Scenario {
+            name: "planar_case".into(),
+            chaser,
+            ee,
+            q0,
+            u0: vec![0.0; nv],
+            space: TaskSpace::Planar,
+            target,
+            target_state: TargetState::at_rest(target_pos),
+            normal_body: n,
+            contact,
+            design: self.design,
+            trajectory: TrajectoryOptions {
+                duration: self.approach_time,
+                order: PolynomialOrder::Quintic,
+                impact_velocity: Some(v_imp),
+            },
+            contact_attitude: *attitude.to_rotation_matrix().matrix(),
+            controller: ControllerOptions::default(),
+            integrator: IntegratorKind::default(),
+            duration,
+            trace: TraceOptions { interval: None },
+            steady_state: Some(SteadyStateOptions {
+                max_settle_periods: self.settle_periods,
+                periods: self.average_periods,
+            }),
+        })
+    }
+}
