@@ -826,7 +826,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
                         // DESIGN.md: whole periods from onset + 5 / (zeta_c omega_nc) to the end.
                         None => {
                             let k = ((t_end - t - settle) / p).floor();
-                            (k >= 1.0).then(|| (t_end - k * p, t_end))
+                            (k >= 1.0).then_some((t_end - k * p, t_end))
                         }
                         Some(o) => {
                             let start = t + settle.min(o.max_settle_periods * p);

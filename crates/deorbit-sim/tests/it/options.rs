@@ -55,11 +55,11 @@ fn measurement_delay_is_applied_and_a_long_one_deepens_the_undershoot() {
 fn noise_is_seeded_and_deterministic() {
     let mut s = short();
     s.controller.period = Some(1e-3);
-    // Force noise below the blend parameter a2 = 1e-5 N (noise above it makes the blend weights
-    // jump in free space; the robustness campaigns quantify that).
+    // Pose and twist noise only: force noise enters the blend (44) in free space, where even 1% of
+    // a2 moves x_d by 1% of the remaining approach distance (the robustness campaign measures it).
     s.controller.noise = NoiseOptions {
-        force: 1e-7,
         position: 1e-9,
+        velocity: 1e-10,
         seed: 7,
         ..NoiseOptions::default()
     };
