@@ -146,30 +146,13 @@ fn figure(
     panels: &[Panel<'_>],
     size: (u32, u32),
 ) -> Result<Vec<PathBuf>, OutputError> {
-    register_font();
-    let mut out = Vec::new();
-    for ext in ["svg", "png"] {
-        let path = dir.join(format!("{stem}.{ext}"));
-        let tmp = temp_path(&path).with_extension(format!("tmp.{ext}"));
-        let res = if ext == "svg" {
-            let area = SVGBackend::new(&tmp, size).into_drawing_area();
-            draw_panels(&area, title, t, panels)
-        } else {
-            let area = BitMapBackend::new(&tmp, size).into_drawing_area();
-            draw_panels(&area, title, t, panels)
-        };
-        let fail = |message: String| OutputError::Plot {
-            path: path.display().to_string(),
-            message,
-        };
-        if let Err(e) = res {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(fail(e));
-        }
-        std::fs::rename(&tmp, &path).map_err(|e| fail(e.to_string()))?;
-        out.push(path);
-    }
-    Ok(out)
+    both_dyn(
+        dir,
+        stem,
+        size,
+        &|a| draw_panels(a, title, t, panels),
+        &|a| draw_panels(a, title, t, panels),
+    )
 }
 
 fn col(trace: &Trace, name: &str) -> Vec<f64> {
@@ -356,4 +339,211 @@ pub fn plot_plan(
         &panels,
         (900, 700),
     )
+}
+
+/// A point of the envelope map: contact damping ratio, impact velocity over v_d, and the smallest
+/// contact error after the first maximum over e_ss (negative: contact lost).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapPoint {
+    /// zeta_c.
+    pub zeta_c: f64,
+    /// v0 / v_d.
+    pub velocity_ratio: f64,
+    /// min e / e_ss.
+    pub min_error_ratio: f64,
+}
+
+fn map_color(r: f64) -> RGBColor {
+    if r.is_nan() || r <= 0.0 {
+        return RGBColor(214, 39, 40);
+    }
+    // 0 -> orange, 1 (min e = e_ss) -> blue.
+    let x = r.clamp(0.0, 1.0);
+    let lerp = |a: f64, b: f64| (a + (b - a) * x) as u8;
+    RGBColor(lerp(255.0, 8.0), lerp(160.0, 48.0), lerp(40.0, 160.0))
+}
+
+fn draw_map<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    points: &[MapPoint],
+    boundary: &[(f64, f64)],
+) -> Result<(), String> {
+    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(area)
+        .caption(
+            "Contact retention: simulated min e / e_ss over (zeta_c, v0 / v_d)",
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .margin_right(30)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0f64..1.0f64, (0.05f64..60.0f64).log_scale())
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("zeta_c")
+        .y_desc("v0 / v_d")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(points.iter().map(|p| {
+            Circle::new(
+                (p.zeta_c, p.velocity_ratio),
+                3,
+                map_color(p.min_error_ratio).filled(),
+            )
+        }))
+        .map_err(|e| e.to_string())?;
+    let edge = RGBColor(0, 0, 0);
+    chart
+        .draw_series(LineSeries::new(
+            boundary.iter().copied(),
+            edge.stroke_width(2),
+        ))
+        .map_err(|e| e.to_string())?
+        .label("analytic envelope v_max / v_d")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], edge.stroke_width(2)));
+    let lost = RGBColor(214, 39, 40);
+    chart
+        .draw_series(std::iter::once(Circle::new((2.0, 1.0), 3, lost.filled())))
+        .map_err(|e| e.to_string())?
+        .label("contact lost (min e <= 0)")
+        .legend(move |(x, y)| Circle::new((x + 9, y), 4, lost.filled()));
+    let kept = map_color(1.0);
+    chart
+        .draw_series(std::iter::once(Circle::new((2.0, 1.0), 3, kept.filled())))
+        .map_err(|e| e.to_string())?
+        .label("kept: orange (min e -> 0) to blue (min e = e_ss)")
+        .legend(move |(x, y)| Circle::new((x + 9, y), 4, kept.filled()));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::LowerLeft)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    area.present().map_err(|e| e.to_string())
+}
+
+fn draw_histogram<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    values: &[f64],
+) -> Result<(), String> {
+    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    let (mut lo, mut hi) = finite
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    if hi.is_nan() || lo.is_nan() || hi <= lo {
+        lo -= 0.5e-3;
+        hi += 0.5e-3;
+    }
+    let bins = 40usize;
+    let w = (hi - lo) / bins as f64;
+    let mut counts = vec![0usize; bins];
+    for v in &finite {
+        let k = (((v - lo) / w) as usize).min(bins - 1);
+        counts[k] += 1;
+    }
+    let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .margin_right(30)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(lo..hi, 0.0..top)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc("cases")
+        .x_label_formatter(&|v| format!("{v:.5}"))
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(counts.iter().enumerate().map(|(k, &c)| {
+            let x0 = lo + k as f64 * w;
+            Rectangle::new([(x0, 0.0), (x0 + w, c as f64)], COLORS[0].filled())
+        }))
+        .map_err(|e| e.to_string())?;
+    area.present().map_err(|e| e.to_string())
+}
+
+/// The envelope map (`envelope_map.svg/png`): simulated cases over (zeta_c, v0/v_d) coloured by
+/// min e / e_ss, with the analytic boundary `v_max / v_d` drawn over them.
+pub fn plot_envelope_map(
+    dir: &Path,
+    points: &[MapPoint],
+    boundary: &[(f64, f64)],
+) -> Result<Vec<PathBuf>, OutputError> {
+    struct Map<'a>(&'a [MapPoint], &'a [(f64, f64)]);
+    impl Map<'_> {
+        fn draw<DB: DrawingBackend>(&self, a: &DrawingArea<DB, Shift>) -> Result<(), String> {
+            draw_map(a, self.0, self.1)
+        }
+    }
+    let m = Map(points, boundary);
+    both_dyn(dir, "envelope_map", (1000, 750), &|a| m.draw(a), &|a| {
+        m.draw(a)
+    })
+}
+
+/// A histogram (`<stem>.svg/png`).
+pub fn plot_histogram(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    x_label: &str,
+    values: &[f64],
+) -> Result<Vec<PathBuf>, OutputError> {
+    both_dyn(
+        dir,
+        stem,
+        (900, 500),
+        &|a| draw_histogram(a, title, x_label, values),
+        &|a| draw_histogram(a, title, x_label, values),
+    )
+}
+
+type SvgDraw<'x> = dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String> + 'x;
+type PngDraw<'x> = dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String> + 'x;
+
+fn both_dyn(
+    dir: &Path,
+    stem: &str,
+    size: (u32, u32),
+    svg: &SvgDraw<'_>,
+    png: &PngDraw<'_>,
+) -> Result<Vec<PathBuf>, OutputError> {
+    register_font();
+    let mut out = Vec::new();
+    for ext in ["svg", "png"] {
+        let path = dir.join(format!("{stem}.{ext}"));
+        let tmp = temp_path(&path).with_extension(format!("tmp.{ext}"));
+        let res = if ext == "svg" {
+            svg(&SVGBackend::new(&tmp, size).into_drawing_area())
+        } else {
+            png(&BitMapBackend::new(&tmp, size).into_drawing_area())
+        };
+        let fail = |message: String| OutputError::Plot {
+            path: path.display().to_string(),
+            message,
+        };
+        if let Err(e) = res {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(fail(e));
+        }
+        std::fs::rename(&tmp, &path).map_err(|e| fail(e.to_string()))?;
+        out.push(path);
+    }
+    Ok(out)
 }

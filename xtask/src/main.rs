@@ -2,6 +2,10 @@
 //! - `validate [planar]`: the paper's planar example checked against the paper; writes
 //!   `target/validate/planar/` (summary.json, traces.csv, Fig. 4 plots) and exits non-zero if a
 //!   check fails.
+//! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR...] [--replay ID]`: the
+//!   full-simulation property sweep (see `sweep.rs`).
+
+mod sweep;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -188,7 +192,12 @@ fn main() -> ExitCode {
                 "unknown validation case '{other}' (planar)"
             )),
         },
-        Some(other) => Err(anyhow::anyhow!("unknown task '{other}'; tasks: validate")),
+        Some("sweep") => {
+            sweep::parse(&args[1..], target_dir().join("sweep")).and_then(|a| sweep::run(&a))
+        }
+        Some(other) => Err(anyhow::anyhow!(
+            "unknown task '{other}'; tasks: validate, sweep"
+        )),
         None => Err(anyhow::anyhow!("usage: cargo xtask validate [planar]")),
     };
     match result {

@@ -112,7 +112,14 @@ impl PlanarCase {
             },
             contact_attitude: *attitude.to_rotation_matrix().matrix(),
             controller: ControllerOptions::default(),
-            integrator: IntegratorKind::default(),
+            // rtol 1e-9: at the default 1e-8 the worst sweep cases (light targets pushed for
+            // minutes by stiff impedances, e_ss ~ 3e-6 m) drift by up to 1.6% of e_ss; the drift
+            // is proportional to rtol (1e-9: 0.16%, 3e-10: 0.05%).
+            integrator: IntegratorKind::Dopri5 {
+                rtol: 1e-9,
+                atol: 1e-12,
+                max_step: 0.5,
+            },
             duration,
             trace: TraceOptions { interval: None },
             steady_state: Some(SteadyStateOptions {

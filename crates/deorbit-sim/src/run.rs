@@ -918,6 +918,11 @@ fn base_wrench(root: RootJoint, q_act: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
     }
 }
 
+/// Error scales of the tangent components: `atol + rtol * magnitude`. Positions and velocities of
+/// the free bodies (chaser base, target) use a fixed 1 m, 1 m/s magnitude rather than their own:
+/// their absolute values depend on the frame (a target pushed for minutes is kilometres away and
+/// metres per second fast), and a tolerance relative to them would let the contact error, a small
+/// difference of two large positions, drift. Joint angles and rates, and attitudes, are relative.
 fn fill_scale(
     model: &deorbit_kinematics::ChaserModel,
     s: &PlantState,
@@ -928,24 +933,27 @@ fn fill_scale(
     let nv = model.nv();
     let nb = model.root().base_coords();
     let nbv = model.root().base_dofs();
+    let translational = match model.root() {
+        RootJoint::Free => 3,
+        RootJoint::Planar => 2,
+        RootJoint::Fixed => 0,
+    };
     for k in 0..nv {
-        let qv = if k < nbv {
-            if model.root() == RootJoint::Free && k >= 3 {
-                1.0
-            } else {
-                s.q[k].abs()
-            }
+        let (qv, uv) = if k < translational {
+            (1.0, 1.0)
+        } else if k < nbv {
+            (1.0, s.u[k].abs())
         } else {
-            s.q[nb + k - nbv].abs()
+            (s.q[nb + k - nbv].abs(), s.u[k].abs())
         };
         scale[k] = atol + rtol * qv;
-        scale[nv + k] = atol + rtol * s.u[k].abs();
+        scale[nv + k] = atol + rtol * uv;
     }
     let o = 2 * nv;
     for i in 0..3 {
-        scale[o + i] = atol + rtol * s.target.position[i].abs();
+        scale[o + i] = atol + rtol;
         scale[o + 3 + i] = atol + rtol;
-        scale[o + 6 + i] = atol + rtol * s.target.velocity[i].abs();
+        scale[o + 6 + i] = atol + rtol;
         scale[o + 9 + i] = atol + rtol * s.target.angular_velocity[i].abs();
     }
 }

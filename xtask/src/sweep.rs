@@ -1,0 +1,651 @@
+//! `cargo xtask sweep`: full planar multibody simulations over the design space (issue 6) and the
+//! robustness campaigns (issue 9), in parallel, sharded and mergeable.
+//!
+//! ## The parameter space and why each bound is there
+//! - `zeta_f in (0, 1]`: the paper's claim is for critically damped or underdamped free-space
+//!   responses (an overdamped free space is slow, sec. IV-B).
+//! - `omega_nf in [0.05, 5] rad/s`: slow enough for a large spacecraft's actuators, fast enough to
+//!   track an approach of minutes.
+//! - `k_d in [1, 1e4] N/m`, `k_e in [1, 1e6] N/m`: from a very soft to a stiff compliant wrist, and
+//!   impedance stiffnesses around it.
+//! - `F_d in [1e-3, 100] N`: from a gentle hold to a de-orbit push.
+//! - `zeta_f omega_nf >= 0.05 1/s`: the free-space error settles within 4 / (zeta_f omega_nf) <=
+//!   80 s, i.e. within a 100 s approach.
+//! - `e_ss = F_d / (k_d + k_e) in [1e-7, 1e-2] m`: a compression a wrist can hold and a sensor can
+//!   resolve.
+//! - target mass log-uniform in [10, 1000] kg; contact normal within +-20 deg of +x; target within
+//!   +-0.2 m of (2.5, 2.5) m.
+//! - Blend parameters `a = a2 = 1e-6 F_ss` (`BlendParams::for_design`).
+//! Three cases in four are on design (`v0 = v_d`); every fourth is off design, with `v0 / v_d`
+//! log-uniform in [0.1, 30], to map the envelope.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use deorbit::control::{DesignParams, ImpedanceDesign};
+use deorbit::output::{ensure_dir, write_atomic, write_run};
+use deorbit::plot::{MapPoint, plot_envelope_map, plot_histogram};
+use deorbit::sim::{PlanarCase, Summary, TraceOptions, simulate};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde_json::json;
+
+/// SplitMix64 keyed by (seed, case id): each case's parameters depend on nothing else.
+struct CaseRng(u64);
+
+impl CaseRng {
+    fn new(seed: u64, id: u64) -> Self {
+        Self(
+            seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ id.wrapping_mul(0xD1B5_4A32_D192_ED03)
+                ^ 0x2545_F491_4F6C_DD1D,
+        )
+    }
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        (lo.ln() + (hi.ln() - lo.ln()) * self.next()).exp()
+    }
+}
+
+/// A case's parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct CaseParams {
+    pub id: u64,
+    pub case: PlanarCase,
+    pub on_design: bool,
+}
+
+/// Draws case `id` of `seed`.
+pub fn draw_case(seed: u64, id: u64) -> CaseParams {
+    let mut r = CaseRng::new(seed, id);
+    let design = loop {
+        let zeta_f = 1.0 - r.next(); // (0, 1]
+        let omega_nf = r.log_uniform(0.05, 5.0);
+        let k_d = r.log_uniform(1.0, 1e4);
+        let k_e = r.log_uniform(1.0, 1e6);
+        let f_d = r.log_uniform(1e-3, 100.0);
+        let e_ss = f_d / (k_d + k_e);
+        if zeta_f * omega_nf >= 0.05 && (1e-7..=1e-2).contains(&e_ss) {
+            break DesignParams {
+                zeta_f,
+                omega_nf,
+                k_d,
+                k_e,
+                f_d,
+            };
+        }
+    };
+    let target_mass = r.log_uniform(10.0, 1000.0);
+    let normal_angle = r.uniform(-20.0, 20.0).to_radians();
+    let target_offset = [r.uniform(-0.2, 0.2), r.uniform(-0.2, 0.2)];
+    let on_design = id % 4 != 3;
+    let impact_ratio = if on_design {
+        1.0
+    } else {
+        r.log_uniform(0.1, 30.0)
+    };
+    CaseParams {
+        id,
+        case: PlanarCase {
+            design,
+            target_mass,
+            normal_angle,
+            target_offset,
+            impact_ratio,
+            ..PlanarCase::paper()
+        },
+        on_design,
+    }
+}
+
+/// One row of cases.csv.
+#[derive(Clone, Debug, Default)]
+pub struct CaseRow {
+    pub values: BTreeMap<&'static str, f64>,
+    pub id: u64,
+    pub on_design: bool,
+    pub lost: bool,
+    pub error: String,
+}
+
+pub const COLUMNS: [&str; 28] = [
+    "case_id",
+    "on_design",
+    "zeta_f",
+    "omega_nf",
+    "k_d",
+    "k_e",
+    "f_d",
+    "target_mass",
+    "normal_angle_deg",
+    "target_dx",
+    "target_dy",
+    "impact_ratio",
+    "zeta_c",
+    "omega_nc",
+    "e_ss",
+    "v_d",
+    "v_max_ratio",
+    "contact_made",
+    "contact_lost",
+    "contact_losses",
+    "impact_velocity",
+    "min_error_ratio",
+    "undershoot",
+    "undershoot_eq57",
+    "undershoot_ratio",
+    "undershoot_deviation",
+    "steady_state_deviation",
+    "rhs_evaluations",
+];
+
+fn run_case(p: &CaseParams) -> CaseRow {
+    let c = &p.case;
+    let d = ImpedanceDesign::new(c.design).expect("drawn designs are valid");
+    let mut v = BTreeMap::new();
+    v.insert("case_id", p.id as f64);
+    v.insert("on_design", if p.on_design { 1.0 } else { 0.0 });
+    v.insert("zeta_f", c.design.zeta_f);
+    v.insert("omega_nf", c.design.omega_nf);
+    v.insert("k_d", c.design.k_d);
+    v.insert("k_e", c.design.k_e);
+    v.insert("f_d", c.design.f_d);
+    v.insert("target_mass", c.target_mass);
+    v.insert("normal_angle_deg", c.normal_angle.to_degrees());
+    v.insert("target_dx", c.target_offset[0]);
+    v.insert("target_dy", c.target_offset[1]);
+    v.insert("impact_ratio", c.impact_ratio);
+    v.insert("zeta_c", d.zeta_c);
+    v.insert("omega_nc", d.omega_nc);
+    v.insert("e_ss", d.e_ss);
+    v.insert("v_d", d.v_d);
+    v.insert("v_max_ratio", d.envelope_ratio().unwrap_or(f64::INFINITY));
+    let mut row = CaseRow {
+        id: p.id,
+        on_design: p.on_design,
+        ..CaseRow::default()
+    };
+    let result = c.scenario().and_then(|s| simulate(&s, |_| {}));
+    match result {
+        Ok(r) => {
+            let s = &r.summary;
+            fill_results(&mut v, s, &d);
+            row.lost = s.contact_lost || !s.contact_made;
+        }
+        Err(e) => {
+            row.error = e.to_string().replace(',', ";");
+            row.lost = true;
+            for k in COLUMNS.iter().skip(17) {
+                v.insert(k, f64::NAN);
+            }
+        }
+    }
+    row.values = v;
+    row
+}
+
+fn fill_results(v: &mut BTreeMap<&'static str, f64>, s: &Summary, d: &ImpedanceDesign) {
+    let nan = f64::NAN;
+    v.insert("contact_made", if s.contact_made { 1.0 } else { 0.0 });
+    v.insert("contact_lost", if s.contact_lost { 1.0 } else { 0.0 });
+    v.insert("contact_losses", s.contact_losses as f64);
+    v.insert("impact_velocity", s.impact_velocity.unwrap_or(nan));
+    v.insert(
+        "min_error_ratio",
+        s.min_contact_error.map_or(nan, |m| m / d.e_ss),
+    );
+    let u = s.first_undershoot.map_or(nan, |u| u.0);
+    let u57 = d.undershoot().map_or(nan, |u| u.0);
+    v.insert("undershoot", u);
+    v.insert("undershoot_eq57", u57);
+    v.insert("undershoot_ratio", u / u57);
+    v.insert("undershoot_deviation", (u - u57).abs() / d.e_ss);
+    v.insert(
+        "steady_state_deviation",
+        s.steady_state_error
+            .map_or(nan, |e| (e - d.e_ss).abs() / d.e_ss),
+    );
+    v.insert("rhs_evaluations", s.rhs_evaluations as f64);
+}
+
+fn rows_csv(rows: &[CaseRow]) -> String {
+    let mut out = COLUMNS.join(",");
+    out.push_str(",error\n");
+    for r in rows {
+        let vals: Vec<String> = COLUMNS
+            .iter()
+            .map(|k| format!("{:e}", r.values.get(k).copied().unwrap_or(f64::NAN)))
+            .collect();
+        out.push_str(&vals.join(","));
+        out.push(',');
+        out.push_str(&r.error);
+        out.push('\n');
+    }
+    out
+}
+
+fn read_rows(path: &Path) -> anyhow::Result<Vec<CaseRow>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines
+        .next()
+        .context("empty cases.csv")?
+        .split(',')
+        .collect();
+    if header[..COLUMNS.len()] != COLUMNS {
+        bail!("{}: not a sweep cases.csv (columns differ)", path.display());
+    }
+    let mut rows = Vec::new();
+    for (i, line) in lines.enumerate() {
+        let f: Vec<&str> = line.splitn(COLUMNS.len() + 1, ',').collect();
+        if f.len() != COLUMNS.len() + 1 {
+            bail!("{}: line {}: {} fields", path.display(), i + 2, f.len());
+        }
+        let mut v = BTreeMap::new();
+        for (k, s) in COLUMNS.iter().zip(&f) {
+            let x: f64 = s
+                .parse()
+                .with_context(|| format!("{}: line {}: column {k}", path.display(), i + 2))?;
+            v.insert(*k, x);
+        }
+        let error = f[COLUMNS.len()].to_string();
+        rows.push(CaseRow {
+            id: v["case_id"] as u64,
+            on_design: v["on_design"] == 1.0,
+            lost: v["contact_lost"] != 0.0 || v["contact_made"] != 1.0 || !error.is_empty(),
+            error,
+            values: v,
+        });
+    }
+    Ok(rows)
+}
+
+/// Summary, report and plots from the rows alone (so a merge equals the single run).
+fn write_outputs(
+    out: &Path,
+    rows: &[CaseRow],
+    seed: u64,
+    wall: f64,
+    label: &str,
+) -> anyhow::Result<bool> {
+    ensure_dir(out)?;
+    write_atomic(&out.join("cases.csv"), rows_csv(rows).as_bytes())?;
+    let on: Vec<&CaseRow> = rows.iter().filter(|r| r.on_design).collect();
+    let off: Vec<&CaseRow> = rows.iter().filter(|r| !r.on_design).collect();
+    let params = |r: &CaseRow| {
+        json!({"case_id": r.id, "zeta_f": r.values["zeta_f"], "omega_nf": r.values["omega_nf"], "k_d": r.values["k_d"], "k_e": r.values["k_e"],
+            "f_d": r.values["f_d"], "target_mass": r.values["target_mass"], "impact_ratio": r.values["impact_ratio"], "error": r.error})
+    };
+    let lost_on: Vec<&CaseRow> = on.iter().copied().filter(|r| r.lost).collect();
+    let fold = |it: &mut dyn Iterator<Item = f64>, max: bool| {
+        it.filter(|x| x.is_finite()).fold(
+            if max {
+                f64::NEG_INFINITY
+            } else {
+                f64::INFINITY
+            },
+            |a, b| if max { a.max(b) } else { a.min(b) },
+        )
+    };
+    let worst_ratio = fold(&mut on.iter().map(|r| r.values["undershoot_ratio"]), false);
+    let worst_dev = fold(
+        &mut on.iter().map(|r| r.values["undershoot_deviation"]),
+        true,
+    );
+    let worst_ss = fold(
+        &mut on.iter().map(|r| r.values["steady_state_deviation"]),
+        true,
+    );
+    // Off design: does the simulation agree with the analytic envelope?
+    let mut agree = 0usize;
+    let mut disagree = Vec::new();
+    for r in &off {
+        let predicted_kept = r.values["impact_ratio"] <= r.values["v_max_ratio"];
+        if predicted_kept == !r.lost {
+            agree += 1;
+        } else {
+            disagree.push(r.id);
+        }
+    }
+    let json = json!({
+        "schema_version": 1,
+        "label": label,
+        "cases": rows.len(),
+        "on_design_cases": on.len(),
+        "off_design_cases": off.len(),
+        "seed": seed,
+        "lost_contact_cases": rows.iter().filter(|r| r.lost).map(params).collect::<Vec<_>>(),
+        "lost_contact_on_design": lost_on.len(),
+        "worst_undershoot_ratio": worst_ratio,
+        "worst_undershoot_deviation": worst_dev,
+        "worst_steady_state_deviation": worst_ss,
+        "off_design": {"agree_with_envelope": agree, "disagree_case_ids": disagree},
+        "wall_time_s": wall,
+        "cases_per_minute": if wall > 0.0 { rows.len() as f64 / wall * 60.0 } else { 0.0 },
+    });
+    write_atomic(
+        &out.join("summary.json"),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
+    let mut md = format!("# Sweep report ({label})\n\n| figure | value |\n|---|---|\n");
+    md += &format!(
+        "| cases | {} ({} on design, {} off design) |\n| seed | {seed} |\n",
+        rows.len(),
+        on.len(),
+        off.len()
+    );
+    md += &format!(
+        "| on-design cases that lost contact | {} |\n",
+        lost_on.len()
+    );
+    md += &format!(
+        "| worst undershoot ratio (sim / eq. 57) | {worst_ratio:.6} |\n| worst undershoot deviation / e_ss | {worst_dev:.3e} |\n| worst steady-state deviation / e_ss | {worst_ss:.3e} |\n"
+    );
+    md += &format!(
+        "| off-design cases agreeing with the analytic envelope | {agree} of {} |\n| wall time | {wall:.1} s |\n",
+        off.len()
+    );
+    if !lost_on.is_empty() {
+        md += "\n## On-design cases that lost contact\n\n";
+        for r in &lost_on {
+            md += &format!(
+                "- case {}: `cargo xtask sweep --seed {seed} --replay {}` {}\n",
+                r.id, r.id, r.error
+            );
+        }
+    }
+    write_atomic(&out.join("report.md"), md.as_bytes())?;
+    let points: Vec<MapPoint> = rows
+        .iter()
+        .filter(|r| r.values["min_error_ratio"].is_finite() || r.lost)
+        .map(|r| MapPoint {
+            zeta_c: r.values["zeta_c"],
+            velocity_ratio: r.values["impact_ratio"],
+            min_error_ratio: if r.lost {
+                -1.0
+            } else {
+                r.values["min_error_ratio"]
+            },
+        })
+        .collect();
+    let boundary: Vec<(f64, f64)> = (1..200)
+        .filter_map(|i| {
+            let z = i as f64 / 200.0;
+            envelope_ratio_at(z).map(|v| (z, v.min(60.0)))
+        })
+        .collect();
+    plot_envelope_map(out, &points, &boundary)?;
+    let ratios: Vec<f64> = on
+        .iter()
+        .map(|r| r.values["undershoot_ratio"])
+        .filter(|v| v.is_finite())
+        .collect();
+    plot_histogram(
+        out,
+        "undershoot_ratio",
+        "First undershoot, simulation / eq. (57), on-design cases",
+        "e_u,sim / e_u,c",
+        &ratios,
+    )?;
+    Ok(lost_on.is_empty())
+}
+
+/// `v_max / v_d` as a function of zeta_c alone (the normalised response depends on nothing else).
+pub fn envelope_ratio_at(zeta_c: f64) -> Option<f64> {
+    let (k_d, k_e) = (1.0f64, 1e-9f64);
+    let zeta_f = zeta_c / (k_d / (k_d + k_e)).sqrt();
+    ImpedanceDesign::new(DesignParams {
+        zeta_f,
+        omega_nf: 1.0,
+        k_d,
+        k_e,
+        f_d: 1.0,
+    })
+    .ok()?
+    .envelope_ratio()
+}
+
+pub struct SweepArgs {
+    pub cases: u64,
+    pub seed: u64,
+    pub shard: (u64, u64),
+    pub out: PathBuf,
+    pub merge: Vec<PathBuf>,
+    pub replay: Option<u64>,
+}
+
+pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs> {
+    let mut a = SweepArgs {
+        cases: 5000,
+        seed: 1,
+        shard: (1, 1),
+        out: default_out,
+        merge: Vec::new(),
+        replay: None,
+    };
+    let mut i = 0;
+    let value = |i: usize| {
+        args.get(i + 1)
+            .cloned()
+            .with_context(|| format!("{} needs a value", args[i]))
+    };
+    while i < args.len() {
+        match args[i].as_str() {
+            "--cases" => a.cases = value(i)?.parse().context("--cases takes a whole number")?,
+            "--seed" => a.seed = value(i)?.parse().context("--seed takes a whole number")?,
+            "--out" => a.out = PathBuf::from(value(i)?),
+            "--replay" => a.replay = Some(value(i)?.parse().context("--replay takes a case id")?),
+            "--shard" => {
+                let v = value(i)?;
+                let (k, n) = v.split_once('/').context("--shard takes K/N")?;
+                let (k, n): (u64, u64) = (
+                    k.parse().context("--shard K")?,
+                    n.parse().context("--shard N")?,
+                );
+                if n == 0 || k == 0 || k > n {
+                    bail!("--shard {v}: need 1 <= K <= N");
+                }
+                a.shard = (k, n);
+            }
+            "--merge" => {
+                i += 1;
+                while i < args.len() && !args[i].starts_with("--") {
+                    a.merge.push(PathBuf::from(&args[i]));
+                    i += 1;
+                }
+                if a.merge.is_empty() {
+                    bail!("--merge needs at least one folder");
+                }
+                continue;
+            }
+            other => bail!(
+                "unknown sweep option '{other}' (--cases N --seed S --shard K/N --out DIR --merge DIR... --replay ID)"
+            ),
+        }
+        i += 2;
+    }
+    Ok(a)
+}
+
+pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
+    if let Some(id) = a.replay {
+        let p = draw_case(a.seed, id);
+        let mut s = p.case.scenario()?;
+        s.trace = TraceOptions {
+            interval: Some((s.duration / 4000.0).max(1e-4)),
+        };
+        let r = simulate(&s, |_| {})?;
+        let dir = a.out.join(format!("replay_{id}"));
+        write_run(&dir, &r.summary, &r.trace)?;
+        println!("case {id} (seed {}): {:?}", a.seed, p.case);
+        print!("{}", deorbit::output::summary_table(&r.summary));
+        println!("wrote {}", dir.display());
+        return Ok(!r.summary.contact_lost);
+    }
+    if !a.merge.is_empty() {
+        let mut rows = Vec::new();
+        let mut seed = None;
+        let mut wall = 0.0f64;
+        for dir in &a.merge {
+            rows.extend(read_rows(&dir.join("cases.csv"))?);
+            let s: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(dir.join("summary.json"))
+                    .with_context(|| format!("cannot read {}/summary.json", dir.display()))?,
+            )?;
+            let sd = s["seed"].as_u64().context("summary.json lacks seed")?;
+            if seed.is_some_and(|x| x != sd) {
+                bail!("{}: seed {sd} differs from the other shards", dir.display());
+            }
+            seed = Some(sd);
+            wall = wall.max(s["wall_time_s"].as_f64().unwrap_or(0.0));
+        }
+        rows.sort_by_key(|r| r.id);
+        rows.dedup_by_key(|r| r.id);
+        let ok = write_outputs(&a.out, &rows, seed.unwrap_or(0), wall, "merged")?;
+        println!(
+            "merged {} cases from {} shards into {}",
+            rows.len(),
+            a.merge.len(),
+            a.out.display()
+        );
+        return Ok(ok);
+    }
+    let (k, n) = a.shard;
+    let ids: Vec<u64> = (0..a.cases).filter(|id| id % n == k - 1).collect();
+    let bar = ProgressBar::new(ids.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("sweep [{bar:40}] {pos}/{len} cases ({per_sec}, eta {eta})")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    let start = Instant::now();
+    let mut rows: Vec<CaseRow> = ids
+        .par_iter()
+        .map(|&id| {
+            let row = run_case(&draw_case(a.seed, id));
+            bar.inc(1);
+            row
+        })
+        .collect();
+    bar.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    rows.sort_by_key(|r| r.id);
+    for r in rows.iter().filter(|r| r.lost && r.on_design) {
+        println!(
+            "LOST contact on design: case {} -> cargo xtask sweep --seed {} --replay {}",
+            r.id, a.seed, r.id
+        );
+    }
+    for r in rows.iter().filter(|r| r.lost && !r.on_design) {
+        println!(
+            "lost contact off design (v0/v_d = {:.2}, v_max/v_d = {:.2}): case {} -> cargo xtask sweep --seed {} --replay {}",
+            r.values["impact_ratio"], r.values["v_max_ratio"], r.id, a.seed, r.id
+        );
+    }
+    let ok = write_outputs(&a.out, &rows, a.seed, wall, &format!("shard {k}/{n}"))?;
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.out.join("summary.json"))?)?;
+    println!(
+        "{} cases in {wall:.1} s ({:.0} cases/min on {} threads): {} on design lost contact; worst undershoot ratio {:.6}, worst undershoot deviation {:.2e} e_ss, worst steady-state deviation {:.2e} e_ss; off design {} of {} agree with the envelope",
+        rows.len(),
+        s["cases_per_minute"].as_f64().unwrap_or(0.0),
+        rayon::current_num_threads(),
+        s["lost_contact_on_design"],
+        s["worst_undershoot_ratio"].as_f64().unwrap_or(f64::NAN),
+        s["worst_undershoot_deviation"].as_f64().unwrap_or(f64::NAN),
+        s["worst_steady_state_deviation"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        s["off_design"]["agree_with_envelope"],
+        s["off_design_cases"],
+    );
+    println!("wrote {}", a.out.display());
+    Ok(ok)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cases_depend_only_on_seed_and_id_and_respect_the_bounds() {
+        for id in 0..200 {
+            let a = draw_case(3, id);
+            let b = draw_case(3, id);
+            assert_eq!(format!("{:?}", a.case), format!("{:?}", b.case));
+            let d = a.case.design;
+            assert!(d.zeta_f > 0.0 && d.zeta_f <= 1.0 && d.zeta_f * d.omega_nf >= 0.05);
+            assert!(
+                (0.05..=5.0).contains(&d.omega_nf)
+                    && (1.0..=1e4).contains(&d.k_d)
+                    && (1.0..=1e6).contains(&d.k_e)
+            );
+            let e_ss = d.f_d / (d.k_d + d.k_e);
+            assert!((1e-7..=1e-2).contains(&e_ss));
+            assert!((10.0..=1000.0).contains(&a.case.target_mass));
+            assert_eq!(a.on_design, a.case.impact_ratio == 1.0);
+        }
+        assert_ne!(
+            format!("{:?}", draw_case(3, 1).case),
+            format!("{:?}", draw_case(4, 1).case)
+        );
+    }
+
+    #[test]
+    fn merged_shards_equal_the_single_run() {
+        let base = std::env::temp_dir().join(format!("deorbit_sweep_test_{}", std::process::id()));
+        let dir = |n: &str| base.join(n);
+        let args = |out: PathBuf, shard: (u64, u64)| SweepArgs {
+            cases: 12,
+            seed: 5,
+            shard,
+            out,
+            merge: Vec::new(),
+            replay: None,
+        };
+        assert!(run(&args(dir("single"), (1, 1))).unwrap());
+        assert!(run(&args(dir("s1"), (1, 2))).unwrap());
+        assert!(run(&args(dir("s2"), (2, 2))).unwrap());
+        let merge = SweepArgs {
+            merge: vec![dir("s2"), dir("s1")],
+            ..args(dir("merged"), (1, 1))
+        };
+        assert!(run(&merge).unwrap());
+        let single = std::fs::read_to_string(dir("single").join("cases.csv")).unwrap();
+        let merged = std::fs::read_to_string(dir("merged").join("cases.csv")).unwrap();
+        assert_eq!(single, merged);
+        let strip = |p: PathBuf| {
+            let mut v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+            for k in ["wall_time_s", "cases_per_minute", "label"] {
+                v.as_object_mut().unwrap().remove(k);
+            }
+            v
+        };
+        assert_eq!(
+            strip(dir("single").join("summary.json")),
+            strip(dir("merged").join("summary.json"))
+        );
+        let _ = std::fs::remove_dir_all(&base);
+    }
+
+    #[test]
+    fn envelope_ratio_depends_on_zeta_c_only() {
+        let paper = ImpedanceDesign::new(DesignParams::default()).unwrap();
+        let r = envelope_ratio_at(paper.zeta_c).unwrap();
+        assert!((r - paper.envelope_ratio().unwrap()).abs() < 1e-9 * r);
+    }
+}
