@@ -16,6 +16,7 @@
 //! - target mass log-uniform in [10, 1000] kg; contact normal within +-20 deg of +x; target within
 //!   +-0.2 m of (2.5, 2.5) m.
 //! - Blend parameters `a = a2 = 1e-6 F_ss` (`BlendParams::for_design`).
+//!
 //! Three cases in four are on design (`v0 = v_d`); every fourth is off design, with `v0 / v_d`
 //! log-uniform in [0.1, 30], to map the envelope.
 
@@ -314,7 +315,7 @@ fn write_outputs(
     let mut disagree = Vec::new();
     for r in &off {
         let predicted_kept = r.values["impact_ratio"] <= r.values["v_max_ratio"];
-        if predicted_kept == !r.lost {
+        if predicted_kept != r.lost {
             agree += 1;
         } else {
             disagree.push(r.id);
