@@ -45,6 +45,7 @@ fn draw_panels<DB: DrawingBackend>(
     title: &str,
     t: &[f64],
     panels: &[Panel<'_>],
+    x_label: &str,
 ) -> Result<(), String> {
     area.fill(&WHITE).map_err(|e| e.to_string())?;
     let area = area
@@ -96,7 +97,7 @@ fn draw_panels<DB: DrawingBackend>(
             .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
-            .x_desc("t (s)")
+            .x_desc(x_label)
             .y_desc(panel.y_label)
             .y_label_formatter(&|v| {
                 if v.abs() <= zero {
@@ -150,8 +151,8 @@ fn figure(
         dir,
         stem,
         size,
-        &|a| draw_panels(a, title, t, panels),
-        &|a| draw_panels(a, title, t, panels),
+        &|a| draw_panels(a, title, t, panels, "t (s)"),
+        &|a| draw_panels(a, title, t, panels, "t (s)"),
     )
 }
 
@@ -546,4 +547,27 @@ fn both_dyn(
         out.push(path);
     }
     Ok(out)
+}
+
+/// Contact-retention rate against a disturbance (`<stem>.svg/png`): one line per series.
+pub fn plot_retention(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    x_label: &str,
+    x: &[f64],
+    series: &[(String, Vec<f64>)],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let panels = [Panel {
+        title: "contact-retention rate".into(),
+        y_label: "fraction of cases keeping contact",
+        series: series.to_vec(),
+    }];
+    both_dyn(
+        dir,
+        stem,
+        (900, 500),
+        &|a| draw_panels(a, title, x, &panels, x_label),
+        &|a| draw_panels(a, title, x, &panels, x_label),
+    )
 }

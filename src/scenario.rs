@@ -311,6 +311,9 @@ pub struct ControllerFile {
     /// Measurement noise.
     #[serde(default)]
     pub noise: NoiseFile,
+    /// Force deadband of the blends (N).
+    #[serde(default)]
+    pub force_deadband: Option<f64>,
 }
 
 /// Integration and output.
@@ -624,6 +627,7 @@ impl ScenarioFile {
             },
             blend,
             derivatives,
+            force_deadband: cf.force_deadband.unwrap_or(0.0),
         };
         let s = &self.simulation;
         let integrator = match s.integrator.as_deref() {
@@ -684,6 +688,7 @@ impl ScenarioFile {
             duration: s.duration,
             trace,
             steady_state: None,
+            limits: deorbit_sim::RunLimits::default(),
         };
         deorbit_sim::validate(&scenario).map_err(|e| invalid("scenario", e.to_string()))?;
         deorbit_sim::controller_for(&scenario).map_err(|e| invalid("scenario", e.to_string()))?;

@@ -5,6 +5,7 @@
 //! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR...] [--replay ID]`: the
 //!   full-simulation property sweep (see `sweep.rs`).
 
+mod campaign;
 mod sweep;
 
 use std::path::PathBuf;

@@ -426,6 +426,7 @@ pub struct SweepArgs {
     pub out: PathBuf,
     pub merge: Vec<PathBuf>,
     pub replay: Option<u64>,
+    pub campaign: Option<String>,
 }
 
 pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs> {
@@ -436,7 +437,9 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
         out: default_out,
         merge: Vec::new(),
         replay: None,
+        campaign: None,
     };
+    let mut cases_given = false;
     let mut i = 0;
     let value = |i: usize| {
         args.get(i + 1)
@@ -445,7 +448,11 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
     };
     while i < args.len() {
         match args[i].as_str() {
-            "--cases" => a.cases = value(i)?.parse().context("--cases takes a whole number")?,
+            "--cases" => {
+                a.cases = value(i)?.parse().context("--cases takes a whole number")?;
+                cases_given = true;
+            }
+            "--campaign" => a.campaign = Some(value(i)?),
             "--seed" => a.seed = value(i)?.parse().context("--seed takes a whole number")?,
             "--out" => a.out = PathBuf::from(value(i)?),
             "--replay" => a.replay = Some(value(i)?.parse().context("--replay takes a case id")?),
@@ -478,10 +485,23 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
         }
         i += 2;
     }
+    if a.campaign.is_some() && !cases_given {
+        a.cases = 24;
+    }
     Ok(a)
 }
 
 pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
+    if let Some(name) = &a.campaign {
+        if name == "all" {
+            let mut ok = true;
+            for n in crate::campaign::CAMPAIGNS {
+                ok &= crate::campaign::run(n, a.cases, a.seed, &a.out)?;
+            }
+            return Ok(ok);
+        }
+        return crate::campaign::run(name, a.cases, a.seed, &a.out);
+    }
     if let Some(id) = a.replay {
         let p = draw_case(a.seed, id);
         let mut s = p.case.scenario()?;
@@ -616,6 +636,7 @@ mod tests {
             out,
             merge: Vec::new(),
             replay: None,
+            campaign: None,
         };
         assert!(run(&args(dir("single"), (1, 1))).unwrap());
         assert!(run(&args(dir("s1"), (1, 2))).unwrap());

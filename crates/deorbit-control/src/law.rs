@@ -117,6 +117,10 @@ pub struct ControllerConfig {
     pub plan: ApproachPlan,
     /// Task space.
     pub space: TaskSpace,
+    /// Force-sensor deadband (N) for the blends (44)-(45): they see `max(|F_ext| - deadband, 0)`.
+    /// 0 (default) is the paper's law. A deadband of a few noise standard deviations keeps sensor
+    /// noise from moving `x_d` in free space; it is continuous, so nothing switches.
+    pub force_deadband: f64,
 }
 
 /// The controller's inputs at one instant: its sensors.
@@ -209,6 +213,13 @@ impl ImpedanceController {
                 name: "target mass estimate",
                 value: config.target_mass_estimate,
                 reason: "must be positive and finite",
+            });
+        }
+        if !(config.force_deadband.is_finite() && config.force_deadband >= 0.0) {
+            return Err(ControlError::InvalidParameter {
+                name: "force deadband",
+                value: config.force_deadband,
+                reason: "must be finite and non-negative",
             });
         }
         for (name, v) in [("blend a", config.blend.a), ("blend a2", config.blend.a2)] {
@@ -364,7 +375,7 @@ impl ImpedanceController {
         }
         // Blend.
         let cfg = &self.config;
-        let fmag = m.f_ext.norm();
+        let fmag = (m.f_ext.norm() - cfg.force_deadband).max(0.0);
         let target_acc = m
             .target_acceleration
             .unwrap_or(m.f_ext / cfg.target_mass_estimate);

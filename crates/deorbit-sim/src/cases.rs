@@ -122,6 +122,7 @@ impl PlanarCase {
             },
             duration,
             trace: TraceOptions { interval: None },
+            limits: crate::RunLimits::default(),
             steady_state: Some(SteadyStateOptions {
                 max_settle_periods: self.settle_periods,
                 periods: self.average_periods,

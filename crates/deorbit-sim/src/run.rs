@@ -275,6 +275,7 @@ pub fn controller_for(
             .blend
             .unwrap_or(deorbit_control::BlendParams::for_design(&design)),
         derivatives: scenario.controller.derivatives,
+        force_deadband: scenario.controller.force_deadband,
         limits: scenario.controller.limits,
         target_mass_estimate: scenario
             .controller
@@ -868,6 +869,15 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
             });
         }
         progress(t);
+        if scenario.limits.stop_at_first_loss && !losses.is_empty() {
+            break;
+        }
+        if scenario.limits.max_steps.is_some_and(|m| steps >= m) {
+            return Err(SimError::Diverged {
+                time: t,
+                what: format!("step budget of {steps} steps exhausted"),
+            });
+        }
     }
     let steady = (ss_n > 0).then(|| (ss_sum_e / ss_n as f64, ss_sum_f / ss_n as f64));
     let v = plant.start.target.velocity;

@@ -59,6 +59,8 @@ pub struct ControllerOptions {
     pub blend: Option<BlendParams>,
     /// Blend-derivative handling.
     pub derivatives: BlendDerivatives,
+    /// Force deadband of the blends (N), see `ControllerConfig::force_deadband`.
+    pub force_deadband: f64,
 }
 
 impl Default for ControllerOptions {
@@ -72,6 +74,7 @@ impl Default for ControllerOptions {
             limits: ActuatorLimits::default(),
             blend: None,
             derivatives: BlendDerivatives::Frozen,
+            force_deadband: 0.0,
         }
     }
 }
@@ -134,6 +137,19 @@ pub struct Scenario {
     /// Steady-state window; `None`: DESIGN.md's (whole periods from onset + 5/(zeta_c omega_nc)
     /// to the end of the run).
     pub steady_state: Option<SteadyStateOptions>,
+    /// Run limits (defaults: run to the end).
+    pub limits: RunLimits,
+}
+
+/// Limits that end a run early: for campaigns, where the outcome is known at the first loss and a
+/// chattering contact would otherwise cost millions of steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunLimits {
+    /// End the run at the first contact loss.
+    pub stop_at_first_loss: bool,
+    /// Largest number of accepted steps (`None`: unlimited); beyond it the run is
+    /// `SimError::Diverged`.
+    pub max_steps: Option<usize>,
 }
 
 /// A steady-state window for short runs (sweeps): settle for `min(5 / (zeta_c omega_nc),
@@ -207,6 +223,7 @@ impl Scenario {
                 interval: Some(0.01),
             },
             steady_state: None,
+            limits: RunLimits::default(),
         })
     }
 }

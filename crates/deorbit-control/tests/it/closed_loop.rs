@@ -52,6 +52,7 @@ fn check(
         contact_frame,
         plan,
         space,
+        force_deadband: 0.0,
     };
     let mut ctl = ImpedanceController::new(config, model.clone(), ee.clone()).unwrap();
     let mut dy = DynamicsWorkspace::new(&model);

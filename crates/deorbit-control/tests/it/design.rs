@@ -116,6 +116,7 @@ fn controller_configuration_errors() {
         )
         .unwrap(),
         space: TaskSpace::Planar,
+        force_deadband: 0.0,
     };
     assert!(ImpedanceController::new(good.clone(), model.clone(), ee.clone()).is_ok());
     let wrong_dim = ControllerConfig {

@@ -127,3 +127,33 @@ fn a_drifting_target_is_met_at_v_d_relative_to_it() {
     assert!(!r.contact_lost);
     assert!((v - d.v_d).abs() < 1e-2 * d.v_d);
 }
+
+#[test]
+fn a_force_deadband_is_the_remedy_for_sensor_noise() {
+    // Noise at 1e-5 of (F_d, e_ss, v_d): sigma_F = 1e-6 N is ten times the blend parameter a2, so
+    // in free space the blend moves x_d by a sizeable fraction of the remaining approach.
+    let noisy = |deadband: f64| {
+        let mut s = Scenario::paper_planar().unwrap();
+        s.trace = TraceOptions { interval: None };
+        s.duration = 106.0;
+        s.limits.stop_at_first_loss = true;
+        s.controller.period = Some(1e-3);
+        s.controller.noise = NoiseOptions {
+            force: 1e-6,
+            position: 1e-10,
+            velocity: 6e-11,
+            seed: 3,
+            ..NoiseOptions::default()
+        };
+        s.controller.force_deadband = deadband;
+        simulate(&s, |_| {}).unwrap().summary
+    };
+    let without = noisy(0.0);
+    let with = noisy(6e-6);
+    println!(
+        "noise 1e-5: without deadband lost = {}, with a 6 sigma deadband lost = {} (min error {:?}, impact {:?})",
+        without.contact_lost, with.contact_lost, with.min_contact_error, with.impact_velocity
+    );
+    assert!(without.contact_lost);
+    assert!(!with.contact_lost && with.contact_made);
+}

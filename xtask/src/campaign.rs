@@ -1,0 +1,377 @@
+//! `cargo xtask sweep --campaign <name>`: robustness campaigns (issue 9). Each disturbance is
+//! applied to the paper's planar example (the full 130 s scenario) and to a set of random
+//! on-design cases of the property sweep; the contact-retention rate is reported per level.
+//!
+//! - `delay`: measurement delay 0-100 ms at control periods of 1 ms and 10 ms (zero-order hold);
+//! - `mass`: target-mass estimate m_t_hat / m_t from 0.5 to 2 (the x_d,c acceleration term);
+//! - `model`: +-(0..20)% errors on every body mass and inertia of the controller's model (signs
+//!   drawn per body from the seed);
+//! - `noise`: white noise with standard deviation `level * F_d` on the force, `level * e_ss` on
+//!   the end-effector position and `level * v_d` on its velocity (1 ms sampling);
+//! - `saturation`: joint, thruster and wheel limits at a fraction of each run's unlimited peaks;
+//! - `velocity`: impact velocity v0 / v_d from 0.1 to 30, against the analytic envelope.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::bail;
+use deorbit::control::ImpedanceDesign;
+use deorbit::kinematics::RigidInertia;
+use deorbit::output::{ensure_dir, write_atomic};
+use deorbit::plot::plot_retention;
+use deorbit::sim::{NoiseOptions, RunLimits, Scenario, Summary, TraceOptions, simulate};
+use rayon::prelude::*;
+use serde_json::json;
+
+use crate::sweep::draw_case;
+
+/// The campaigns.
+pub const CAMPAIGNS: [&str; 6] = ["delay", "mass", "model", "noise", "saturation", "velocity"];
+
+struct Series {
+    label: String,
+    unit: &'static str,
+    levels: Vec<f64>,
+    /// Index of the undisturbed (or design) level.
+    nominal: usize,
+}
+
+fn series(name: &str) -> Vec<Series> {
+    match name {
+        "delay" => vec![
+            Series {
+                label: "delay at 1 ms period".into(),
+                unit: "s",
+                levels: vec![0.0, 0.005, 0.01, 0.02, 0.05, 0.1],
+                nominal: 0,
+            },
+            Series {
+                label: "delay at 10 ms period".into(),
+                unit: "s",
+                levels: vec![0.0, 0.01, 0.02, 0.05, 0.1],
+                nominal: 0,
+            },
+        ],
+        "mass" => vec![Series {
+            label: "m_t_hat / m_t".into(),
+            unit: "",
+            levels: vec![0.5, 0.67, 0.8, 0.9, 1.0, 1.1, 1.25, 1.5, 2.0],
+            nominal: 4,
+        }],
+        "model" => vec![Series {
+            label: "model error".into(),
+            unit: "fraction",
+            levels: vec![0.0, 0.05, 0.1, 0.15, 0.2],
+            nominal: 0,
+        }],
+        "noise" => vec![Series {
+            label: "noise level".into(),
+            unit: "x (F_d, e_ss, v_d)",
+            levels: vec![0.0, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3],
+            nominal: 0,
+        }],
+        "saturation" => vec![Series {
+            label: "limit / unlimited peak".into(),
+            unit: "",
+            levels: vec![0.25, 0.5, 0.75, 0.9, 1.0, 1.5],
+            nominal: 5,
+        }],
+        "velocity" => vec![Series {
+            label: "v0 / v_d".into(),
+            unit: "",
+            levels: vec![0.1, 0.3, 1.0, 3.0, 5.0, 10.0, 14.0, 15.5, 20.0, 30.0],
+            nominal: 2,
+        }],
+        _ => Vec::new(),
+    }
+}
+
+/// Applies level `x` of series `k` of campaign `name` to `s`; `peaks` are the unlimited run's.
+fn apply(
+    name: &str,
+    k: usize,
+    x: f64,
+    s: &mut Scenario,
+    id: u64,
+    seed: u64,
+    peaks: Option<&Summary>,
+) -> anyhow::Result<()> {
+    let d = ImpedanceDesign::new(s.design)?;
+    match name {
+        "delay" => {
+            let tc = if k == 0 { 1e-3 } else { 1e-2 };
+            s.controller.period = Some(tc);
+            s.controller.delay_periods = (x / tc).round() as usize;
+        }
+        "mass" => s.controller.target_mass_estimate = Some(x * s.target.mass),
+        "model" => {
+            let mut state = seed ^ id.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xA5A5;
+            let mut sign = move || {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                if state >> 63 == 1 { 1.0 } else { -1.0 }
+            };
+            let model = s.chaser.with_inertias(|_, b| {
+                RigidInertia::new(
+                    b.mass * (1.0 + x * sign()),
+                    b.com,
+                    b.inertia * (1.0 + x * sign()),
+                )
+            })?;
+            s.controller.model = Some(model);
+        }
+        "noise" => {
+            s.controller.period = Some(1e-3);
+            s.controller.noise = NoiseOptions {
+                force: x * s.design.f_d,
+                position: x * d.e_ss,
+                velocity: x * d.v_d,
+                seed: seed ^ id,
+                ..NoiseOptions::default()
+            };
+        }
+        "saturation" => {
+            let p = peaks.expect("saturation needs the unlimited peaks");
+            let tau = p.peak_joint_torques.iter().copied().fold(0.0, f64::max);
+            let f = p.peak_base_force.iter().copied().fold(0.0, f64::max);
+            let n = p.peak_base_torque.iter().copied().fold(0.0, f64::max);
+            s.controller.limits.joint_torque = Some(x * tau);
+            s.controller.limits.base_force = Some(x * f);
+            s.controller.limits.base_torque = Some(x * n);
+        }
+        "velocity" => s.trajectory.impact_velocity = Some(x * d.v_d),
+        other => bail!("unknown campaign '{other}'"),
+    }
+    Ok(())
+}
+
+fn kept(r: &anyhow::Result<Summary>) -> bool {
+    matches!(r, Ok(s) if s.contact_made && !s.contact_lost)
+}
+
+fn run_one(
+    name: &str,
+    k: usize,
+    x: f64,
+    base: &Scenario,
+    id: u64,
+    seed: u64,
+) -> anyhow::Result<Summary> {
+    let mut s = base.clone();
+    s.trace = TraceOptions { interval: None };
+    s.limits = RunLimits {
+        stop_at_first_loss: true,
+        max_steps: Some(300_000),
+    };
+    let peaks = if name == "saturation" {
+        Some(simulate(&s, |_| {})?.summary)
+    } else {
+        None
+    };
+    apply(name, k, x, &mut s, id, seed, peaks.as_ref())?;
+    Ok(simulate(&s, |_| {})?.summary)
+}
+
+/// Runs campaign `name` with `cases` random designs per level; writes `out/<name>/`.
+pub fn run(name: &str, cases: u64, seed: u64, out: &Path) -> anyhow::Result<bool> {
+    let all = series(name);
+    if all.is_empty() {
+        bail!(
+            "unknown campaign '{name}' (one of {})",
+            CAMPAIGNS.join(", ")
+        );
+    }
+    let start = Instant::now();
+    let paper = deorbit::scenario::paper_planar()?;
+    let random: Vec<(u64, Scenario)> = (0..)
+        .map(|i| draw_case(seed, i))
+        .filter(|c| c.on_design)
+        .take(cases as usize)
+        .map(|c| Ok((c.id, c.case.scenario()?)))
+        .collect::<anyhow::Result<_>>()?;
+    let mut jobs = Vec::new();
+    for (k, ser) in all.iter().enumerate() {
+        for (j, &x) in ser.levels.iter().enumerate() {
+            jobs.push((k, j, x, None));
+            for (id, _) in &random {
+                jobs.push((k, j, x, Some(*id)));
+            }
+        }
+    }
+    println!(
+        "campaign {name}: {} runs ({} levels x (paper + {} random designs))",
+        jobs.len(),
+        all.iter().map(|s| s.levels.len()).sum::<usize>(),
+        random.len()
+    );
+    let results: Vec<(usize, usize, Option<u64>, anyhow::Result<Summary>)> = jobs
+        .par_iter()
+        .map(|&(k, j, x, id)| {
+            let base = match id {
+                None => &paper,
+                Some(i) => &random.iter().find(|(r, _)| *r == i).expect("drawn").1,
+            };
+            (
+                k,
+                j,
+                id,
+                run_one(name, k, x, base, id.unwrap_or(u64::MAX), seed),
+            )
+        })
+        .collect();
+    let dir = out.join(name);
+    ensure_dir(&dir)?;
+    let mut levels_json = Vec::new();
+    let mut plot_series = Vec::new();
+    let mut largest = Vec::new();
+    for (k, ser) in all.iter().enumerate() {
+        let mut rates = Vec::new();
+        let mut paper_rates = Vec::new();
+        for (j, &x) in ser.levels.iter().enumerate() {
+            let here: Vec<&(usize, usize, Option<u64>, anyhow::Result<Summary>)> =
+                results.iter().filter(|r| r.0 == k && r.1 == j).collect();
+            let p = here.iter().find(|r| r.2.is_none()).expect("paper run");
+            let rnd: Vec<_> = here.iter().filter(|r| r.2.is_some()).collect();
+            let kept_n = rnd.iter().filter(|r| kept(&r.3)).count();
+            let rate = if rnd.is_empty() {
+                f64::NAN
+            } else {
+                kept_n as f64 / rnd.len() as f64
+            };
+            rates.push(rate);
+            let pk = kept(&p.3);
+            paper_rates.push(if pk { 1.0 } else { 0.0 });
+            let ps = p.3.as_ref().ok();
+            levels_json.push(json!({
+                "series": ser.label,
+                "level": x,
+                "paper": {
+                    "kept": pk,
+                    "error": p.3.as_ref().err().map(|e| format!("{e:#}")),
+                    "min_contact_error": ps.and_then(|s| s.min_contact_error),
+                    "first_undershoot": ps.and_then(|s| s.first_undershoot.map(|u| u.0)),
+                    "impact_velocity": ps.and_then(|s| s.impact_velocity),
+                    "contact_losses": ps.map(|s| s.contact_losses),
+                },
+                "random": {"cases": rnd.len(), "kept": kept_n, "retention_rate": rate},
+            }));
+            println!(
+                "  {:<28} {:>10.3e} {:<18} paper: {:<5} random: {}/{} kept",
+                ser.label,
+                x,
+                ser.unit,
+                if pk { "kept" } else { "LOST" },
+                kept_n,
+                rnd.len()
+            );
+        }
+        // The contiguous range of levels around the nominal one that keep contact on the paper example.
+        let (mut lo, mut hi) = (ser.nominal, ser.nominal);
+        let ok = |j: usize| paper_rates[j] == 1.0;
+        let range = if ok(ser.nominal) {
+            while lo > 0 && ok(lo - 1) {
+                lo -= 1;
+            }
+            while hi + 1 < ser.levels.len() && ok(hi + 1) {
+                hi += 1;
+            }
+            Some([ser.levels[lo], ser.levels[hi]])
+        } else {
+            None
+        };
+        largest.push(json!({"series": ser.label, "unit": ser.unit, "tolerated_range_on_paper_example": range,
+            "first_failing_levels": [lo.checked_sub(1).map(|j| ser.levels[j]), ser.levels.get(hi + 1).copied()]}));
+        plot_series.push((format!("{} (random designs)", ser.label), rates));
+        plot_series.push((format!("{} (paper example)", ser.label), paper_rates));
+    }
+    let json = json!({
+        "schema_version": 1,
+        "campaign": name,
+        "seed": seed,
+        "random_designs_per_level": random.len(),
+        "largest_tolerated": largest,
+        "levels": levels_json,
+        "wall_time_s": start.elapsed().as_secs_f64(),
+    });
+    write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
+    let x = &all[0].levels;
+    let series_for_plot: Vec<(String, Vec<f64>)> = if all.len() == 1 {
+        plot_series
+    } else {
+        // Several series share the plot only when they share levels; else plot the first.
+        plot_series.into_iter().take(2).collect()
+    };
+    plot_retention(
+        &dir,
+        "retention",
+        &format!("Robustness: {name}"),
+        &format!("{} ({})", all[0].label, all[0].unit),
+        x,
+        &series_for_plot,
+    )?;
+    for l in &largest {
+        println!(
+            "  tolerated on the paper example ({}): {} (first failing levels {})",
+            l["series"], l["tolerated_range_on_paper_example"], l["first_failing_levels"]
+        );
+    }
+    println!(
+        "wrote {} in {:.1} s",
+        dir.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_campaign_has_levels_with_a_nominal_one() {
+        for name in CAMPAIGNS {
+            let s = series(name);
+            assert!(!s.is_empty(), "{name}");
+            for ser in &s {
+                assert!(ser.nominal < ser.levels.len());
+                assert!(
+                    ser.levels.windows(2).all(|w| w[0] < w[1]),
+                    "{name}: levels ascend"
+                );
+            }
+        }
+        assert!(series("nope").is_empty());
+    }
+
+    #[test]
+    fn disturbances_reach_the_scenario() {
+        let paper = deorbit::scenario::paper_planar().unwrap();
+        let mut s = paper.clone();
+        apply("delay", 1, 0.05, &mut s, 0, 1, None).unwrap();
+        assert_eq!(
+            (s.controller.period, s.controller.delay_periods),
+            (Some(1e-2), 5)
+        );
+        let mut s = paper.clone();
+        apply("mass", 0, 2.0, &mut s, 0, 1, None).unwrap();
+        assert_eq!(s.controller.target_mass_estimate, Some(200.0));
+        let mut s = paper.clone();
+        apply("model", 0, 0.2, &mut s, 3, 1, None).unwrap();
+        let m = s.controller.model.as_ref().unwrap();
+        for (a, b) in m.bodies().iter().zip(paper.chaser.bodies()) {
+            let r = a.inertia.mass / b.inertia.mass;
+            assert!((r - 1.2).abs() < 1e-12 || (r - 0.8).abs() < 1e-12, "{r}");
+        }
+        let mut s = paper.clone();
+        apply("velocity", 0, 3.0, &mut s, 0, 1, None).unwrap();
+        let d = ImpedanceDesign::new(paper.design).unwrap();
+        assert!((s.trajectory.impact_velocity.unwrap() - 3.0 * d.v_d).abs() < 1e-18);
+        // The velocity campaign's edges on the paper example: 14 v_d keeps contact, 15.5 v_d loses it.
+        assert!(kept(&run_one("velocity", 0, 14.0, &paper, 0, 1)));
+        assert!(!kept(&run_one("velocity", 0, 15.5, &paper, 0, 1)));
+    }
+}
