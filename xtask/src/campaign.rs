@@ -309,7 +309,11 @@ pub fn run(name: &str, cases: u64, seed: u64, out: &Path) -> anyhow::Result<bool
         &dir,
         "retention",
         &format!("Robustness: {name}"),
-        &format!("{} ({})", all[0].label, all[0].unit),
+        &if all[0].unit.is_empty() {
+            all[0].label.clone()
+        } else {
+            format!("{} ({})", all[0].label, all[0].unit)
+        },
         x,
         &series_for_plot,
     )?;
