@@ -45,3 +45,16 @@ fn every_example_file_builds() {
         }
     }
 }
+
+#[test]
+fn ur5_spatial_example_keeps_contact_and_matches_the_theory() {
+    let mut s = deorbit::scenario::load(std::path::Path::new("examples/ur5_spatial.toml")).unwrap();
+    s.trace = TraceOptions { interval: None };
+    let r = simulate(&s, |_| {}).unwrap().summary;
+    let d = r.design;
+    assert!(r.contact_made && !r.contact_lost);
+    assert!((r.impact_velocity.unwrap() - d.v_d).abs() < 1e-3 * d.v_d);
+    assert!((r.first_undershoot.unwrap().0 - d.undershoot().unwrap().0).abs() < 0.01 * d.e_ss);
+    assert!((r.steady_state_error.unwrap() - d.e_ss).abs() < 0.01 * d.e_ss);
+    assert!(r.max_w_condition < 1e4, "{}", r.max_w_condition);
+}
