@@ -314,6 +314,26 @@ pub struct ControllerFile {
     /// Force deadband of the blends (N).
     #[serde(default)]
     pub force_deadband: Option<f64>,
+    /// Null-space posture control for long pushes.
+    #[serde(default)]
+    pub posture: Option<PostureFile>,
+}
+
+/// Null-space posture control (`[controller.posture]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PostureFile {
+    /// Joint positions to hold (rad); default the initial joints.
+    #[serde(default)]
+    pub joint_reference: Option<Vec<f64>>,
+    /// Joint stiffness (N m/rad).
+    pub joint_stiffness: f64,
+    /// Joint damping (N m s/rad).
+    pub joint_damping: f64,
+    /// Base CoM velocity damping toward the target's velocity (N s/m).
+    pub base_velocity_damping: f64,
+    /// Base angular-velocity damping (N m s/rad).
+    pub base_angular_damping: f64,
 }
 
 /// Integration and output.
@@ -628,6 +648,16 @@ impl ScenarioFile {
             blend,
             derivatives,
             force_deadband: cf.force_deadband.unwrap_or(0.0),
+            posture: cf
+                .posture
+                .as_ref()
+                .map(|p| deorbit_control::PostureControl {
+                    joint_reference: p.joint_reference.clone().unwrap_or_default(),
+                    joint_stiffness: p.joint_stiffness,
+                    joint_damping: p.joint_damping,
+                    base_velocity_damping: p.base_velocity_damping,
+                    base_angular_damping: p.base_angular_damping,
+                }),
         };
         let s = &self.simulation;
         let integrator = match s.integrator.as_deref() {

@@ -95,6 +95,24 @@ pub struct ActuatorLimits {
     pub base_torque: Option<f64>,
 }
 
+/// Null-space posture control for long pushes: a generalized force `Q_0` (joint posture PD, base
+/// following the target's velocity, base attitude-rate damping) projected through the dynamically
+/// consistent null space of the task Jacobian, `Q_act += (I - J^T Lambda J H^-1) Q_0`, so the base
+/// follows the target and the arm keeps its posture without changing the task-space impedance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PostureControl {
+    /// Joint positions to hold (N).
+    pub joint_reference: Vec<f64>,
+    /// Joint stiffness (N m/rad).
+    pub joint_stiffness: f64,
+    /// Joint damping (N m s/rad).
+    pub joint_damping: f64,
+    /// Damping of the base CoM velocity relative to the target's velocity (N s/m).
+    pub base_velocity_damping: f64,
+    /// Damping of the base angular velocity (N m s/rad).
+    pub base_angular_damping: f64,
+}
+
 /// Everything the controller is configured with (its own model is passed to
 /// [`ImpedanceController::new`]).
 #[derive(Clone, Debug, PartialEq)]
@@ -117,6 +135,8 @@ pub struct ControllerConfig {
     pub plan: ApproachPlan,
     /// Task space.
     pub space: TaskSpace,
+    /// Null-space posture control (`None`: the paper's law, `Q_act = J_v^T F_act`).
+    pub posture: Option<PostureControl>,
     /// Force-sensor deadband (N) for the blends (44)-(45): they see `max(|F_ext| - deadband, 0)`.
     /// 0 (default) is the paper's law. A deadband of a few noise standard deviations keeps sensor
     /// noise from moving `x_d` in free space; it is continuous, so nothing switches.
@@ -186,6 +206,7 @@ pub struct ImpedanceController {
     dynamics: DynamicsWorkspace,
     opspace: OperationalSpace,
     hinv_c: Vec<f64>,
+    posture_force: Vec<f64>,
     plan_x: [f64; 6],
     plan_v: [f64; 6],
     plan_a: [f64; 6],
@@ -246,6 +267,7 @@ impl ImpedanceController {
             dynamics: DynamicsWorkspace::new(&model),
             opspace: OperationalSpace::new(&model, config.space),
             hinv_c: vec![0.0; nv],
+            posture_force: vec![0.0; nv],
             plan_x: [0.0; 6],
             plan_v: [0.0; 6],
             plan_a: [0.0; 6],
@@ -423,6 +445,38 @@ impl ImpedanceController {
             }
             q_act[c] = s;
         }
+        if let Some(p) = &cfg.posture {
+            // Q_0, then Q_act += Q_0 - J^T Lambda (J H^-1 Q_0).
+            let model = &self.model;
+            let nb = model.root().base_dofs();
+            let nbq = model.root().base_coords();
+            let q0 = &mut self.posture_force;
+            q0.fill(0.0);
+            let lin = if nb == 6 { 3 } else { nb.min(2) };
+            for k in 0..lin {
+                q0[k] = p.base_velocity_damping * (m.target_velocity[k] - m.u[k]);
+            }
+            for k in lin..nb {
+                q0[k] = -p.base_angular_damping * m.u[k];
+            }
+            for j in 0..model.num_joints() {
+                let r = p.joint_reference.get(j).copied().unwrap_or(m.q[nbq + j]);
+                q0[nb + j] = p.joint_stiffness * (r - m.q[nbq + j]) - p.joint_damping * m.u[nb + j];
+            }
+            let mut y = Vector6::zeros();
+            for a in 0..dim {
+                y[a] = (0..nv).map(|c| self.opspace.hinv_jt[(c, a)] * q0[c]).sum();
+            }
+            self.opspace.apply_lambda(&mut y);
+            let os = &self.opspace;
+            for c in 0..nv {
+                let mut s = q0[c];
+                for (a, &ra) in rows.iter().enumerate() {
+                    s -= os.jv[(ra, c)] * y[a];
+                }
+                q_act[c] += s;
+            }
+        }
         let saturated = saturate(&self.model, &cfg.limits, q_act);
         self.out.f_act = f_act;
         self.out.error = e;
@@ -433,7 +487,7 @@ impl ImpedanceController {
         self.out.f_des = f_des;
         self.out.weights = (wf, wc);
         self.out.saturated = saturated;
-        self.out.condition = os.condition;
+        self.out.condition = self.opspace.condition;
         Ok(&self.out)
     }
 }

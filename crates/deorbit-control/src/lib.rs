@@ -24,7 +24,7 @@ mod law;
 pub use design::{DesignParams, ImpedanceDesign};
 pub use law::{
     ActuatorLimits, BLEND_FRACTION, BlendDerivatives, BlendParams, ControlOutput, ControllerConfig,
-    ImpedanceController, Measurement, saturate,
+    ImpedanceController, Measurement, PostureControl, saturate,
 };
 
 use deorbit_dynamics::DynamicsError;

@@ -164,13 +164,18 @@ impl OperationalSpace {
 
     /// `W^-1 y = Lambda (T_E y)` in place on the first `dim` entries of `y`.
     pub fn apply_w_inverse(&mut self, y: &mut Vector6<f64>) {
-        let m = self.space.dim();
         if self.space == TaskSpace::Spatial {
             let ang = self.euler_to_world * Vector3::new(y[3], y[4], y[5]);
             y[3] = ang.x;
             y[4] = ang.y;
             y[5] = ang.z;
         }
+        self.apply_lambda(y);
+    }
+
+    /// `Lambda y` (the solve with the factor of `Lambda^-1`) in place on the first `dim` entries.
+    pub fn apply_lambda(&mut self, y: &mut Vector6<f64>) {
+        let m = self.space.dim();
         let col = MatMut::from_column_major_slice_mut(&mut y.as_mut_slice()[..m], m, 1);
         let stack = MemStack::new(&mut self.mem);
         solve_in_place(self.lambda_llt.as_ref(), col, Par::Seq, stack);

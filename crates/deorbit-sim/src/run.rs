@@ -276,6 +276,13 @@ pub fn controller_for(
             .unwrap_or(deorbit_control::BlendParams::for_design(&design)),
         derivatives: scenario.controller.derivatives,
         force_deadband: scenario.controller.force_deadband,
+        // The posture holds the initial joints unless a reference is given.
+        posture: scenario.controller.posture.clone().map(|mut p| {
+            if p.joint_reference.is_empty() {
+                p.joint_reference = scenario.q0[model.root().base_coords()..].to_vec();
+            }
+            p
+        }),
         limits: scenario.controller.limits,
         target_mass_estimate: scenario
             .controller

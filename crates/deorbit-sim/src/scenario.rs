@@ -61,6 +61,8 @@ pub struct ControllerOptions {
     pub derivatives: BlendDerivatives,
     /// Force deadband of the blends (N), see `ControllerConfig::force_deadband`.
     pub force_deadband: f64,
+    /// Null-space posture control (an empty joint reference means the initial joints).
+    pub posture: Option<deorbit_control::PostureControl>,
 }
 
 impl Default for ControllerOptions {
@@ -75,6 +77,7 @@ impl Default for ControllerOptions {
             blend: None,
             derivatives: BlendDerivatives::Frozen,
             force_deadband: 0.0,
+            posture: None,
         }
     }
 }

@@ -29,6 +29,7 @@ fn check(
     contact_frame: Matrix3<f64>,
     joints: &[f64],
     derivatives: BlendDerivatives,
+    posture: bool,
 ) -> f64 {
     let mut rng = Lcg(99);
     let design = ImpedanceDesign::new(DesignParams::default()).unwrap();
@@ -53,6 +54,13 @@ fn check(
         plan,
         space,
         force_deadband: 0.0,
+        posture: posture.then(|| deorbit_control::PostureControl {
+            joint_reference: joints.iter().map(|j| j + 0.3).collect(),
+            joint_stiffness: 50.0,
+            joint_damping: 20.0,
+            base_velocity_damping: 100.0,
+            base_angular_damping: 30.0,
+        }),
     };
     let mut ctl = ImpedanceController::new(config, model.clone(), ee.clone()).unwrap();
     let mut dy = DynamicsWorkspace::new(&model);
@@ -143,7 +151,11 @@ fn law_reproduces_the_impedance_planar() {
     let ee = model
         .end_effector(TABLE1_EE_LINK, Isometry3::identity())
         .unwrap();
-    for d in [BlendDerivatives::Frozen, BlendDerivatives::WithForceRate] {
+    for (d, posture) in [
+        (BlendDerivatives::Frozen, false),
+        (BlendDerivatives::WithForceRate, false),
+        (BlendDerivatives::Frozen, true),
+    ] {
         let worst = check(
             model.clone(),
             ee.clone(),
@@ -151,8 +163,11 @@ fn law_reproduces_the_impedance_planar() {
             Matrix3::identity(),
             &[0.5, -1.0, 1.0],
             d,
+            posture,
         );
-        println!("planar ({d:?}): worst relative residual {worst:.2e}");
+        println!(
+            "planar ({d:?}, null-space posture {posture}): worst relative residual {worst:.2e}"
+        );
     }
 }
 
@@ -174,13 +189,16 @@ fn law_reproduces_the_impedance_in_3d() {
             .rotation
             .to_rotation_matrix(),
     );
-    let worst = check(
-        model,
-        ee,
-        TaskSpace::Spatial,
-        frame,
-        &joints,
-        BlendDerivatives::Frozen,
-    );
-    println!("3-D: worst relative residual {worst:.2e}");
+    for posture in [false, true] {
+        let worst = check(
+            model.clone(),
+            ee.clone(),
+            TaskSpace::Spatial,
+            frame,
+            &joints,
+            BlendDerivatives::Frozen,
+            posture,
+        );
+        println!("3-D (null-space posture {posture}): worst relative residual {worst:.2e}");
+    }
 }

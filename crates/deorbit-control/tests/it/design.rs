@@ -117,6 +117,7 @@ fn controller_configuration_errors() {
         .unwrap(),
         space: TaskSpace::Planar,
         force_deadband: 0.0,
+        posture: None,
     };
     assert!(ImpedanceController::new(good.clone(), model.clone(), ee.clone()).is_ok());
     let wrong_dim = ControllerConfig {

@@ -3,3 +3,4 @@
 mod cases;
 mod options;
 mod paper;
+mod push;
