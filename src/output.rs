@@ -110,6 +110,9 @@ pub fn summary_json(s: &Summary) -> Value {
         "max_free_space_tracking_error": s.max_free_space_tracking_error,
         "max_w_condition": s.max_w_condition,
         "saturated": s.saturated,
+        "momentum_change": s.momentum_change,
+        "actuator_impulse": s.actuator_impulse,
+        "momentum_bookkeeping_error": s.momentum_bookkeeping_error,
         "steps": s.steps,
         "rejected_steps": s.rejected_steps,
         "rhs_evaluations": s.rhs_evaluations,
@@ -281,6 +284,13 @@ pub fn summary_table(s: &Summary) -> String {
         format!("{:.3e} m", s.max_free_space_tracking_error),
     );
     line("worst W condition", format!("{:.3e}", s.max_w_condition));
+    line(
+        "momentum bookkeeping",
+        format!(
+            "{:.2e} (|dP - impulse| / |impulse|, chaser + target)",
+            s.momentum_bookkeeping_error
+        ),
+    );
     line(
         "steps / rejected / RHS evals",
         format!("{} / {} / {}", s.steps, s.rejected_steps, s.rhs_evaluations),

@@ -57,4 +57,11 @@ fn ur5_spatial_example_keeps_contact_and_matches_the_theory() {
     assert!((r.first_undershoot.unwrap().0 - d.undershoot().unwrap().0).abs() < 0.01 * d.e_ss);
     assert!((r.steady_state_error.unwrap() - d.e_ss).abs() < 0.01 * d.e_ss);
     assert!(r.max_w_condition < 1e4, "{}", r.max_w_condition);
+    // Contact forces are internal to chaser + target: the total momentum changes only by the
+    // actuators' external impulse.
+    assert!(
+        r.momentum_bookkeeping_error < 1e-6,
+        "{}",
+        r.momentum_bookkeeping_error
+    );
 }

@@ -1,5 +1,6 @@
 //! Project automation, run as `cargo xtask <task>` (release build):
-//! - `validate [planar]`: the paper's planar example checked against the paper; writes
+//! - `validate [planar|spatial]`: the paper's planar example checked against the paper, and the
+//!   spatial UR5 case against the theory; writes
 //!   `target/validate/planar/` (summary.json, traces.csv, Fig. 4 plots) and exits non-zero if a
 //!   check fails.
 //! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR...] [--replay ID]`: the
@@ -184,13 +185,109 @@ fn validate_planar() -> anyhow::Result<bool> {
     Ok(checks.iter().all(|c| c.pass))
 }
 
+fn validate_spatial() -> anyhow::Result<bool> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .to_path_buf();
+    let scenario = deorbit::scenario::load(&root.join("examples/ur5_spatial.toml"))?;
+    let result = simulate(&scenario, |_| {}).context("simulating the spatial case")?;
+    let s = &result.summary;
+    let d = &s.design;
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    let impact = s.impact_velocity.unwrap_or(f64::NAN);
+    let (e_u57, _) = d.undershoot().unwrap_or((f64::NAN, f64::NAN));
+    let (e_u, _) = s.first_undershoot.unwrap_or((f64::NAN, f64::NAN));
+    let sse = s.steady_state_error.unwrap_or(f64::NAN);
+    let checks = vec![
+        Check {
+            name: "contact never lost",
+            paper: "claimed for spatial systems".into(),
+            measured: if s.contact_lost {
+                "NO".into()
+            } else if s.contact_made {
+                "yes".into()
+            } else {
+                "no contact".into()
+            },
+            pass: s.contact_made && !s.contact_lost,
+        },
+        Check {
+            name: "impact velocity (m/s)",
+            paper: format!("v_d = {:.4e}", d.v_d),
+            measured: format!("{impact:.4e}"),
+            pass: rel(impact, d.v_d) < 1e-3,
+        },
+        Check {
+            name: "first undershoot (m)",
+            paper: format!("eq. (57): {e_u57:.4e}"),
+            measured: format!("{e_u:.4e}"),
+            pass: (e_u - e_u57).abs() < 0.01 * d.e_ss,
+        },
+        Check {
+            name: "steady-state error (m)",
+            paper: format!("eq. (46): {:.4e}", d.e_ss),
+            measured: format!("{sse:.4e}"),
+            pass: rel(sse, d.e_ss) < 0.01,
+        },
+        Check {
+            name: "momentum bookkeeping",
+            paper: "dP = actuator impulse".into(),
+            measured: format!("{:.2e}", s.momentum_bookkeeping_error),
+            pass: s.momentum_bookkeeping_error < 1e-6,
+        },
+        Check {
+            name: "worst W condition",
+            paper: "bounded".into(),
+            measured: format!("{:.1}", s.max_w_condition),
+            pass: s.max_w_condition < 1e4,
+        },
+    ];
+    println!(
+        "validate spatial: a UR5 on a 500 kg free-floating bus, n = Rz(15) Ry(10) x (examples/ur5_spatial.toml)"
+    );
+    println!(
+        "  {:<30} {:<36} {:<28} check",
+        "quantity", "theory", "deorbit"
+    );
+    for c in &checks {
+        println!(
+            "  {:<30} {:<36} {:<28} {}",
+            c.name,
+            c.paper,
+            c.measured,
+            if c.pass { "ok" } else { "FAIL" }
+        );
+    }
+    println!(
+        "  {:<30} {:<36} {:.3?} N m",
+        "peak joint torques", "-", s.peak_joint_torques
+    );
+    println!(
+        "  {:<30} {:<36} {:.3?} m/s",
+        "target final velocity", "-", s.target_final_velocity
+    );
+    let dir = target_dir().join("validate").join("spatial");
+    let files = write_run(&dir, s, &result.trace)?;
+    let mut json = summary_json(s);
+    json["checks"] = serde_json::json!(checks.iter().map(|c| serde_json::json!({"name": c.name, "theory": c.paper, "measured": c.measured, "pass": c.pass})).collect::<Vec<_>>());
+    deorbit::output::write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
+    println!("wrote {} files to {}", files.len(), dir.display());
+    Ok(checks.iter().all(|c| c.pass))
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("validate") => match args.get(1).map(String::as_str) {
-            None | Some("planar") | Some("all") => validate_planar(),
+            Some("planar") => validate_planar(),
+            Some("spatial") => validate_spatial(),
+            None | Some("all") => validate_planar().and_then(|a| Ok(validate_spatial()? && a)),
             Some(other) => Err(anyhow::anyhow!(
-                "unknown validation case '{other}' (planar)"
+                "unknown validation case '{other}' (planar, spatial)"
             )),
         },
         Some("sweep") => {

@@ -184,6 +184,7 @@ impl RkStepper {
             f(t + C[s] * h, xi, k)?;
         }
         let mut sum = 0.0;
+        let mut counted = 0usize;
         for i in 0..n {
             let mut y = 0.0;
             let mut e = 0.0;
@@ -193,10 +194,14 @@ impl RkStepper {
             }
             self.end[i] = h * y;
             self.err[i] = h * e;
-            let r = self.err[i] / scale[i];
-            sum += r * r;
+            // Components with an infinite scale (bookkeeping) do not enter the norm.
+            if scale[i].is_finite() {
+                let r = self.err[i] / scale[i];
+                sum += r * r;
+                counted += 1;
+            }
         }
-        Ok((sum / n as f64).sqrt())
+        Ok((sum / counted.max(1) as f64).sqrt())
     }
 
     /// The first stage's rate of the last step (the tangent rate at the step's start).

@@ -15,6 +15,10 @@ pub struct PlantState {
     pub u: Vec<f64>,
     /// Target state.
     pub target: TargetState,
+    /// Impulse of the actuators' external wrench on the chaser since t = 0: thruster force (3)
+    /// and moment about the world origin of thruster force and wheel torque (3). The reaction
+    /// wheels are not modelled as bodies, so their torque acts on the base from outside.
+    pub impulse: [f64; 6],
 }
 
 /// Contact quantities at a state.
@@ -79,7 +83,7 @@ pub struct Plant {
 impl Plant {
     /// Tangent dimension of the plant state.
     pub fn tangent_dim(model: &ChaserModel) -> usize {
-        2 * model.nv() + 12
+        2 * model.nv() + 18
     }
 
     /// Plant buffers starting from `state`.
@@ -125,6 +129,9 @@ impl Plant {
         out.target.attitude = UnitQuaternion::from_scaled_axis(v3(3)) * start.target.attitude;
         out.target.velocity = start.target.velocity + v3(6);
         out.target.angular_velocity = start.target.angular_velocity + v3(9);
+        for k in 0..6 {
+            out.impulse[k] = start.impulse[k] + xi[o + 12 + k];
+        }
     }
 
     /// Updates the plant kinematics at `state` and computes the contact state there.
@@ -172,6 +179,19 @@ impl Plant {
         Self::retract(&self.model, &self.start, xi, &mut stage);
         let cs = self.contact_state(&stage);
         actuate(&stage, &cs, &mut self.force_buf)?;
+        // The actuators' external wrench (thrusters at r_C0, wheel torque), for the impulse.
+        let (fs, ns) = match self.model.root() {
+            RootJoint::Free => (
+                Vector3::new(self.force_buf[0], self.force_buf[1], self.force_buf[2]),
+                Vector3::new(self.force_buf[3], self.force_buf[4], self.force_buf[5]),
+            ),
+            RootJoint::Planar => (
+                Vector3::new(self.force_buf[0], self.force_buf[1], 0.0),
+                Vector3::new(0.0, 0.0, self.force_buf[2]),
+            ),
+            RootJoint::Fixed => (Vector3::zeros(), Vector3::zeros()),
+        };
+        let moment = ns + self.dynamics.kin.base_com.cross(&fs);
         // H u_dot + c = Q_act - J_v^T [F_ext; 0].
         self.ext_buf.fill(0.0);
         let f = cs.force_vector();
@@ -203,6 +223,8 @@ impl Plant {
         put(out, 3, &stage.target.angular_velocity);
         put(out, 6, &acc.linear);
         put(out, 9, &acc.angular);
+        put(out, 12, &fs);
+        put(out, 15, &moment);
         self.last_rate.copy_from_slice(out);
         if self.model.root() == RootJoint::Free {
             let th = Vector3::new(xi[3], xi[4], xi[5]);
@@ -230,6 +252,7 @@ impl PlantState {
             q: Vec::new(),
             u: Vec::new(),
             target: self.target,
+            impulse: self.impulse,
         }
     }
 }

@@ -137,6 +137,14 @@ pub struct Summary {
     pub max_w_condition: f64,
     /// Whether an actuator limit clipped the command.
     pub saturated: bool,
+    /// Change of the total (chaser + target) momentum over the run: linear (3) and angular about
+    /// the world origin (3).
+    pub momentum_change: [f64; 6],
+    /// Impulse of the actuators' external wrench (thrusters, wheel torque) over the run.
+    pub actuator_impulse: [f64; 6],
+    /// `|momentum_change - actuator_impulse| / max(|actuator_impulse|, |momentum_change|)`: zero
+    /// up to integration error, since contact forces are internal to chaser + target.
+    pub momentum_bookkeeping_error: f64,
     /// Accepted steps.
     pub steps: usize,
     /// Rejected steps.
@@ -413,6 +421,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
         q: scenario.q0.clone(),
         u: scenario.u0.clone(),
         target: scenario.target_state,
+        impulse: [0.0; 6],
     };
     let mut plant = Plant::new(
         model.clone(),
@@ -887,6 +896,20 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
         }
     }
     let steady = (ss_n > 0).then(|| (ss_sum_e / ss_n as f64, ss_sum_f / ss_n as f64));
+    let end_state = plant.start.clone();
+    let m_end = total_momentum(&mut plant, &end_state);
+    let m_start = total_momentum(&mut plant, &init);
+    let mut momentum_change = [0.0; 6];
+    for k in 0..6 {
+        momentum_change[k] = m_end[k] - m_start[k];
+    }
+    let imp = end_state.impulse;
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let diff: Vec<f64> = (0..6).map(|k| momentum_change[k] - imp[k]).collect();
+    let scale = norm(&imp)
+        .max(norm(&momentum_change))
+        .max(f64::MIN_POSITIVE);
+    let momentum_bookkeeping_error = norm(&diff) / scale;
     let v = plant.start.target.velocity;
     Ok(RunResult {
         summary: Summary {
@@ -910,6 +933,9 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
             max_free_space_tracking_error: max_track,
             max_w_condition: max_cond,
             saturated,
+            momentum_change,
+            actuator_impulse: imp,
+            momentum_bookkeeping_error,
             steps,
             rejected_steps: rejected,
             rhs_evaluations: rec.evaluations,
@@ -973,6 +999,22 @@ fn fill_scale(
         scale[o + 6 + i] = atol + rtol;
         scale[o + 9 + i] = atol + rtol * s.target.angular_velocity[i].abs();
     }
+    // The actuator impulse is bookkeeping: it follows the steps the physics needs.
+    for k in 0..6 {
+        scale[o + 12 + k] = f64::INFINITY;
+    }
+}
+
+/// Total momentum of chaser + target: linear and angular about the world origin.
+fn total_momentum(plant: &mut Plant, state: &PlantState) -> [f64; 6] {
+    plant
+        .dynamics
+        .update_unchecked(&plant.model, &state.q, &state.u);
+    let m = plant.dynamics.momentum(&plant.model);
+    let (pt, lt) = plant.target.momentum(&state.target);
+    let p = m.linear + pt;
+    let l = m.angular + m.com.cross(&m.linear) + lt;
+    [p.x, p.y, p.z, l.x, l.y, l.z]
 }
 
 /// Checks a scenario's numbers before running it.

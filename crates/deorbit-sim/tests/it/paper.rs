@@ -43,6 +43,11 @@ fn contact_error_follows_the_analytic_response_and_impact_is_at_v_d() {
     println!("worst |e - e_analytic| / e_ss over three periods ({n} samples): {worst:.3e}");
     assert!(n > 1000);
     assert!(worst < 0.01, "{worst}");
+    println!(
+        "momentum bookkeeping error {:.2e}",
+        sum.momentum_bookkeeping_error
+    );
+    assert!(sum.momentum_bookkeeping_error < 1e-8);
     let (e_u, _) = sum.first_undershoot.unwrap();
     let (e_u57, _) = d.undershoot().unwrap();
     assert!(
