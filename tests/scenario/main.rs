@@ -47,8 +47,14 @@ fn every_example_file_builds() {
 }
 
 #[test]
-fn ur5_spatial_example_keeps_contact_and_matches_the_theory() {
-    let mut s = deorbit::scenario::load(std::path::Path::new("examples/ur5_spatial.toml")).unwrap();
+fn spatial_examples_keep_contact_and_match_the_theory() {
+    for f in ["examples/ur5_spatial.toml", "examples/kinova_spatial.toml"] {
+        spatial_case(f);
+    }
+}
+
+fn spatial_case(file: &str) {
+    let mut s = deorbit::scenario::load(std::path::Path::new(file)).unwrap();
     s.trace = TraceOptions { interval: None };
     let r = simulate(&s, |_| {}).unwrap().summary;
     let d = r.design;
