@@ -48,7 +48,11 @@ fn every_example_file_builds() {
 
 #[test]
 fn spatial_examples_keep_contact_and_match_the_theory() {
-    for f in ["examples/ur5_spatial.toml", "examples/kinova_spatial.toml"] {
+    for f in [
+        "examples/ur5_spatial.toml",
+        "examples/kinova_spatial.toml",
+        "examples/arm7_spatial.toml",
+    ] {
         spatial_case(f);
     }
 }
