@@ -109,6 +109,7 @@ pub fn summary_json(s: &Summary) -> Value {
         "loss_times": s.loss_times,
         "max_free_space_tracking_error": s.max_free_space_tracking_error,
         "max_w_condition": s.max_w_condition,
+        "target_attitude_disturbance": s.target_attitude_disturbance,
         "saturated": s.saturated,
         "momentum_change": s.momentum_change,
         "actuator_impulse": s.actuator_impulse,
@@ -284,6 +285,10 @@ pub fn summary_table(s: &Summary) -> String {
         format!("{:.3e} m", s.max_free_space_tracking_error),
     );
     line("worst W condition", format!("{:.3e}", s.max_w_condition));
+    line(
+        "target attitude disturbance",
+        format!("{:.3e} rad", s.target_attitude_disturbance),
+    );
     line(
         "momentum bookkeeping",
         format!(

@@ -254,10 +254,23 @@ impl TargetBody {
         force: &Vector3<f64>,
         reference: &UnitQuaternion<f64>,
     ) -> TargetAcceleration {
+        self.acceleration_at(s, force, &self.contact_point_world(s), reference)
+    }
+
+    /// Eqs. (1)-(2) for a force applied at the world point `point` (for a frictionless face the
+    /// force acts where the end-effector's line of action meets it, so the contact pair exerts
+    /// no net moment).
+    pub fn acceleration_at(
+        &self,
+        s: &TargetState,
+        force: &Vector3<f64>,
+        point: &Vector3<f64>,
+        reference: &UnitQuaternion<f64>,
+    ) -> TargetAcceleration {
         let linear = force / self.mass;
         let r = s.attitude.to_rotation_matrix();
         let i_w = r.matrix() * self.inertia * r.matrix().transpose();
-        let arm = s.attitude * self.contact_point;
+        let arm = point - s.position;
         let contact_torque = arm.cross(force);
         let w = s.angular_velocity;
         let (angular, control_torque) = match self.attitude_mode {

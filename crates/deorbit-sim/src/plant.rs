@@ -15,9 +15,10 @@ pub struct PlantState {
     pub u: Vec<f64>,
     /// Target state.
     pub target: TargetState,
-    /// Impulse of the actuators' external wrench on the chaser since t = 0: thruster force (3)
-    /// and moment about the world origin of thruster force and wheel torque (3). The reaction
-    /// wheels are not modelled as bodies, so their torque acts on the base from outside.
+    /// Impulse of the external wrenches since t = 0: the chaser's thruster force (3), and the
+    /// moment about the world origin of thruster force, wheel torque and the target's attitude
+    /// control torque (3). Reaction wheels are not modelled as bodies, so their torque acts on
+    /// the base from outside.
     pub impulse: [f64; 6],
 }
 
@@ -43,6 +44,12 @@ pub struct ContactState {
 }
 
 impl ContactState {
+    /// Where the force acts on the target: the point of its face on the end-effector's line of
+    /// action along n (the same line for both bodies, so the pair exerts no net moment).
+    pub fn application_point(&self) -> Vector3<f64> {
+        self.ee_position + self.normal * self.normal.dot(&(self.target_point - self.ee_position))
+    }
+
     /// The contact force on the target (world).
     pub fn force_vector(&self) -> Vector3<f64> {
         self.normal * self.force
@@ -207,9 +214,12 @@ impl Plant {
         }
         self.dynamics
             .forward_dynamics(&self.model, &self.force_buf, &mut self.udot)?;
-        let acc = self
-            .target
-            .acceleration(&stage.target, &f, &self.target_reference);
+        let acc = self.target.acceleration_at(
+            &stage.target,
+            &f,
+            &cs.application_point(),
+            &self.target_reference,
+        );
         // Raw rates, then the dexp^-1 corrections of the rotation parts at offset xi.
         let o = 2 * nv;
         out[..nv].copy_from_slice(&stage.u);
@@ -224,7 +234,8 @@ impl Plant {
         put(out, 6, &acc.linear);
         put(out, 9, &acc.angular);
         put(out, 12, &fs);
-        put(out, 15, &moment);
+        // The target's own attitude controller is an external torque too.
+        put(out, 15, &(moment + acc.control_torque));
         self.last_rate.copy_from_slice(out);
         if self.model.root() == RootJoint::Free {
             let th = Vector3::new(xi[3], xi[4], xi[5]);

@@ -133,6 +133,8 @@ pub struct Summary {
     pub target_final_velocity: [f64; 3],
     /// Largest norm of the position part of the task error before contact.
     pub max_free_space_tracking_error: f64,
+    /// Largest rotation of the target from its initial attitude (rad, at step ends).
+    pub target_attitude_disturbance: f64,
     /// Largest condition estimate of Lambda^-1 seen.
     pub max_w_condition: f64,
     /// Whether an actuator limit clipped the command.
@@ -454,6 +456,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
     let mut peak_n = [0.0f64; 3];
     let mut max_track = 0.0f64;
     let mut max_cond = 0.0f64;
+    let mut max_attitude = 0.0f64;
     let mut saturated = false;
 
     let columns = trace_columns(nj);
@@ -780,7 +783,12 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
             let f = c.force_vector();
             let torque = plant
                 .target
-                .acceleration(&sample_state.target, &f, &plant.target_reference)
+                .acceleration_at(
+                    &sample_state.target,
+                    &f,
+                    &c.application_point(),
+                    &plant.target_reference,
+                )
                 .control_torque;
             row.extend_from_slice(&[torque.x, torque.y, torque.z]);
             trace.data.extend_from_slice(&row);
@@ -826,6 +834,13 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
         for j in 0..nj {
             peaks_tau[j] = peaks_tau[j].max(rec.command[nb + j].abs());
         }
+        max_attitude = max_attitude.max(
+            plant
+                .start
+                .target
+                .attitude
+                .angle_to(&scenario.target_state.attitude),
+        );
         let (bf, bt) = base_wrench(model.root(), &rec.command);
         for k in 0..3 {
             peak_f[k] = peak_f[k].max(bf[k].abs());
@@ -932,6 +947,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
             target_final_velocity: [v.x, v.y, v.z],
             max_free_space_tracking_error: max_track,
             max_w_condition: max_cond,
+            target_attitude_disturbance: max_attitude,
             saturated,
             momentum_change,
             actuator_impulse: imp,
