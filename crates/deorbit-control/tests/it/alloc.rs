@@ -1,0 +1,100 @@
+//! The control step never touches the heap (counting allocator, armed per thread).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use deorbit_control::{
+    ActuatorLimits, BlendDerivatives, BlendParams, ControllerConfig, DesignParams,
+    ImpedanceController, ImpedanceDesign, Measurement, PostureControl,
+};
+use deorbit_kinematics::catalog::planar_table1_model;
+use deorbit_kinematics::{RootJoint, TABLE1_EE_LINK, TaskSpace};
+use deorbit_planner::{ApproachPlan, PolynomialOrder};
+use nalgebra::{Isometry3, Matrix3, Vector3};
+
+struct Counting;
+
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn the_control_step_does_not_allocate() {
+    let model = planar_table1_model(RootJoint::Planar).unwrap();
+    let ee = model
+        .end_effector(TABLE1_EE_LINK, Isometry3::identity())
+        .unwrap();
+    let design = ImpedanceDesign::new(DesignParams::default()).unwrap();
+    let config = ControllerConfig {
+        design,
+        blend: BlendParams::for_design(&design),
+        derivatives: BlendDerivatives::WithForceRate,
+        limits: ActuatorLimits {
+            joint_torque: Some(1.0),
+            ..ActuatorLimits::default()
+        },
+        target_mass_estimate: 100.0,
+        natural_length: 0.1,
+        contact_frame: Matrix3::identity(),
+        plan: ApproachPlan::new(
+            PolynomialOrder::Quintic,
+            10.0,
+            &[-1.0, 0.2, 0.5],
+            &[0.0; 3],
+            design.v_d,
+        )
+        .unwrap(),
+        space: TaskSpace::Planar,
+        force_deadband: 1e-6,
+        posture: Some(PostureControl {
+            joint_reference: vec![0.5, -1.0, 1.0],
+            joint_stiffness: 10.0,
+            joint_damping: 10.0,
+            base_velocity_damping: 10.0,
+            base_angular_damping: 10.0,
+        }),
+    };
+    let mut ctl = ImpedanceController::new(config, model, ee).unwrap();
+    let q = [-2.0, 0.05, 0.1, 0.5, -1.0, 1.0];
+    let u = [0.01, 0.0, 0.0, 0.02, -0.01, 0.0];
+    let m = Measurement {
+        t: 12.0,
+        q: &q,
+        u: &u,
+        ee_pose: None,
+        ee_twist: None,
+        f_ext: Vector3::new(0.1, 0.0, 0.0),
+        f_ext_rate: Vector3::new(1e-3, 0.0, 0.0),
+        target_point: Vector3::new(2.5, 2.5, 0.0),
+        target_velocity: Vector3::new(1e-3, 0.0, 0.0),
+        target_acceleration: None,
+    };
+    ctl.compute(&m).unwrap();
+    COUNT.with(|c| c.set(0));
+    ARMED.with(|a| a.set(true));
+    for _ in 0..5 {
+        let _ = ctl.compute(&m).unwrap();
+    }
+    ARMED.with(|a| a.set(false));
+    assert_eq!(
+        COUNT.with(|c| c.get()),
+        0,
+        "heap allocations in ImpedanceController::compute"
+    );
+}
