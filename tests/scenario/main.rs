@@ -75,3 +75,26 @@ fn spatial_case(file: &str) {
         r.momentum_bookkeeping_error
     );
 }
+
+#[test]
+fn ten_minute_spatial_push_keeps_w_well_conditioned_with_the_null_space_posture() {
+    let run = |posture: bool| {
+        let mut s =
+            deorbit::scenario::load(std::path::Path::new("examples/ur5_sustained_push.toml"))
+                .unwrap();
+        s.trace = TraceOptions { interval: None };
+        if !posture {
+            s.controller.posture = None;
+        }
+        simulate(&s, |_| {}).unwrap().summary
+    };
+    let with = run(true);
+    let without = run(false);
+    println!(
+        "10-minute UR5 push: worst W condition {:.1} with the posture term, {:.1} without",
+        with.max_w_condition, without.max_w_condition
+    );
+    assert!(with.contact_made && !with.contact_lost);
+    assert!((with.steady_state_error.unwrap() - with.design.e_ss).abs() < 0.01 * with.design.e_ss);
+    assert!(with.max_w_condition < 1e3 && with.max_w_condition < 0.5 * without.max_w_condition);
+}
