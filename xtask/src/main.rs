@@ -173,16 +173,7 @@ fn validate_planar() -> anyhow::Result<bool> {
     for (n, p, m) in &info {
         println!("  {n:<30} {p:<36} {m:<28}");
     }
-    let dir = target_dir().join("validate").join("planar");
-    let files = write_run(&dir, s, &result.trace)?;
-    let mut json = summary_json(s);
-    json["checks"] = serde_json::json!(checks.iter().map(|c| serde_json::json!({"name": c.name, "paper": c.paper, "measured": c.measured, "pass": c.pass})).collect::<Vec<_>>());
-    deorbit::output::write_atomic(
-        &dir.join("summary.json"),
-        serde_json::to_string_pretty(&json)?.as_bytes(),
-    )?;
-    println!("wrote {} files to {}", files.len(), dir.display());
-    Ok(checks.iter().all(|c| c.pass))
+    write_validation("planar", &result, &checks)
 }
 
 fn validate_spatial() -> anyhow::Result<bool> {
@@ -267,10 +258,22 @@ fn validate_spatial() -> anyhow::Result<bool> {
         "  {:<30} {:<36} {:.3?} m/s",
         "target final velocity", "-", s.target_final_velocity
     );
-    let dir = target_dir().join("validate").join("spatial");
-    let files = write_run(&dir, s, &result.trace)?;
-    let mut json = summary_json(s);
-    json["checks"] = serde_json::json!(checks.iter().map(|c| serde_json::json!({"name": c.name, "theory": c.paper, "measured": c.measured, "pass": c.pass})).collect::<Vec<_>>());
+    write_validation("spatial", &result, &checks)
+}
+
+/// Writes `target/validate/<case>/` (run outputs, summary with the checks); true if all pass.
+fn write_validation(
+    case: &str,
+    result: &deorbit::sim::RunResult,
+    checks: &[Check],
+) -> anyhow::Result<bool> {
+    let dir = target_dir().join("validate").join(case);
+    let files = write_run(&dir, &result.summary, &result.trace)?;
+    let mut json = summary_json(&result.summary);
+    json["checks"] = serde_json::json!(checks
+        .iter()
+        .map(|c| serde_json::json!({"name": c.name, "reference": c.paper, "measured": c.measured, "pass": c.pass}))
+        .collect::<Vec<_>>());
     deorbit::output::write_atomic(
         &dir.join("summary.json"),
         serde_json::to_string_pretty(&json)?.as_bytes(),

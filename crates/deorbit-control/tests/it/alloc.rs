@@ -1,7 +1,4 @@
-//! The control step never touches the heap (counting allocator, armed per thread).
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+//! The control step never touches the heap.
 
 use deorbit_control::{
     ActuatorLimits, BlendDerivatives, BlendParams, ControllerConfig, DesignParams,
@@ -12,27 +9,7 @@ use deorbit_kinematics::{RootJoint, TABLE1_EE_LINK, TaskSpace};
 use deorbit_planner::{ApproachPlan, PolynomialOrder};
 use nalgebra::{Isometry3, Matrix3, Vector3};
 
-struct Counting;
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
+use crate::counting_alloc::allocations;
 
 #[test]
 fn the_control_step_does_not_allocate() {
@@ -86,15 +63,10 @@ fn the_control_step_does_not_allocate() {
         target_acceleration: None,
     };
     ctl.compute(&m).unwrap();
-    COUNT.with(|c| c.set(0));
-    ARMED.with(|a| a.set(true));
-    for _ in 0..5 {
-        let _ = ctl.compute(&m).unwrap();
-    }
-    ARMED.with(|a| a.set(false));
-    assert_eq!(
-        COUNT.with(|c| c.get()),
-        0,
-        "heap allocations in ImpedanceController::compute"
-    );
+    let n = allocations(|| {
+        for _ in 0..5 {
+            let _ = ctl.compute(&m).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "heap allocations in ImpedanceController::compute");
 }

@@ -1,7 +1,9 @@
 //! Integration tests of deorbit-control.
 
-#[allow(unsafe_code)]
 mod alloc;
 mod closed_loop;
+#[allow(unsafe_code)]
+#[path = "../../../deorbit-dynamics/tests/support/counting_alloc.rs"]
+mod counting_alloc;
 mod design;
 mod envelope;

@@ -1,54 +1,16 @@
-//! A counting global allocator (per thread, armed on demand) proving the step routines never
-//! touch the heap.
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+//! The step routines never touch the heap.
 
 use deorbit_dynamics::{DynamicsWorkspace, OperationalSpace, Rk4};
 use deorbit_kinematics::TaskSpace;
 use nalgebra::{Matrix3, Vector6};
 
 use crate::common::*;
-
-struct Counting;
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Heap allocations made by `f` on this thread.
-pub fn allocations(f: impl FnOnce()) -> usize {
-    COUNT.with(|c| c.set(0));
-    ARMED.with(|a| a.set(true));
-    f();
-    ARMED.with(|a| a.set(false));
-    COUNT.with(|c| c.get())
-}
+use crate::counting_alloc::allocations;
 
 #[test]
 fn no_heap_allocation_in_a_step() {
+    // The counter sees allocations (so a zero below means something).
+    assert!(allocations(|| drop(std::hint::black_box(vec![1u8; 64]))) >= 1);
     let mut rng = Rng::new(3);
     for (label, model, ee) in test_models() {
         let q = random_q(&model, &mut rng);
