@@ -293,6 +293,14 @@ pub struct ControllerFile {
     /// Target-mass estimate (kg); default the true mass.
     #[serde(default)]
     pub target_mass_estimate: Option<f64>,
+    /// Scale of the target's inertia in the controller's target model; default 1 (the true one).
+    #[serde(default)]
+    pub target_inertia_scale: Option<f64>,
+    /// The controller's model of the target's attitude: `held` (no angular acceleration: the
+    /// `x_d,c` feed-forward uses the mass alone) or `free` (eq. 2 with the inertia estimate);
+    /// default the target's true behaviour.
+    #[serde(default)]
+    pub target_attitude_model: Option<String>,
     /// Scale of every body mass in the controller's model.
     #[serde(default)]
     pub mass_scale: Option<f64>,
@@ -640,6 +648,27 @@ impl ScenarioFile {
             },
             model: ctl_model,
             target_mass_estimate: cf.target_mass_estimate,
+            target_inertia_estimate: match cf.target_inertia_scale {
+                None => None,
+                Some(k) if k.is_finite() && k > 0.0 => Some(target.inertia * k),
+                Some(k) => {
+                    return Err(invalid(
+                        "controller.target_inertia_scale",
+                        format!("{k} must be positive and finite"),
+                    ));
+                }
+            },
+            target_attitude_estimate: match cf.target_attitude_model.as_deref() {
+                None => None,
+                Some("held") => Some(AttitudeMode::Held),
+                Some("free") => Some(AttitudeMode::Free),
+                Some(o) => {
+                    return Err(invalid(
+                        "controller.target_attitude_model",
+                        format!("'{o}' is not held or free"),
+                    ));
+                }
+            },
             limits: ActuatorLimits {
                 joint_torque: cf.joint_torque_limit,
                 base_force: cf.base_force_limit,

@@ -308,6 +308,49 @@ impl TargetBody {
             + s.angular_velocity.cross(&s.angular_velocity.cross(&arm))
     }
 
+    /// The state the target reaches after `dt` with no contact force: its own attitude behaviour
+    /// alone (held: constant angular velocity; PD: its controller; free: torque-free Euler
+    /// motion), by RK4 sub-steps of at most 0.05 s. Used to separate the contact's effect on the
+    /// attitude from the target's own tumbling.
+    pub fn coast(&self, s: &TargetState, dt: f64, reference: &UnitQuaternion<f64>) -> TargetState {
+        if !(dt.is_finite() && dt > 0.0) {
+            return *s;
+        }
+        let n = (dt / 0.05).ceil().max(1.0) as usize;
+        let h = dt / n as f64;
+        // Runge-Kutta-Munthe-Kaas RK4 on the attitude: R = exp(theta) R_k with
+        // theta_dot = dexp^-1(theta) omega, truncated after the theta^2 term as order 4 needs.
+        let alpha = |st: &TargetState| self.acceleration(st, &Vector3::zeros(), reference).angular;
+        let dexp_inv = |th: &Vector3<f64>, w: &Vector3<f64>| {
+            w - th.cross(w) * 0.5 + th.cross(&th.cross(w)) / 12.0
+        };
+        let mut st = *s;
+        for _ in 0..n {
+            let at = |th: Vector3<f64>, w: Vector3<f64>| TargetState {
+                attitude: UnitQuaternion::from_scaled_axis(th) * st.attitude,
+                angular_velocity: w,
+                ..st
+            };
+            let w1 = st.angular_velocity;
+            let (k1, a1) = (w1, alpha(&st));
+            let th2 = k1 * (0.5 * h);
+            let w2 = w1 + a1 * (0.5 * h);
+            let (k2, a2) = (dexp_inv(&th2, &w2), alpha(&at(th2, w2)));
+            let th3 = k2 * (0.5 * h);
+            let w3 = w1 + a2 * (0.5 * h);
+            let (k3, a3) = (dexp_inv(&th3, &w3), alpha(&at(th3, w3)));
+            let th4 = k3 * h;
+            let w4 = w1 + a3 * h;
+            let (k4, a4) = (dexp_inv(&th4, &w4), alpha(&at(th4, w4)));
+            st.position += st.velocity * h;
+            st.attitude =
+                UnitQuaternion::from_scaled_axis((k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0))
+                    * st.attitude;
+            st.angular_velocity += (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0);
+        }
+        st
+    }
+
     /// Linear and angular momentum of the target (angular about the world origin).
     pub fn momentum(&self, s: &TargetState) -> (Vector3<f64>, Vector3<f64>) {
         let p = s.velocity * self.mass;
@@ -385,5 +428,49 @@ mod tests {
         let lhs = t.inertia * a.angular + w.cross(&(t.inertia * w));
         assert!((lhs - t.contact_point.cross(&f)).norm() < 1e-14);
         assert!((a.linear - f / 100.0).norm() < 1e-16);
+    }
+
+    #[test]
+    fn coasting_conserves_momentum_and_energy() {
+        let mut t = TargetBody::new(
+            100.0,
+            Matrix3::from_diagonal(&Vector3::new(40.0, 55.0, 70.0)),
+        )
+        .unwrap();
+        t.attitude_mode = AttitudeMode::Free;
+        let s0 = TargetState {
+            velocity: Vector3::new(1e-3, -2e-3, 5e-4),
+            angular_velocity: Vector3::new(0.02, -0.03, 0.05),
+            ..TargetState::at_rest(Vector3::new(1.0, 2.0, 3.0))
+        };
+        let energy = |s: &TargetState| {
+            let r = s.attitude.to_rotation_matrix();
+            let i_w = r.matrix() * t.inertia * r.matrix().transpose();
+            0.5 * s.angular_velocity.dot(&(i_w * s.angular_velocity))
+        };
+        let reference = UnitQuaternion::identity();
+        let mut s = s0;
+        for _ in 0..100 {
+            s = t.coast(&s, 1.0, &reference);
+        }
+        let (p0, l0) = t.momentum(&s0);
+        let (p1, l1) = t.momentum(&s);
+        assert!((p1 - p0).norm() < 1e-15);
+        assert!(
+            (l1 - l0).norm() / l0.norm() < 1e-11,
+            "{:e}",
+            (l1 - l0).norm() / l0.norm()
+        );
+        assert!(
+            (energy(&s) / energy(&s0) - 1.0).abs() < 1e-11,
+            "{:e}",
+            energy(&s) / energy(&s0) - 1.0
+        );
+        assert!((s.position - s0.position - s0.velocity * 100.0).norm() < 1e-12);
+        // Held: a constant angular velocity, R(t) = exp(w t) R0.
+        t.attitude_mode = AttitudeMode::Held;
+        let s = t.coast(&s0, 30.0, &reference);
+        let exact = UnitQuaternion::from_scaled_axis(s0.angular_velocity * 30.0);
+        assert!(s.attitude.angle_to(&exact) < 1e-13);
     }
 }

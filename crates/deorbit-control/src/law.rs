@@ -12,12 +12,38 @@
 //! `w_c_ddot` term needs the force's second derivative and is left out). Because `x_d,f` is planned
 //! relative to the target (DESIGN.md), `x_d,c - x_d,f` stays of order `v_d (t - T)` and the two
 //! choices differ little; the simulator's validation measures by how much.
+//!
+//! **Moving targets.** The contact frame {n} is fixed to the target (`R_n = R_t R_n,body`) and
+//! turns with it; the plan's components are the end-effector's pose relative to that frame. With
+//! the target's measured state (CoM `r_t`, `v_t`, attitude, `omega_t`) and the accelerations its
+//! model predicts under the measured force (`a_t = F_ext / m_t_hat`; `alpha_t` from eq. (2) with
+//! the inertia estimate, the force acting where the end-effector's line of action meets the face,
+//! and the gyroscopic term; zero for a target whose attitude is held), a point at `r_c + p`
+//! (`p = R_n p_plan`, `r_c` the contact pose's target-fixed origin) has
+//!
+//! ```text
+//! x_d      = r_c + p
+//! x_d_dot  = v_t + omega_t x (r_c - r_t + p) + p_dot
+//! x_d_ddot = a_t + alpha_t x arm + omega_t x (omega_t x arm) + 2 omega_t x p_dot + p_ddot
+//! ```
+//!
+//! with `arm = r_c - r_t + p`; `x_d,c` is the same with `p = 0`. The attitude reference is
+//! `R_d = R_n R(delta_plan)` (`R_n` in contact), with `omega_d = omega_t + R_n E delta_plan_dot`,
+//! expressed as Euler angles relative to the task's fixed reference `contact_frame` (the contact
+//! frame expected at contact): `delta_d_dot = E^-1 R_ref^T omega_d` and `delta_d_ddot = E^-1
+//! (R_ref^T alpha_d - E_dot delta_d_dot)`. For a target that does not rotate all of this reduces
+//! to the plan plus the target's translation.
 
+use deorbit_contact::{TargetBody, TargetState};
 use deorbit_dynamics::{DynamicsWorkspace, OperationalSpace};
+use deorbit_kinematics::euler::{
+    euler_from_rotation, euler_rate_inverse, euler_rate_matrix, euler_rate_matrix_dot,
+    rotation_from_euler,
+};
 use deorbit_kinematics::{ChaserModel, EndEffector, TaskSpace};
 use deorbit_planner::ApproachPlan;
 use faer::MatMut;
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3, Vector6};
 
 use crate::{ControlError, ImpedanceDesign};
 
@@ -125,13 +151,23 @@ pub struct ControllerConfig {
     pub derivatives: BlendDerivatives,
     /// Actuator limits.
     pub limits: ActuatorLimits,
-    /// The controller's estimate of the target mass (kg), for `x_d,c_ddot = F_ext / m_t_hat`.
-    pub target_mass_estimate: f64,
+    /// The controller's model of the target (module docs, "Moving targets"): its mass and
+    /// inertia estimates, its attitude behaviour and the contact point on it (body frame). It
+    /// gives the target's accelerations under the measured contact force, for the acceleration
+    /// of `x_d,c` (and of the target-relative `x_d,f`).
+    pub target: TargetBody,
+    /// Attitude the target's PD attitude controller holds, if the model says it has one.
+    pub target_reference: UnitQuaternion<f64>,
     /// Natural length `l0` of the wrist spring (m), known to the controller.
     pub natural_length: f64,
-    /// The contact frame {n} at contact (world); its x-axis is the normal `n`.
+    /// The task's fixed reference attitude (world): the contact frame {n} expected at contact.
+    /// The task attitude is measured relative to it (DESIGN.md), and its x-axis is the normal
+    /// at contact for a target that does not rotate.
     pub contact_frame: Matrix3<f64>,
-    /// The approach plan (relative to the target).
+    /// The contact frame {n} in the target's body axes: at target attitude `R_t` the frame is
+    /// `R_t contact_frame_body`, turning with the target.
+    pub contact_frame_body: Matrix3<f64>,
+    /// The approach plan (relative to the target's contact frame).
     pub plan: ApproachPlan,
     /// Task space.
     pub space: TaskSpace,
@@ -161,13 +197,9 @@ pub struct Measurement<'a> {
     pub f_ext: Vector3<f64>,
     /// Its time derivative (used only with [`BlendDerivatives::WithForceRate`]).
     pub f_ext_rate: Vector3<f64>,
-    /// The target's contact point (world).
-    pub target_point: Vector3<f64>,
-    /// Velocity of the target's contact point (world).
-    pub target_velocity: Vector3<f64>,
-    /// Measured acceleration of the target's contact point; `None`: estimated as
-    /// `F_ext / m_t_hat`.
-    pub target_acceleration: Option<Vector3<f64>>,
+    /// The target's measured state: CoM position and velocity, attitude and angular velocity
+    /// (world). Its accelerations come from the controller's target model.
+    pub target: TargetState,
 }
 
 /// The controller's outputs at one instant.
@@ -229,13 +261,7 @@ impl ImpedanceController {
                 got: config.plan.components.len(),
             });
         }
-        if !(config.target_mass_estimate.is_finite() && config.target_mass_estimate > 0.0) {
-            return Err(ControlError::InvalidParameter {
-                name: "target mass estimate",
-                value: config.target_mass_estimate,
-                reason: "must be positive and finite",
-            });
-        }
+        config.target.validate()?;
         if !(config.force_deadband.is_finite() && config.force_deadband >= 0.0) {
             return Err(ControlError::InvalidParameter {
                 name: "force deadband",
@@ -252,15 +278,19 @@ impl ImpedanceController {
                 });
             }
         }
-        let r = &config.contact_frame;
-        if (r.transpose() * r - Matrix3::identity()).norm() > 1e-9
-            || (r.determinant() - 1.0).abs() > 1e-9
-        {
-            return Err(ControlError::InvalidParameter {
-                name: "contact frame determinant",
-                value: r.determinant(),
-                reason: "must be a rotation matrix",
-            });
+        for (name, r) in [
+            ("contact frame determinant", &config.contact_frame),
+            ("body contact frame determinant", &config.contact_frame_body),
+        ] {
+            if (r.transpose() * r - Matrix3::identity()).norm() > 1e-9
+                || (r.determinant() - 1.0).abs() > 1e-9
+            {
+                return Err(ControlError::InvalidParameter {
+                    name,
+                    value: r.determinant(),
+                    reason: "must be a rotation matrix",
+                });
+            }
         }
         let nv = model.nv();
         Ok(Self {
@@ -313,52 +343,99 @@ impl ImpedanceController {
         }
     }
 
-    /// Desired task coordinates `x_d,f` (relative plan composed with the target's motion) and
-    /// `x_d,c`, with their first two derivatives.
+    /// Desired task coordinates `x_d,f` (the relative plan composed with the target's motion)
+    /// and `x_d,c`, with their first two derivatives, for the end-effector at `ee_position`.
     fn references(
         &mut self,
         m: &Measurement<'_>,
-        target_acc: &Vector3<f64>,
-    ) -> [[Vector6<f64>; 3]; 2] {
+        ee_position: &Vector3<f64>,
+    ) -> Result<[[Vector6<f64>; 3]; 2], ControlError> {
         let cfg = &self.config;
         cfg.plan
             .sample_into(m.t, &mut self.plan_x, &mut self.plan_v, &mut self.plan_a);
-        let rn = &cfg.contact_frame;
+        let ts = &m.target;
+        let rn = ts.attitude.to_rotation_matrix().matrix() * cfg.contact_frame_body;
         let n = rn.column(0).into_owned();
-        let rc = m.target_point - n * cfg.natural_length;
-        let (px, pv, pa) = (&self.plan_x, &self.plan_v, &self.plan_a);
-        let (dim_pos, att) = match cfg.space {
-            TaskSpace::Planar => (2, 2),
-            TaskSpace::Spatial => (3, 3),
-        };
-        let to_vec = |p: &[f64; 6]| {
+        // The target's accelerations under the measured force, acting where the end-effector's
+        // line of action meets the face (as in the plant).
+        let tp = cfg.target.contact_point_world(ts);
+        let app = ee_position + n * n.dot(&(tp - ee_position));
+        let acc = cfg
+            .target
+            .acceleration_at(ts, &m.f_ext, &app, &cfg.target_reference);
+        let (w, al) = (ts.angular_velocity, acc.angular);
+        // The contact pose's origin, l0 short of the target's point along n: a target-fixed
+        // point, so its velocity and acceleration are those of the rigid body there.
+        let rc = tp - n * cfg.natural_length;
+        let planar = cfg.space == TaskSpace::Planar;
+        let dim_pos = if planar { 2 } else { 3 };
+        let rel = |p: &[f64; 6]| {
             let mut v = Vector3::zeros();
             for k in 0..dim_pos {
                 v[k] = p[k];
             }
             rn * v
         };
-        let (dx, dv, da) = (to_vec(px), to_vec(pv), to_vec(pa));
+        let (p, pd, pdd) = (rel(&self.plan_x), rel(&self.plan_v), rel(&self.plan_a));
+        // A point `rc + p` moving by `pd`, `pdd` relative to the rotating frame.
+        let point = |p: Vector3<f64>, pd: Vector3<f64>, pdd: Vector3<f64>| {
+            let arm = rc - ts.position + p;
+            [
+                rc + p,
+                ts.velocity + w.cross(&arm) + pd,
+                acc.linear + al.cross(&arm) + w.cross(&w.cross(&arm)) + w.cross(&pd) * 2.0 + pdd,
+            ]
+        };
+        let zero = Vector3::zeros();
+        let free_pos = point(p, pd, pdd);
+        let contact_pos = point(zero, zero, zero);
+        let reference = &cfg.contact_frame;
+        let (free_att, contact_att) = if planar {
+            let r = reference.transpose() * rn;
+            let th = r[(1, 0)].atan2(r[(0, 0)]);
+            let (px, pv, pa) = (&self.plan_x, &self.plan_v, &self.plan_a);
+            (
+                [
+                    Vector3::new(th + px[2], 0.0, 0.0),
+                    Vector3::new(w.z + pv[2], 0.0, 0.0),
+                    Vector3::new(al.z + pa[2], 0.0, 0.0),
+                ],
+                [
+                    Vector3::new(th, 0.0, 0.0),
+                    Vector3::new(w.z, 0.0, 0.0),
+                    Vector3::new(al.z, 0.0, 0.0),
+                ],
+            )
+        } else {
+            let v3 = |p: &[f64; 6]| Vector3::new(p[3], p[4], p[5]);
+            let (dp, dpd, dpdd) = (v3(&self.plan_x), v3(&self.plan_v), v3(&self.plan_a));
+            // R_d = R_n R(delta_p): omega_d = omega_t + R_n E delta_p_dot, and its rate.
+            let wp = rn * (euler_rate_matrix(&dp) * dpd);
+            let rd = rn * rotation_from_euler(&dp).matrix();
+            let ad = al
+                + w.cross(&wp)
+                + rn * (euler_rate_matrix(&dp) * dpdd + euler_rate_matrix_dot(&dp, &dpd) * dpd);
+            (
+                attitude_task(reference, &rd, &(w + wp), &ad)?,
+                attitude_task(reference, &rn, &w, &al)?,
+            )
+        };
+        let dim = cfg.space.dim();
+        let (att, na) = if planar { (2, 1) } else { (3, 3) };
         let mut free = [Vector6::zeros(); 3];
         let mut contact = [Vector6::zeros(); 3];
-        let base = [rc, m.target_velocity, *target_acc];
-        let rel = [dx, dv, da];
-        let plans = [px, pv, pa];
         for d in 0..3 {
             for k in 0..dim_pos {
-                free[d][k] = base[d][k] + rel[d][k];
-                contact[d][k] = base[d][k];
+                free[d][k] = free_pos[d][k];
+                contact[d][k] = contact_pos[d][k];
             }
-            if cfg.space == TaskSpace::Spatial {
-                free[d][2] = base[d][2] + rel[d][2];
-                contact[d][2] = base[d][2];
-            }
-            for k in att..cfg.space.dim() {
-                free[d][k] = plans[d][k];
-                contact[d][k] = 0.0;
+            for k in 0..na {
+                free[d][att + k] = free_att[d][k];
+                contact[d][att + k] = contact_att[d][k];
             }
         }
-        [free, contact]
+        debug_assert_eq!(att + na, dim);
+        Ok([free, contact])
     }
 
     /// Evaluates the law at measurement `m`.
@@ -398,10 +475,8 @@ impl ImpedanceController {
         // Blend.
         let cfg = &self.config;
         let fmag = (m.f_ext.norm() - cfg.force_deadband).max(0.0);
-        let target_acc = m
-            .target_acceleration
-            .unwrap_or(m.f_ext / cfg.target_mass_estimate);
-        let [free, contact] = self.references(m, &target_acc);
+        let ee_position = m.ee_pose.map_or(self.opspace.position, |(p, _)| p);
+        let [free, contact] = self.references(m, &ee_position)?;
         let cfg = &self.config;
         let (wf, wc) = cfg.blend.weights(fmag);
         let mut xd = free[0] * wf + contact[0] * wc;
@@ -421,7 +496,8 @@ impl ImpedanceController {
         let e = x - xd;
         let e_dot = x_dot - xd_dot;
         // Eq. (45) along n, eq. (40).
-        let n = cfg.contact_frame.column(0).into_owned();
+        let n = m.target.attitude.to_rotation_matrix().matrix()
+            * cfg.contact_frame_body.column(0).into_owned();
         let f_des = cfg.blend.desired_force(cfg.design.params.f_d, fmag);
         let f_des_task = self.task_force(&(n * f_des));
         let f_ext_task = self.task_force(&m.f_ext);
@@ -454,7 +530,7 @@ impl ImpedanceController {
             q0.fill(0.0);
             let lin = if nb == 6 { 3 } else { nb.min(2) };
             for k in 0..lin {
-                q0[k] = p.base_velocity_damping * (m.target_velocity[k] - m.u[k]);
+                q0[k] = p.base_velocity_damping * (m.target.velocity[k] - m.u[k]);
             }
             for k in lin..nb {
                 q0[k] = -p.base_angular_damping * m.u[k];
@@ -520,6 +596,21 @@ fn measured_task(
             ))
         }
     }
+}
+
+/// Euler angles of attitude `r` relative to `reference`, with their rates for angular velocity
+/// `w` and acceleration `a` (world): `delta_dot = E^-1 R_ref^T w`,
+/// `delta_ddot = E^-1 (R_ref^T a - E_dot delta_dot)`.
+fn attitude_task(
+    reference: &Matrix3<f64>,
+    r: &Matrix3<f64>,
+    w: &Vector3<f64>,
+    a: &Vector3<f64>,
+) -> Result<[Vector3<f64>; 3], ControlError> {
+    let d = euler_from_rotation(&Rotation3::from_matrix_unchecked(reference.transpose() * r));
+    let dd = euler_rate_inverse(&d, &(reference.transpose() * w))?;
+    let rhs = reference.transpose() * a - euler_rate_matrix_dot(&d, &dd) * dd;
+    Ok([d, dd, euler_rate_inverse(&d, &rhs)?])
 }
 
 /// Clips `Q_act` to the actuator limits in place; returns whether anything was clipped.

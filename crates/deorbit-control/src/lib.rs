@@ -5,9 +5,10 @@
 //! control law (24) with the desired-trajectory blend (44), the desired-force blend (45) and the
 //! actuator mapping (25). The same gains and law run in free space and in contact.
 //!
-//! It uses the kinematics, dynamics and planner layers. It never reads the plant: the controller
-//! holds its own [`deorbit_kinematics::ChaserModel`] and target-mass estimate and sees only
-//! [`Measurement`]s, so a simulator can feed it delayed, noisy or wrong ones. Nothing in
+//! It uses the kinematics, dynamics, contact and planner layers. It never reads the plant: the
+//! controller holds its own [`deorbit_kinematics::ChaserModel`] and target model (mass, inertia,
+//! attitude behaviour: a [`deorbit_contact::TargetBody`]) and sees only [`Measurement`]s, so a
+//! simulator can feed it delayed, noisy or wrong ones. Nothing in
 //! [`ImpedanceController::compute`] allocates.
 //!
 //! | paper equation | where |
@@ -57,6 +58,9 @@ pub enum ControlError {
     /// A dynamics failure (H not positive definite, kinematic singularity, bad state).
     #[error(transparent)]
     Dynamics(#[from] DynamicsError),
+    /// The controller's target model is not physical.
+    #[error("target model: {0}")]
+    Target(#[from] deorbit_contact::ContactError),
 }
 
 impl From<KinematicsError> for ControlError {

@@ -133,7 +133,9 @@ pub struct Summary {
     pub target_final_velocity: [f64; 3],
     /// Largest norm of the position part of the task error before contact.
     pub max_free_space_tracking_error: f64,
-    /// Largest rotation of the target from its initial attitude (rad, at step ends).
+    /// Largest rotation of the target away from the attitude it would have without contact (its
+    /// own held, PD or free motion from the initial state), in rad, at step ends. For a target at
+    /// rest this is the rotation from its initial attitude.
     pub target_attitude_disturbance: f64,
     /// Largest condition estimate of Lambda^-1 seen.
     pub max_w_condition: f64,
@@ -175,6 +177,7 @@ struct Sampled {
     u: Vec<f64>,
     contact: ContactState,
     ee_rotation: Matrix3<f64>,
+    target: deorbit_contact::TargetState,
 }
 
 /// SplitMix64 + Box-Muller: seeded Gaussian noise without extra dependencies.
@@ -236,30 +239,32 @@ pub fn controller_for(
             normal_world.as_slice()
         )));
     }
+    // The plan is relative to the target's contact frame, which turns with the target: start
+    // pose and velocity of the end-effector relative to that frame at t = 0.
+    let ts = &scenario.target_state;
+    let w_t = ts.angular_velocity;
     let mut ws = deorbit_kinematics::KinematicsWorkspace::new(model);
     ws.update_configuration(model, &scenario.q0);
     ws.update_velocity(model, &scenario.u0);
     let (p, r) = ws.ee_position_rotation(&scenario.ee);
     let tw = ws.ee_twist(&scenario.ee);
-    let rc = scenario.target.contact_point_world(&scenario.target_state)
-        - rn.column(0) * scenario.contact.natural_length;
+    let rc =
+        scenario.target.contact_point_world(ts) - rn.column(0) * scenario.contact.natural_length;
     let rel_p = rn.transpose() * (p - rc);
+    // Relative to the target-fixed point where the end-effector is.
     let rel_v = rn.transpose()
-        * (Vector3::new(tw[0], tw[1], tw[2])
-            - scenario
-                .target
-                .contact_point_velocity(&scenario.target_state));
+        * (Vector3::new(tw[0], tw[1], tw[2]) - ts.velocity - w_t.cross(&(p - ts.position)));
+    let rel_w = rn.transpose() * (Vector3::new(tw[3], tw[4], tw[5]) - w_t);
     let (start, start_v): (Vec<f64>, Vec<f64>) = match scenario.space {
         TaskSpace::Planar => {
             let rel = rn.transpose() * r;
             let th = rel[(1, 0)].atan2(rel[(0, 0)]);
-            (vec![rel_p.x, rel_p.y, th], vec![rel_v.x, rel_v.y, tw[5]])
+            (vec![rel_p.x, rel_p.y, th], vec![rel_v.x, rel_v.y, rel_w.z])
         }
         TaskSpace::Spatial => {
             let rel = nalgebra::Rotation3::from_matrix_unchecked(rn.transpose() * r);
             let d = deorbit_kinematics::euler::euler_from_rotation(&rel);
-            let w = rn.transpose() * Vector3::new(tw[3], tw[4], tw[5]);
-            let dd = deorbit_kinematics::euler::euler_rate_inverse(&d, &w)?;
+            let dd = deorbit_kinematics::euler::euler_rate_inverse(&d, &rel_w)?;
             (
                 vec![rel_p.x, rel_p.y, rel_p.z, d.x, d.y, d.z],
                 vec![rel_v.x, rel_v.y, rel_v.z, dd.x, dd.y, dd.z],
@@ -294,12 +299,11 @@ pub fn controller_for(
             p
         }),
         limits: scenario.controller.limits,
-        target_mass_estimate: scenario
-            .controller
-            .target_mass_estimate
-            .unwrap_or(scenario.target.mass),
+        target: target_model(scenario),
+        target_reference: ts.attitude,
         natural_length: scenario.contact.natural_length,
-        contact_frame: rn,
+        contact_frame: expected_contact_frame(scenario),
+        contact_frame_body: ts.attitude.to_rotation_matrix().matrix().transpose() * rn,
         plan: plan.clone(),
         space: scenario.space,
     };
@@ -307,6 +311,26 @@ pub fn controller_for(
         ImpedanceController::new(config, ctl_model, scenario.ee.clone())?,
         plan,
     ))
+}
+
+/// The controller's model of the target: the true one with the scenario's estimates in place.
+pub fn target_model(scenario: &Scenario) -> deorbit_contact::TargetBody {
+    let c = &scenario.controller;
+    let mut t = scenario.target.clone();
+    t.mass = c.target_mass_estimate.unwrap_or(t.mass);
+    t.inertia = c.target_inertia_estimate.unwrap_or(t.inertia);
+    t.attitude_mode = c.target_attitude_estimate.unwrap_or(t.attitude_mode);
+    t
+}
+
+/// The contact frame expected at contact (the task's attitude reference): the initial contact
+/// frame turned by the target's initial angular velocity over the approach duration T. For a
+/// target that does not rotate it is the contact attitude itself.
+pub fn expected_contact_frame(scenario: &Scenario) -> Matrix3<f64> {
+    let turn = UnitQuaternion::from_scaled_axis(
+        scenario.target_state.angular_velocity * scenario.trajectory.duration,
+    );
+    turn.to_rotation_matrix().matrix() * scenario.contact_attitude
 }
 
 fn measurement<'a>(t: f64, s: &'a Sampled) -> Measurement<'a> {
@@ -318,9 +342,7 @@ fn measurement<'a>(t: f64, s: &'a Sampled) -> Measurement<'a> {
         ee_twist: Some(s.contact.ee_twist),
         f_ext: s.contact.force_vector(),
         f_ext_rate: Vector3::zeros(),
-        target_point: s.contact.target_point,
-        target_velocity: s.contact.target_point_velocity,
-        target_acceleration: None,
+        target: s.target,
     }
 }
 
@@ -372,9 +394,7 @@ fn continuous_measurement<'a>(
             } else {
                 0.0
             },
-        target_point: cs.target_point,
-        target_velocity: cs.target_point_velocity,
-        target_acceleration: None,
+        target: st.target,
     }
 }
 
@@ -457,6 +477,8 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
     let mut max_track = 0.0f64;
     let mut max_cond = 0.0f64;
     let mut max_attitude = 0.0f64;
+    // The target as it would move without contact, for its attitude disturbance.
+    let mut coasting = scenario.target_state;
     let mut saturated = false;
 
     let columns = trace_columns(nj);
@@ -521,6 +543,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
                 u: start.u.clone(),
                 contact: cs,
                 ee_rotation: r,
+                target: start.target,
             };
             let nz = &opts.noise;
             if nz.any() {
@@ -807,6 +830,9 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
         }
         // Accept the step.
         std::mem::swap(&mut plant.start, &mut probe);
+        coasting = plant
+            .target
+            .coast(&coasting, t1 - t, &plant.target_reference);
         t = t1;
         steps += 1;
         // Command at the step's end: Dormand-Prince's last stage is evaluated exactly there; RK4's
@@ -834,13 +860,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
         for j in 0..nj {
             peaks_tau[j] = peaks_tau[j].max(rec.command[nb + j].abs());
         }
-        max_attitude = max_attitude.max(
-            plant
-                .start
-                .target
-                .attitude
-                .angle_to(&scenario.target_state.attitude),
-        );
+        max_attitude = max_attitude.max(plant.start.target.attitude.angle_to(&coasting.attitude));
         let (bf, bt) = base_wrench(model.root(), &rec.command);
         for k in 0..3 {
             peak_f[k] = peak_f[k].max(bf[k].abs());

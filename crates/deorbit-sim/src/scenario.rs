@@ -53,6 +53,12 @@ pub struct ControllerOptions {
     pub model: Option<ChaserModel>,
     /// The controller's target-mass estimate; `None`: the true mass.
     pub target_mass_estimate: Option<f64>,
+    /// The controller's target-inertia estimate (body axes, about the CoM); `None`: the true one.
+    pub target_inertia_estimate: Option<Matrix3<f64>>,
+    /// What the controller assumes of the target's attitude behaviour; `None`: the true one.
+    /// `Some(AttitudeMode::Held)` drops the angular-acceleration term from the `x_d,c`
+    /// feed-forward (the target's mass alone), for comparison.
+    pub target_attitude_estimate: Option<deorbit_contact::AttitudeMode>,
     /// Actuator limits.
     pub limits: ActuatorLimits,
     /// Blend parameters (44)-(45); `None`: `BlendParams::for_design`.
@@ -73,6 +79,8 @@ impl Default for ControllerOptions {
             noise: NoiseOptions::default(),
             model: None,
             target_mass_estimate: None,
+            target_inertia_estimate: None,
+            target_attitude_estimate: None,
             limits: ActuatorLimits::default(),
             blend: None,
             derivatives: BlendDerivatives::Frozen,
@@ -127,7 +135,9 @@ pub struct Scenario {
     pub design: DesignParams,
     /// Approach trajectory.
     pub trajectory: TrajectoryOptions,
-    /// The end-effector attitude at contact (world); its x-axis must be the contact normal.
+    /// The end-effector attitude at contact, as a frame fixed to the target, given at the
+    /// target's initial attitude (world at t = 0); its x-axis must be the contact normal there.
+    /// It turns with the target.
     pub contact_attitude: Matrix3<f64>,
     /// Controller options.
     pub controller: ControllerOptions,

@@ -26,9 +26,11 @@ fn the_control_step_does_not_allocate() {
             joint_torque: Some(1.0),
             ..ActuatorLimits::default()
         },
-        target_mass_estimate: 100.0,
+        target: deorbit_contact::TargetBody::new(100.0, Matrix3::identity() * 50.0).unwrap(),
+        target_reference: nalgebra::UnitQuaternion::identity(),
         natural_length: 0.1,
         contact_frame: Matrix3::identity(),
+        contact_frame_body: Matrix3::identity(),
         plan: ApproachPlan::new(
             PolynomialOrder::Quintic,
             10.0,
@@ -58,9 +60,11 @@ fn the_control_step_does_not_allocate() {
         ee_twist: None,
         f_ext: Vector3::new(0.1, 0.0, 0.0),
         f_ext_rate: Vector3::new(1e-3, 0.0, 0.0),
-        target_point: Vector3::new(2.5, 2.5, 0.0),
-        target_velocity: Vector3::new(1e-3, 0.0, 0.0),
-        target_acceleration: None,
+        target: deorbit_contact::TargetState {
+            velocity: Vector3::new(1e-3, 0.0, 0.0),
+            angular_velocity: Vector3::new(0.0, 0.0, 2e-3),
+            ..deorbit_contact::TargetState::at_rest(Vector3::new(2.5, 2.5, 0.0))
+        },
     };
     ctl.compute(&m).unwrap();
     let n = allocations(|| {

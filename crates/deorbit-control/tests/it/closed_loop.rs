@@ -48,9 +48,11 @@ fn check(
         blend: BlendParams::for_design(&design),
         derivatives,
         limits: ActuatorLimits::default(),
-        target_mass_estimate: 100.0,
+        target: deorbit_contact::TargetBody::new(100.0, Matrix3::identity() * 50.0).unwrap(),
+        target_reference: nalgebra::UnitQuaternion::identity(),
         natural_length: 0.1,
         contact_frame,
+        contact_frame_body: contact_frame,
         plan,
         space,
         force_deadband: 0.0,
@@ -99,10 +101,12 @@ fn check(
             ee_twist: None,
             f_ext,
             f_ext_rate: Vector3::new(rng.next(), rng.next(), 0.0) * 1e-3,
-            target_point: Vector3::new(2.5, 2.5, 0.0)
-                + Vector3::new(rng.next(), rng.next(), 0.0) * 0.1,
-            target_velocity: Vector3::new(rng.next(), rng.next(), 0.0) * 1e-3,
-            target_acceleration: None,
+            target: deorbit_contact::TargetState {
+                velocity: Vector3::new(rng.next(), rng.next(), 0.0) * 1e-3,
+                ..deorbit_contact::TargetState::at_rest(
+                    Vector3::new(2.5, 2.5, 0.0) + Vector3::new(rng.next(), rng.next(), 0.0) * 0.1,
+                )
+            },
         };
         let out = ctl.compute(&m).unwrap().clone();
         // Plant with the exact model: H u_dot + c = Q_act - J_v^T [F_ext; 0].

@@ -104,9 +104,12 @@ fn controller_configuration_errors() {
         blend: BlendParams::for_design(&design),
         derivatives: BlendDerivatives::Frozen,
         limits: ActuatorLimits::default(),
-        target_mass_estimate: 100.0,
+        target: deorbit_contact::TargetBody::new(100.0, nalgebra::Matrix3::identity() * 50.0)
+            .unwrap(),
+        target_reference: nalgebra::UnitQuaternion::identity(),
         natural_length: 0.1,
         contact_frame: nalgebra::Matrix3::identity(),
+        contact_frame_body: nalgebra::Matrix3::identity(),
         plan: ApproachPlan::new(
             PolynomialOrder::Quintic,
             10.0,
@@ -133,14 +136,27 @@ fn controller_configuration_errors() {
             ..
         })
     ));
-    let bad_mass = ControllerConfig {
-        target_mass_estimate: 0.0,
+    let mut bad_mass = good.clone();
+    bad_mass.target.mass = 0.0;
+    assert!(matches!(
+        ImpedanceController::new(bad_mass, model.clone(), ee.clone()),
+        Err(ControlError::Target(_))
+    ));
+    let mut bad_inertia = good.clone();
+    bad_inertia.target.inertia =
+        nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, 1.0, -1.0));
+    assert!(matches!(
+        ImpedanceController::new(bad_inertia, model.clone(), ee.clone()),
+        Err(ControlError::Target(_))
+    ));
+    let bad_body_frame = ControllerConfig {
+        contact_frame_body: nalgebra::Matrix3::identity() * -1.0,
         ..good.clone()
     };
     assert!(matches!(
-        ImpedanceController::new(bad_mass, model.clone(), ee.clone()),
+        ImpedanceController::new(bad_body_frame, model.clone(), ee.clone()),
         Err(ControlError::InvalidParameter {
-            name: "target mass estimate",
+            name: "body contact frame determinant",
             ..
         })
     ));
@@ -163,9 +179,7 @@ fn controller_configuration_errors() {
         ee_twist: None,
         f_ext: nalgebra::Vector3::zeros(),
         f_ext_rate: nalgebra::Vector3::zeros(),
-        target_point: nalgebra::Vector3::zeros(),
-        target_velocity: nalgebra::Vector3::zeros(),
-        target_acceleration: None,
+        target: deorbit_contact::TargetState::at_rest(nalgebra::Vector3::zeros()),
     };
     assert!(matches!(ctl.compute(&m), Err(ControlError::Dynamics(_))));
 }

@@ -7,3 +7,4 @@ mod closed_loop;
 mod counting_alloc;
 mod design;
 mod envelope;
+mod moving_target;
