@@ -52,6 +52,7 @@ fn spatial_examples_keep_contact_and_match_the_theory() {
         "examples/ur5_spatial.toml",
         "examples/kinova_spatial.toml",
         "examples/arm7_spatial.toml",
+        "examples/moving_target.toml",
     ] {
         spatial_case(f);
     }
@@ -62,10 +63,18 @@ fn spatial_case(file: &str) {
     s.trace = TraceOptions { interval: None };
     let r = simulate(&s, |_| {}).unwrap().summary;
     let d = r.design;
-    assert!(r.contact_made && !r.contact_lost);
-    assert!((r.impact_velocity.unwrap() - d.v_d).abs() < 1e-3 * d.v_d);
-    assert!((r.first_undershoot.unwrap().0 - d.undershoot().unwrap().0).abs() < 0.01 * d.e_ss);
-    assert!((r.steady_state_error.unwrap() - d.e_ss).abs() < 0.01 * d.e_ss);
+    assert!(r.contact_made && !r.contact_lost, "{file}");
+    assert!(
+        (r.impact_velocity.unwrap() - d.v_d).abs() < 1e-3 * d.v_d,
+        "{file}"
+    );
+    let undershoot = (r.first_undershoot.unwrap().0 - d.undershoot().unwrap().0).abs() / d.e_ss;
+    let steady = (r.steady_state_error.unwrap() - d.e_ss).abs() / d.e_ss;
+    println!(
+        "{file}: undershoot off (57) by {undershoot:.1e} e_ss, steady state off (46) by {steady:.1e} e_ss"
+    );
+    assert!(undershoot < 1e-3, "{file}: {undershoot:e}");
+    assert!(steady < 1e-3, "{file}: {steady:e}");
     assert!(r.max_w_condition < 1e4, "{}", r.max_w_condition);
     // Contact forces are internal to chaser + target: the total momentum changes only by the
     // actuators' external impulse.
@@ -97,4 +106,35 @@ fn ten_minute_spatial_push_keeps_w_well_conditioned_with_the_null_space_posture(
     assert!(with.contact_made && !with.contact_lost);
     assert!((with.steady_state_error.unwrap() - with.design.e_ss).abs() < 0.01 * with.design.e_ss);
     assert!(with.max_w_condition < 1e3 && with.max_w_condition < 0.5 * without.max_w_condition);
+}
+
+#[test]
+fn a_tumbling_target_needs_its_angular_acceleration_in_the_feed_forward() {
+    // examples/moving_target.toml (free target drifting and tumbling, off-centre push) against
+    // the same run with a controller that models the target's attitude as held, i.e. feeds
+    // forward F_ext / m_t alone.
+    let run = |mass_only: bool| {
+        let mut s =
+            deorbit::scenario::load(std::path::Path::new("examples/moving_target.toml")).unwrap();
+        s.trace = TraceOptions { interval: None };
+        if mass_only {
+            s.controller.target_attitude_estimate = Some(deorbit::contact::AttitudeMode::Held);
+        }
+        simulate(&s, |_| {}).unwrap().summary
+    };
+    let (full, mass_only) = (run(false), run(true));
+    let dev = |r: &deorbit::sim::Summary| {
+        (r.steady_state_error.unwrap() - r.design.e_ss).abs() / r.design.e_ss
+    };
+    println!(
+        "tumbling target: steady state off (46) by {:.1e} e_ss with the inertia model, {:.1e} with the mass alone; attitude disturbance {:.2e} rad",
+        dev(&full),
+        dev(&mass_only),
+        full.target_attitude_disturbance
+    );
+    assert!(full.contact_made && !full.contact_lost);
+    assert!(dev(&full) < 1e-3);
+    assert!(dev(&mass_only) > 10.0 * dev(&full));
+    // The push is off-centre and nothing holds the target's attitude.
+    assert!(full.target_attitude_disturbance > 1e-3);
 }

@@ -1,8 +1,9 @@
 //! Project automation, run as `cargo xtask <task>` (release build):
-//! - `validate [planar|spatial]`: the paper's planar example checked against the paper, and the
-//!   spatial UR5 case against the theory; writes
-//!   `target/validate/planar/` (summary.json, traces.csv, Fig. 4 plots) and exits non-zero if a
-//!   check fails.
+//! - `validate [planar|spatial|moving|all]`: the paper's planar example checked against the
+//!   paper, and the spatial cases (the UR5 case of `examples/ur5_spatial.toml`; the drifting,
+//!   tumbling target of `examples/moving_target.toml`) against the theory; writes
+//!   `target/validate/<case>/` (summary.json, traces.csv, plots) and exits non-zero if a check
+//!   fails. Without a case, all three.
 //! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR...] [--replay ID]`: the
 //!   full-simulation property sweep (see `sweep.rs`).
 
@@ -176,13 +177,32 @@ fn validate_planar() -> anyhow::Result<bool> {
     write_validation("planar", &result, &checks)
 }
 
-fn validate_spatial() -> anyhow::Result<bool> {
+/// The spatial cases: `spatial` (a UR5 on a free-floating bus, PD-held target, off-centre push)
+/// and `moving` (the same chaser meeting a drifting, tumbling free target).
+const SPATIAL_CASES: [(&str, &str, &str); 2] = [
+    (
+        "spatial",
+        "examples/ur5_spatial.toml",
+        "a UR5 on a 500 kg free-floating bus, n = Rz(15) Ry(10) x, PD-held target",
+    ),
+    (
+        "moving",
+        "examples/moving_target.toml",
+        "the UR5 bus meets a free target drifting at 1.9 mm/s and tumbling at 0.3 deg/s",
+    ),
+];
+
+fn validate_spatial(case: &str) -> anyhow::Result<bool> {
+    let (_, file, title) = SPATIAL_CASES
+        .iter()
+        .find(|c| c.0 == case)
+        .expect("a spatial case");
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .expect("workspace root")
         .to_path_buf();
-    let scenario = deorbit::scenario::load(&root.join("examples/ur5_spatial.toml"))?;
-    let result = simulate(&scenario, |_| {}).context("simulating the spatial case")?;
+    let scenario = deorbit::scenario::load(&root.join(file))?;
+    let result = simulate(&scenario, |_| {}).with_context(|| format!("simulating {file}"))?;
     let s = &result.summary;
     let d = &s.design;
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
@@ -213,13 +233,13 @@ fn validate_spatial() -> anyhow::Result<bool> {
             name: "first undershoot (m)",
             paper: format!("eq. (57): {e_u57:.4e}"),
             measured: format!("{e_u:.4e}"),
-            pass: (e_u - e_u57).abs() < 0.01 * d.e_ss,
+            pass: (e_u - e_u57).abs() < 1e-3 * d.e_ss,
         },
         Check {
             name: "steady-state error (m)",
             paper: format!("eq. (46): {:.4e}", d.e_ss),
             measured: format!("{sse:.4e}"),
-            pass: rel(sse, d.e_ss) < 0.01,
+            pass: rel(sse, d.e_ss) < 1e-3,
         },
         Check {
             name: "momentum bookkeeping",
@@ -234,9 +254,7 @@ fn validate_spatial() -> anyhow::Result<bool> {
             pass: s.max_w_condition < 1e4,
         },
     ];
-    println!(
-        "validate spatial: a UR5 on a 500 kg free-floating bus, n = Rz(15) Ry(10) x (examples/ur5_spatial.toml)"
-    );
+    println!("validate {case}: {title} ({file})");
     println!(
         "  {:<30} {:<36} {:<28} check",
         "quantity", "theory", "deorbit"
@@ -258,7 +276,11 @@ fn validate_spatial() -> anyhow::Result<bool> {
         "  {:<30} {:<36} {:.3?} m/s",
         "target final velocity", "-", s.target_final_velocity
     );
-    write_validation("spatial", &result, &checks)
+    println!(
+        "  {:<30} {:<36} {:.3e} rad",
+        "target attitude disturbance", "-", s.target_attitude_disturbance
+    );
+    write_validation(case, &result, &checks)
 }
 
 /// Writes `target/validate/<case>/` (run outputs, summary with the checks); true if all pass.
@@ -287,10 +309,16 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("validate") => match args.get(1).map(String::as_str) {
             Some("planar") => validate_planar(),
-            Some("spatial") => validate_spatial(),
-            None | Some("all") => validate_planar().and_then(|a| Ok(validate_spatial()? && a)),
+            Some(c) if SPATIAL_CASES.iter().any(|s| s.0 == c) => validate_spatial(c),
+            None | Some("all") => validate_planar().and_then(|a| {
+                let mut ok = a;
+                for (c, _, _) in SPATIAL_CASES {
+                    ok &= validate_spatial(c)?;
+                }
+                Ok(ok)
+            }),
             Some(other) => Err(anyhow::anyhow!(
-                "unknown validation case '{other}' (planar, spatial)"
+                "unknown validation case '{other}' (planar, spatial, moving)"
             )),
         },
         Some("sweep") => {

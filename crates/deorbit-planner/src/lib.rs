@@ -7,8 +7,10 @@
 //!
 //! Plans are **relative to the target**: each component is a coordinate of the end-effector's pose
 //! relative to the contact pose (position in the contact frame {n}, attitude as Euler angles
-//! relative to it), so a target drifting at constant velocity is handled by composing the plan with
-//! the target's motion (done by the controller). For `t >= T` the reference keeps advancing along
+//! relative to it), and {n} is fixed to the target: a target that drifts and rotates is handled by
+//! composing the plan with the target's motion, position and attitude (done by the controller,
+//! which differentiates the composition with the target's measured velocities and its model's
+//! accelerations). For `t >= T` the reference keeps advancing along
 //! `n` at the impact velocity until contact is made (DESIGN.md), and holds the other components.
 //!
 //! Each component is written directly as a polynomial `p(t)`; the paper's arc-length form follows as

@@ -129,6 +129,36 @@ fn a_drifting_target_is_met_at_v_d_relative_to_it() {
 }
 
 #[test]
+fn a_drifting_rotating_free_target_is_met_on_its_turned_face() {
+    // The paper's example with a free target drifting at ~1 mm/s and turning at 0.1 deg/s: the
+    // face turns by 10 deg during the 100 s approach, the contact point is 0.1 m off the line
+    // through the CoM.
+    let mut s = Scenario::paper_planar().unwrap();
+    s.duration = 112.0;
+    s.trace = TraceOptions { interval: None };
+    s.target.attitude_mode = deorbit_contact::AttitudeMode::Free;
+    s.target.contact_point = Vector3::new(-0.5, 0.1, 0.0);
+    s.target_state.velocity = Vector3::new(1e-3, -5e-4, 0.0);
+    s.target_state.angular_velocity = Vector3::new(0.0, 0.0, 0.1f64.to_radians());
+    let r = simulate(&s, |_| {}).unwrap().summary;
+    let d = r.design;
+    let v = r.impact_velocity.unwrap();
+    let (e_u, _) = r.first_undershoot.unwrap();
+    println!(
+        "rotating target: onset {:.4} s, relative impact velocity {v:.4e} (v_d {:.4e}), first undershoot {e_u:.4e} (eq. 57 {:.4e}), attitude disturbance {:.2e} rad",
+        r.contact_onset_time.unwrap(),
+        d.v_d,
+        d.undershoot().unwrap().0,
+        r.target_attitude_disturbance
+    );
+    assert!(r.contact_made && !r.contact_lost);
+    assert!((r.contact_onset_time.unwrap() - 100.0).abs() < 1e-3);
+    assert!((v - d.v_d).abs() < 1e-3 * d.v_d);
+    assert!((e_u - d.undershoot().unwrap().0).abs() < 1e-3 * d.e_ss);
+    assert!(r.max_free_space_tracking_error < 1e-8);
+}
+
+#[test]
 fn a_force_deadband_is_the_remedy_for_sensor_noise() {
     // Noise at 1e-5 of (F_d, e_ss, v_d): sigma_F = 1e-6 N is ten times the blend parameter a2, so
     // in free space the blend moves x_d by a sizeable fraction of the remaining approach.
