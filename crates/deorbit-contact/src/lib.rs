@@ -268,14 +268,14 @@ impl TargetBody {
         reference: &UnitQuaternion<f64>,
     ) -> TargetAcceleration {
         let linear = force / self.mass;
-        let r = s.attitude.to_rotation_matrix();
-        let i_w = r.matrix() * self.inertia * r.matrix().transpose();
         let arm = point - s.position;
         let contact_torque = arm.cross(force);
         let w = s.angular_velocity;
         let (angular, control_torque) = match self.attitude_mode {
             AttitudeMode::Held => (Vector3::zeros(), -contact_torque),
             AttitudeMode::Free | AttitudeMode::Pd { .. } => {
+                let r = s.attitude.to_rotation_matrix();
+                let i_w = r.matrix() * self.inertia * r.matrix().transpose();
                 let control = match self.attitude_mode {
                     AttitudeMode::Pd { kp, kd } => {
                         let err = (s.attitude * reference.inverse()).scaled_axis();

@@ -229,6 +229,19 @@ pub struct ControlOutput {
     pub condition: f64,
 }
 
+/// The target's attitude matrix and contact frame at one attitude (a cache: a target whose
+/// attitude is held does not need them recomputed).
+#[derive(Clone, Copy, Debug, Default)]
+struct TargetFrame {
+    attitude: Option<UnitQuaternion<f64>>,
+    body: Matrix3<f64>,
+    reference: Matrix3<f64>,
+    rt: Matrix3<f64>,
+    rn: Matrix3<f64>,
+    /// Angle of `rn` about z relative to the task reference (planar task).
+    planar_angle: f64,
+}
+
 /// The impedance controller (24), holding its own model of the chaser.
 pub struct ImpedanceController {
     /// Configuration.
@@ -242,6 +255,9 @@ pub struct ImpedanceController {
     plan_x: [f64; 6],
     plan_v: [f64; 6],
     plan_a: [f64; 6],
+    /// The contact normal of the last evaluation (world).
+    normal: Vector3<f64>,
+    frame: TargetFrame,
     out: ControlOutput,
 }
 
@@ -301,6 +317,8 @@ impl ImpedanceController {
             plan_x: [0.0; 6],
             plan_v: [0.0; 6],
             plan_a: [0.0; 6],
+            normal: Vector3::x(),
+            frame: TargetFrame::default(),
             out: ControlOutput {
                 generalized_force: vec![0.0; nv],
                 f_act: Vector6::zeros(),
@@ -354,11 +372,31 @@ impl ImpedanceController {
         cfg.plan
             .sample_into(m.t, &mut self.plan_x, &mut self.plan_v, &mut self.plan_a);
         let ts = &m.target;
-        let rn = ts.attitude.to_rotation_matrix().matrix() * cfg.contact_frame_body;
+        // The frame at the target's attitude (recomputed only when the attitude changes).
+        let frame = &mut self.frame;
+        // (`config` is public: the key includes the frames it holds.)
+        if frame.attitude != Some(ts.attitude)
+            || frame.body != cfg.contact_frame_body
+            || frame.reference != cfg.contact_frame
+        {
+            let rt = *ts.attitude.to_rotation_matrix().matrix();
+            let rn = rt * cfg.contact_frame_body;
+            let r = cfg.contact_frame.transpose() * rn;
+            *frame = TargetFrame {
+                attitude: Some(ts.attitude),
+                body: cfg.contact_frame_body,
+                reference: cfg.contact_frame,
+                rt,
+                rn,
+                planar_angle: r[(1, 0)].atan2(r[(0, 0)]),
+            };
+        }
+        let (rt, rn) = (frame.rt, frame.rn);
         let n = rn.column(0).into_owned();
+        self.normal = n;
         // The target's accelerations under the measured force, acting where the end-effector's
         // line of action meets the face (as in the plant).
-        let tp = cfg.target.contact_point_world(ts);
+        let tp = ts.position + rt * cfg.target.contact_point;
         let app = ee_position + n * n.dot(&(tp - ee_position));
         let acc = cfg
             .target
@@ -391,8 +429,7 @@ impl ImpedanceController {
         let contact_pos = point(zero, zero, zero);
         let reference = &cfg.contact_frame;
         let (free_att, contact_att) = if planar {
-            let r = reference.transpose() * rn;
-            let th = r[(1, 0)].atan2(r[(0, 0)]);
+            let th = self.frame.planar_angle;
             let (px, pv, pa) = (&self.plan_x, &self.plan_v, &self.plan_a);
             (
                 [
@@ -496,8 +533,7 @@ impl ImpedanceController {
         let e = x - xd;
         let e_dot = x_dot - xd_dot;
         // Eq. (45) along n, eq. (40).
-        let n = m.target.attitude.to_rotation_matrix().matrix()
-            * cfg.contact_frame_body.column(0).into_owned();
+        let n = self.normal;
         let f_des = cfg.blend.desired_force(cfg.design.params.f_d, fmag);
         let f_des_task = self.task_force(&(n * f_des));
         let f_ext_task = self.task_force(&m.f_ext);
