@@ -44,7 +44,7 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
         scenario.name, plan.order, plan.duration, plan.impact_velocity
     );
     println!(
-        "components are the end-effector pose relative to the contact pose, in the contact frame {{n}}; p(t) = sum c_k t^k"
+        "components are the end-effector pose relative to the contact pose, in the contact frame {{n}} (fixed to the target: it moves and turns with it); p(t) = sum c_k t^k"
     );
     println!(
         "  {:<12} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13}",
