@@ -748,6 +748,7 @@ impl ScenarioFile {
             trace,
             steady_state: None,
             limits: deorbit_sim::RunLimits::default(),
+            error_scales: None,
         };
         deorbit_sim::validate(&scenario).map_err(|e| invalid("scenario", e.to_string()))?;
         deorbit_sim::controller_for(&scenario).map_err(|e| invalid("scenario", e.to_string()))?;

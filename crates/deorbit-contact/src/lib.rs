@@ -316,6 +316,14 @@ impl TargetBody {
         if !(dt.is_finite() && dt > 0.0) {
             return *s;
         }
+        if self.attitude_mode == AttitudeMode::Held {
+            // A constant angular velocity: exact.
+            return TargetState {
+                position: s.position + s.velocity * dt,
+                attitude: UnitQuaternion::from_scaled_axis(s.angular_velocity * dt) * s.attitude,
+                ..*s
+            };
+        }
         let n = (dt / 0.05).ceil().max(1.0) as usize;
         let h = dt / n as f64;
         // Runge-Kutta-Munthe-Kaas RK4 on the attitude: R = exp(theta) R_k with

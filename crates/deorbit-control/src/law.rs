@@ -477,14 +477,48 @@ impl ImpedanceController {
 
     /// Evaluates the law at measurement `m`.
     pub fn compute(&mut self, m: &Measurement<'_>) -> Result<&ControlOutput, ControlError> {
+        self.dynamics.update(&self.model, m.q, m.u)?;
+        self.prepare(None)?;
+        self.finish(m)
+    }
+
+    /// Evaluates the law with a dynamics workspace the caller owns, already updated (kinematics)
+    /// at `m.q`, `m.u` **for the controller's own model** (e.g. the plant's workspace when the
+    /// controller's model is the plant's). The mass matrix, its factor and the bias are computed
+    /// into `dynamics`, so the caller can reuse them for the forward dynamics at that state
+    /// ([`DynamicsWorkspace::solve_forward_dynamics`]); the result is the same as
+    /// [`ImpedanceController::compute`]'s. The controller's own workspace is not touched.
+    pub fn compute_with(
+        &mut self,
+        m: &Measurement<'_>,
+        dynamics: &mut DynamicsWorkspace,
+    ) -> Result<&ControlOutput, ControlError> {
+        self.prepare(Some(dynamics))?;
+        self.finish(m)
+    }
+
+    /// H, its factor, c, the operational-space quantities and `H^-1 c` at the updated state.
+    fn prepare(&mut self, external: Option<&mut DynamicsWorkspace>) -> Result<(), ControlError> {
         let model = &self.model;
-        let dy = &mut self.dynamics;
-        dy.update(model, m.q, m.u)?;
+        let dy = match external {
+            Some(d) => d,
+            None => &mut self.dynamics,
+        };
         dy.compute_mass_matrix(model);
         dy.factorize(model)?;
         dy.compute_bias(model);
+        self.opspace
+            .compute(model, dy, &self.ee, &self.config.contact_frame)?;
+        self.hinv_c.copy_from_slice(&dy.c);
+        let nv = model.nv();
+        dy.solve_in_place(MatMut::from_column_major_slice_mut(&mut self.hinv_c, nv, 1));
+        Ok(())
+    }
+
+    /// The law from the prepared quantities.
+    fn finish(&mut self, m: &Measurement<'_>) -> Result<&ControlOutput, ControlError> {
+        let model = &self.model;
         let reference = self.config.contact_frame;
-        self.opspace.compute(model, dy, &self.ee, &reference)?;
         let os = &self.opspace;
         let dim = self.config.space.dim();
         // Task state: from the model, or from the measured pose/twist when given.
@@ -498,9 +532,7 @@ impl ImpedanceController {
             x_dot = st.1;
         }
         // J_r H^-1 c - J_r_dot z_dot.
-        self.hinv_c.copy_from_slice(&dy.c);
         let nv = model.nv();
-        dy.solve_in_place(MatMut::from_column_major_slice_mut(&mut self.hinv_c, nv, 1));
         let mut drift = Vector6::zeros();
         for r in 0..dim {
             let mut s = 0.0;

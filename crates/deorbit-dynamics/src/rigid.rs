@@ -275,6 +275,30 @@ impl DynamicsWorkspace {
         Ok(())
     }
 
+    /// Forward dynamics with H already factored and c already computed at the current state
+    /// (after [`DynamicsWorkspace::compute_mass_matrix`], [`DynamicsWorkspace::factorize`] and
+    /// [`DynamicsWorkspace::compute_bias`], e.g. by a controller sharing this workspace):
+    /// `u_dot = H^-1 (Q - c)`.
+    pub fn solve_forward_dynamics(
+        &mut self,
+        generalized_force: &[f64],
+        u_dot: &mut [f64],
+    ) -> Result<(), DynamicsError> {
+        if generalized_force.len() != self.nv || u_dot.len() != self.nv {
+            return Err(DynamicsError::Dimension {
+                what: "generalized force Q".into(),
+                expected: self.nv,
+                got: generalized_force.len(),
+            });
+        }
+        for k in 0..self.nv {
+            u_dot[k] = generalized_force[k] - self.c[k];
+        }
+        let col = faer::MatMut::from_column_major_slice_mut(u_dot, self.nv, 1);
+        self.solve_in_place(col);
+        Ok(())
+    }
+
     /// Adds `J_v^T F` for a wrench `F = [force; moment]` applied at the end-effector origin.
     pub fn add_ee_wrench(
         &self,

@@ -60,6 +60,23 @@ impl PlanarCase {
         }
     }
 
+    /// Error scales tied to the design (`ErrorScales`): `rtol * length = 3e-4 e_ss` per step
+    /// at rtol 1e-9, velocities on the contact error's decay rate `zeta_c omega_nc`, and the
+    /// Table I arm's 5 m reach. Measured on 1,000 sweep cases against the default scaling
+    /// (1 m, 1 m/s and relative joint rates): the worst undershoot deviation from (57) goes from
+    /// 2.0e-3 to 1.7e-3 e_ss and the RHS evaluations fall by 40%, because the default's joint-rate
+    /// tolerance collapses to `atol` at rest and its 1 m scale is far too tight for designs with
+    /// e_ss ~ 1e-2 m. At `1e5 e_ss` the worst deviation is 6.1e-4 e_ss (15% more evaluations), at
+    /// `1e6 e_ss` 5.5e-3.
+    pub fn error_scales(design: &ImpedanceDesign) -> crate::ErrorScales {
+        let length = 3e5 * design.e_ss;
+        crate::ErrorScales {
+            length,
+            velocity: length * design.zeta_c * design.omega_nc,
+            reach: 5.0,
+        }
+    }
+
     /// The scenario of this case.
     pub fn scenario(&self) -> Result<Scenario, SimError> {
         let design = ImpedanceDesign::new(self.design)?;
@@ -123,6 +140,7 @@ impl PlanarCase {
             duration,
             trace: TraceOptions { interval: None },
             limits: crate::RunLimits::default(),
+            error_scales: Some(Self::error_scales(&design)),
             steady_state: Some(SteadyStateOptions {
                 max_settle_periods: self.settle_periods,
                 periods: self.average_periods,

@@ -20,8 +20,8 @@ pub use integrator::{IntegratorKind, RkStepper};
 pub use plant::{ContactState, Plant, PlantState};
 pub use run::{RunResult, Summary, Trace, controller_for, simulate, trace_columns, validate};
 pub use scenario::{
-    ControllerOptions, NoiseOptions, RunLimits, Scenario, SteadyStateOptions, TraceOptions,
-    TrajectoryOptions, paper_initial_configuration,
+    ControllerOptions, ErrorScales, NoiseOptions, RunLimits, Scenario, SteadyStateOptions,
+    TraceOptions, TrajectoryOptions, paper_initial_configuration,
 };
 
 /// Errors of a simulation run.

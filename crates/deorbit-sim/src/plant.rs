@@ -141,10 +141,12 @@ impl Plant {
         }
     }
 
-    /// Updates the plant kinematics at `state` and computes the contact state there.
+    /// Updates the plant kinematics at `state` and computes the contact state there (the
+    /// kinematics only: the workspace's world inertias are left as they were).
     pub fn contact_state(&mut self, state: &PlantState) -> ContactState {
-        self.dynamics
-            .update_unchecked(&self.model, &state.q, &state.u);
+        let kin = &mut self.dynamics.kin;
+        kin.update_configuration(&self.model, &state.q);
+        kin.update_velocity(&self.model, &state.u);
         self.contact_from_kinematics(&state.target)
     }
 
@@ -174,18 +176,28 @@ impl Plant {
     }
 
     /// The tangent rate at offset `xi` from `self.start` under actuator force `q_act` computed by
-    /// `actuate(state, contact, dynamics, out)` (continuous control) or held.
+    /// `actuate(state, contact, dynamics, out)` (continuous control) or held. `dynamics` is the
+    /// plant's workspace, updated at the state; `actuate` returns true when it has computed H,
+    /// its factor and c there (a controller sharing the plant's model), and the forward dynamics
+    /// then reuses them.
     pub fn rate(
         &mut self,
         xi: &[f64],
         out: &mut [f64],
-        mut actuate: impl FnMut(&PlantState, &ContactState, &mut [f64]) -> Result<(), crate::SimError>,
+        mut actuate: impl FnMut(
+            &PlantState,
+            &ContactState,
+            &mut DynamicsWorkspace,
+            &mut [f64],
+        ) -> Result<bool, crate::SimError>,
     ) -> Result<(), crate::SimError> {
         let nv = self.model.nv();
         let mut stage = std::mem::replace(&mut self.stage, self.start.clone_shallow());
         Self::retract(&self.model, &self.start, xi, &mut stage);
-        let cs = self.contact_state(&stage);
-        actuate(&stage, &cs, &mut self.force_buf)?;
+        self.dynamics
+            .update_unchecked(&self.model, &stage.q, &stage.u);
+        let cs = self.contact_from_kinematics(&stage.target);
+        let prepared = actuate(&stage, &cs, &mut self.dynamics, &mut self.force_buf)?;
         // The actuators' external wrench (thrusters at r_C0, wheel torque), for the impulse.
         let (fs, ns) = match self.model.root() {
             RootJoint::Free => (
@@ -212,8 +224,13 @@ impl Plant {
         for k in 0..nv {
             self.force_buf[k] -= self.ext_buf[k];
         }
-        self.dynamics
-            .forward_dynamics(&self.model, &self.force_buf, &mut self.udot)?;
+        if prepared {
+            self.dynamics
+                .solve_forward_dynamics(&self.force_buf, &mut self.udot)?;
+        } else {
+            self.dynamics
+                .forward_dynamics(&self.model, &self.force_buf, &mut self.udot)?;
+        }
         let acc = self.target.acceleration_at(
             &stage.target,
             &f,

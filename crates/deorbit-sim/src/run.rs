@@ -398,12 +398,23 @@ fn continuous_measurement<'a>(
     }
 }
 
+/// How a stage is actuated.
+#[derive(Clone, Copy)]
+enum Actuation<'a> {
+    /// Sampled control: the command held since the last sample.
+    Held(&'a [f64]),
+    /// The law evaluated at the stage; with `share_dynamics` (the controller's model is the
+    /// plant's) it computes H, its factor and c in the plant's workspace and the plant's forward
+    /// dynamics reuses them (same numbers, half the work).
+    Continuous { share_dynamics: bool },
+}
+
 /// The plant's tangent rate with the controller in the loop (continuous) or the held command.
 #[allow(clippy::too_many_arguments)]
 fn closed_loop_rate(
     plant: &mut Plant,
     ctl: &mut ImpedanceController,
-    held: Option<&[f64]>,
+    actuation: Actuation<'_>,
     space: TaskSpace,
     k_e: f64,
     t: f64,
@@ -412,19 +423,27 @@ fn closed_loop_rate(
     rec: &mut StageRecord,
 ) -> Result<(), SimError> {
     rec.evaluations += 1;
-    plant.rate(xi, out, |st, cs, q_act| {
-        if let Some(h) = held {
-            q_act.copy_from_slice(h);
-            rec.command.copy_from_slice(h);
-            return Ok(());
-        }
-        let o = ctl.compute(&continuous_measurement(t, st, cs, k_e))?;
+    plant.rate(xi, out, |st, cs, dynamics, q_act| {
+        let share = match actuation {
+            Actuation::Held(h) => {
+                q_act.copy_from_slice(h);
+                rec.command.copy_from_slice(h);
+                return Ok(false);
+            }
+            Actuation::Continuous { share_dynamics } => share_dynamics,
+        };
+        let m = continuous_measurement(t, st, cs, k_e);
+        let o = if share {
+            ctl.compute_with(&m, dynamics)?
+        } else {
+            ctl.compute(&m)?
+        };
         q_act.copy_from_slice(&o.generalized_force);
         rec.command.copy_from_slice(&o.generalized_force);
         rec.condition = o.condition;
         rec.saturated = o.saturated;
         rec.tracking = task_position_error(space, &o.error);
-        Ok(())
+        Ok(share)
     })
 }
 
@@ -589,24 +608,32 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
         if t + step_h >= t_stop - 1e-12 * t_stop.max(1.0) {
             step_h = t_stop - t;
         }
-        let held_ref = period.map(|_| held.as_slice());
+        let actuation = match period {
+            Some(_) => Actuation::Held(&held),
+            None => Actuation::Continuous {
+                share_dynamics: opts.model.is_none(),
+            },
+        };
         let t0 = t;
         let err = if fixed {
             stepper
                 .rk4(t0, step_h, |tt, xi, out| {
                     closed_loop_rate(
-                        &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                        &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
                     )
                 })
                 .map_err(at_time(t0))?;
             0.0
         } else {
-            fill_scale(&model, &plant.start, rtol, atol, &mut scale);
+            match &scenario.error_scales {
+                None => fill_scale(&model, &plant.start, rtol, atol, &mut scale),
+                Some(es) => fill_physical_scale(&model, es, rtol, atol, &mut scale),
+            }
             let first = have_fsal.then_some(fsal.as_slice());
             stepper
                 .dopri5(t0, step_h, first, &scale, |tt, xi, out| {
                     closed_loop_rate(
-                        &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                        &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
                     )
                 })
                 .map_err(at_time(t0))?
@@ -649,7 +676,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
                     stepper
                         .rk4(t0, mid, |tt, xi, out| {
                             closed_loop_rate(
-                                &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                                &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
                             )
                         })
                         .map_err(at_time(t0))?;
@@ -657,7 +684,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
                     stepper
                         .dopri5(t0, mid, Some(&k1), &scale, |tt, xi, out| {
                             closed_loop_rate(
-                                &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                                &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
                             )
                         })
                         .map_err(at_time(t0))?;
@@ -676,7 +703,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
                     stepper
                         .rk4(t0, hi, |tt, xi, out| {
                             closed_loop_rate(
-                                &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                                &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
                             )
                         })
                         .map_err(at_time(t0))?;
@@ -684,7 +711,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
                     stepper
                         .dopri5(t0, hi, Some(&k1), &scale, |tt, xi, out| {
                             closed_loop_rate(
-                                &mut plant, &mut ctl, held_ref, space, k_e, tt, xi, out, &mut rec,
+                                &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
                             )
                         })
                         .map_err(at_time(t0))?;
@@ -1036,6 +1063,39 @@ fn fill_scale(
         scale[o + 9 + i] = atol + rtol * s.target.angular_velocity[i].abs();
     }
     // The actuator impulse is bookkeeping: it follows the steps the physics needs.
+    for k in 0..6 {
+        scale[o + 12 + k] = f64::INFINITY;
+    }
+}
+
+/// Tolerances from [`crate::ErrorScales`] (constant over the run).
+fn fill_physical_scale(
+    model: &deorbit_kinematics::ChaserModel,
+    es: &crate::ErrorScales,
+    rtol: f64,
+    atol: f64,
+    scale: &mut [f64],
+) {
+    let nv = model.nv();
+    let translational = match model.root() {
+        RootJoint::Free => 3,
+        RootJoint::Planar => 2,
+        RootJoint::Fixed => 0,
+    };
+    let (x, v) = (es.length, es.velocity);
+    let (a, w) = (x / es.reach, v / es.reach);
+    for k in 0..nv {
+        let (qs, us) = if k < translational { (x, v) } else { (a, w) };
+        scale[k] = atol + rtol * qs;
+        scale[nv + k] = atol + rtol * us;
+    }
+    let o = 2 * nv;
+    for i in 0..3 {
+        scale[o + i] = atol + rtol * x;
+        scale[o + 3 + i] = atol + rtol * a;
+        scale[o + 6 + i] = atol + rtol * v;
+        scale[o + 9 + i] = atol + rtol * w;
+    }
     for k in 0..6 {
         scale[o + 12 + k] = f64::INFINITY;
     }

@@ -152,6 +152,25 @@ pub struct Scenario {
     pub steady_state: Option<SteadyStateOptions>,
     /// Run limits (defaults: run to the end).
     pub limits: RunLimits,
+    /// Physical error scales of the adaptive integrator; `None`: the default scaling (module
+    /// `run`, `fill_scale`).
+    pub error_scales: Option<ErrorScales>,
+}
+
+/// Absolute error scales for Dormand-Prince, from the problem's own sizes: every component's
+/// tolerance is `atol + rtol * scale`, with `length` for translations, `length / reach` for
+/// angles, `velocity` for translational rates and `velocity / reach` for angular rates (a joint
+/// error of `d theta` moves the end-effector by about `reach * d theta`). With `length` and
+/// `velocity` proportional to the contact error's own scales (e_ss, e_ss zeta_c omega_nc) the
+/// accuracy relative to e_ss is the same for every design, however large or small its forces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorScales {
+    /// Length scale (m).
+    pub length: f64,
+    /// Velocity scale (m/s).
+    pub velocity: f64,
+    /// Reach of the chaser: lever from its joints to the end-effector (m).
+    pub reach: f64,
 }
 
 /// Limits that end a run early: for campaigns, where the outcome is known at the first loss and a
@@ -237,6 +256,7 @@ impl Scenario {
             },
             steady_state: None,
             limits: RunLimits::default(),
+            error_scales: None,
         })
     }
 }

@@ -145,6 +145,31 @@ fn same_inputs_give_bit_identical_traces() {
 }
 
 #[test]
+fn sharing_the_plants_dynamics_with_the_controller_changes_no_bit() {
+    // With no model error the controller computes H, its factor and c in the plant's workspace
+    // and the plant reuses them; a controller given its own copy of the same model computes them
+    // separately. The runs must agree bit for bit.
+    let mut s = paper();
+    s.duration = 102.0;
+    s.trace = TraceOptions {
+        interval: Some(0.05),
+    };
+    let shared = simulate(&s, |_| {}).unwrap();
+    s.controller.model = Some(s.chaser.clone());
+    let own = simulate(&s, |_| {}).unwrap();
+    assert!(shared.trace.data.len() > 100);
+    assert!(
+        shared
+            .trace
+            .data
+            .iter()
+            .zip(&own.trace.data)
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
+    assert_eq!(shared.final_state, own.final_state);
+}
+
+#[test]
 fn rk4_agrees_with_dormand_prince() {
     let mut s = paper();
     s.duration = 103.0;
