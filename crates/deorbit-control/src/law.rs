@@ -42,7 +42,6 @@ use deorbit_kinematics::euler::{
 };
 use deorbit_kinematics::{ChaserModel, EndEffector, TaskSpace};
 use deorbit_planner::ApproachPlan;
-use faer::MatMut;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3, Vector6};
 
 use crate::{ControlError, ImpedanceDesign};
@@ -250,7 +249,6 @@ pub struct ImpedanceController {
     ee: EndEffector,
     dynamics: DynamicsWorkspace,
     opspace: OperationalSpace,
-    hinv_c: Vec<f64>,
     posture_force: Vec<f64>,
     plan_x: [f64; 6],
     plan_v: [f64; 6],
@@ -312,7 +310,6 @@ impl ImpedanceController {
         Ok(Self {
             dynamics: DynamicsWorkspace::new(&model),
             opspace: OperationalSpace::new(&model, config.space),
-            hinv_c: vec![0.0; nv],
             posture_force: vec![0.0; nv],
             plan_x: [0.0; 6],
             plan_v: [0.0; 6],
@@ -507,11 +504,9 @@ impl ImpedanceController {
         dy.compute_mass_matrix(model);
         dy.factorize(model)?;
         dy.compute_bias(model);
+        // H^-1 c comes from the same solve as H^-1 J^T.
         self.opspace
             .compute(model, dy, &self.ee, &self.config.contact_frame)?;
-        self.hinv_c.copy_from_slice(&dy.c);
-        let nv = model.nv();
-        dy.solve_in_place(MatMut::from_column_major_slice_mut(&mut self.hinv_c, nv, 1));
         Ok(())
     }
 
@@ -537,7 +532,7 @@ impl ImpedanceController {
         for r in 0..dim {
             let mut s = 0.0;
             for c in 0..nv {
-                s += os.jr[(r, c)] * self.hinv_c[c];
+                s += os.jr[(r, c)] * os.hinv_c[c];
             }
             drift[r] = s - os.task.bias[r];
         }

@@ -41,15 +41,16 @@ impl DynamicsWorkspace {
                 scale += self.inertia[i].mass * v.point_velocity(&c).norm();
             }
         }
-        let com = if mass > 0.0 {
+        // First moments are about the kinematic origin.
+        let com_rel = if mass > 0.0 {
             first / mass
         } else {
             Vector3::zeros()
         };
         MomentumState {
-            com,
+            com: com_rel + self.kin.origin,
             linear: total.force,
-            angular: total.moment - com.cross(&total.force),
+            angular: total.moment - com_rel.cross(&total.force),
             kinetic_energy: energy,
             scale,
         }

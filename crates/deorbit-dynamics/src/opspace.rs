@@ -35,6 +35,11 @@ pub struct OperationalSpace {
     pub task: TaskState,
     /// `H^-1 J^T` (nv x dim), J the task rows of `J_v`.
     pub hinv_jt: Mat<f64>,
+    /// `H^-1 c` (nv), with the bias `c` the workspace held at [`OperationalSpace::compute`]
+    /// (call [`DynamicsWorkspace::compute_bias`] first), from the same solve as `H^-1 J^T`.
+    pub hinv_c: Vec<f64>,
+    /// `[J^T, c]` solved in place (nv x (dim + 1)).
+    rhs: Mat<f64>,
     /// `Lambda^-1 = J H^-1 J^T` (dim x dim).
     pub lambda_inv: Mat<f64>,
     /// Lower Cholesky factor of `Lambda^-1`.
@@ -63,6 +68,8 @@ impl OperationalSpace {
             twist: Vector6::zeros(),
             task: TaskState::default(),
             hinv_jt: Mat::zeros(nv, m),
+            hinv_c: vec![0.0; nv],
+            rhs: Mat::zeros(nv, m + 1),
             lambda_inv: Mat::zeros(m, m),
             lambda_llt: Mat::zeros(m, m),
             condition: 1.0,
@@ -109,13 +116,24 @@ impl OperationalSpace {
         }
         let rows = self.space.twist_rows();
         let nv = model.nv();
+        let m = rows.len();
         for (a, &ra) in rows.iter().enumerate() {
             for c in 0..nv {
-                self.hinv_jt[(c, a)] = self.jv[(ra, c)];
+                self.rhs[(c, a)] = self.jv[(ra, c)];
             }
         }
-        dynamics.solve_in_place(self.hinv_jt.as_mut());
-        let m = rows.len();
+        for c in 0..nv {
+            self.rhs[(c, m)] = dynamics.c[c];
+        }
+        dynamics.solve_in_place(self.rhs.as_mut());
+        for a in 0..m {
+            for c in 0..nv {
+                self.hinv_jt[(c, a)] = self.rhs[(c, a)];
+            }
+        }
+        for c in 0..nv {
+            self.hinv_c[c] = self.rhs[(c, m)];
+        }
         for (a, &ra) in rows.iter().enumerate() {
             for b in 0..m {
                 let mut s = 0.0;

@@ -132,13 +132,35 @@ impl DynamicsWorkspace {
         let dof_body = model.dof_body();
         // Column l holds S_k . (I^c_l S_l) for the ancestors k <= l (upper triangle); coordinates
         // on different branches do not couple, so the column starts from zero. Then mirror.
+        // The base's rows of every column come straight from `f`: its axes are the world axes
+        // (translations) and rotations about the base CoM `r`, so `S_k . f` is a component of
+        // `f.force` or of the moment about r, `f.moment - r x f.force` (r relative to the
+        // kinematic origin, which is the base CoM itself for a floating base).
         let nv = self.nv;
+        let nb = model.root().base_dofs();
+        let r = self.kin.base_com - self.kin.origin;
         for l in (0..nv).rev() {
             let f = self.composite[dof_body[l]].mul_motion(&self.kin.subspace[l]);
             let col = self.h.col_as_slice_mut(l);
             col.fill(0.0);
             for &kk in model.dof_support(l) {
+                if kk < nb {
+                    break;
+                }
                 col[kk] = self.kin.subspace[kk].dot(&f);
+            }
+            match model.root() {
+                RootJoint::Free => {
+                    let m = f.moment - r.cross(&f.force);
+                    col[..3].copy_from_slice(f.force.as_slice());
+                    col[3..6].copy_from_slice(m.as_slice());
+                }
+                RootJoint::Planar => {
+                    col[0] = f.force.x;
+                    col[1] = f.force.y;
+                    col[2] = f.moment.z - (r.x * f.force.y - r.y * f.force.x);
+                }
+                RootJoint::Fixed => {}
             }
         }
         for l in 0..nv {
@@ -308,8 +330,7 @@ impl DynamicsWorkspace {
         moment: &Vector3<f64>,
         out: &mut [f64],
     ) {
-        let (p, _) = self.kin.ee_position_rotation(ee);
-        let f = Force::at_point(*force, p);
+        let f = Force::at_point(*force, self.kin.ee_point(ee));
         let wrench = Force {
             moment: f.moment + moment,
             force: f.force,

@@ -1,5 +1,14 @@
 //! Forward kinematics, body velocities and the end-effector Jacobian `J_v` with its bias
 //! `J_dot_u`, all in world coordinates; allocation-free after [`KinematicsWorkspace::new`].
+//!
+//! **Origin.** Body positions and the spatial quantities (motion subspaces, velocities,
+//! accelerations) are expressed about [`KinematicsWorkspace::origin`]: the base CoM at the
+//! update (a fixed point of the world frame that coincides with it at that instant), or the
+//! world origin for a fixed root. Everything physical (H, c, J_v, end-effector velocities and
+//! forces) is the same about any fixed point, but a spacecraft pushed far from the world origin
+//! would otherwise carry its distance, squared, in every inertia about that origin and lose
+//! digits to cancellation. End-effector and frame poses are returned in absolute world
+//! coordinates.
 
 use faer::MatMut;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3, Vector6};
@@ -14,9 +23,12 @@ use crate::spatial::{Motion, skew};
 pub struct KinematicsWorkspace {
     /// World rotation of each body frame.
     pub rot: Vec<Matrix3<f64>>,
-    /// World position of each body frame origin.
+    /// Position of each body frame origin relative to [`KinematicsWorkspace::origin`] (world
+    /// axes).
     pub pos: Vec<Vector3<f64>>,
-    /// World motion subspace (about the origin) of each velocity coordinate.
+    /// The point positions and spatial quantities are taken about (module docs).
+    pub origin: Vector3<f64>,
+    /// World motion subspace (about [`KinematicsWorkspace::origin`]) of each velocity coordinate.
     pub subspace: Vec<Motion>,
     /// Spatial velocity of each body (valid after [`KinematicsWorkspace::update_velocity`]).
     pub vel: Vec<Motion>,
@@ -35,6 +47,8 @@ pub struct KinematicsWorkspace {
     // R_place [k]x and R_place [k]x^2 per joint, for Rodrigues' formula in one product.
     joint_rot_k: Vec<Matrix3<f64>>,
     joint_rot_k2: Vec<Matrix3<f64>>,
+    // The joint axis in the parent's frame, R_place k.
+    joint_axis: Vec<Vector3<f64>>,
     joint_trans: Vec<Vector3<f64>>,
 }
 
@@ -105,6 +119,7 @@ impl KinematicsWorkspace {
         let mut joint_trans = Vec::with_capacity(nb);
         let mut joint_rot_k = Vec::with_capacity(nb);
         let mut joint_rot_k2 = Vec::with_capacity(nb);
+        let mut joint_axis = Vec::with_capacity(nb);
         for b in model.bodies() {
             match &b.joint {
                 Some(j) => {
@@ -113,12 +128,14 @@ impl KinematicsWorkspace {
                     joint_rot.push(r);
                     joint_rot_k.push(r * k);
                     joint_rot_k2.push(r * k * k);
+                    joint_axis.push(r * j.axis);
                     joint_trans.push(j.placement.translation.vector);
                 }
                 None => {
                     joint_rot.push(Matrix3::identity());
                     joint_rot_k.push(Matrix3::zeros());
                     joint_rot_k2.push(Matrix3::zeros());
+                    joint_axis.push(Vector3::zeros());
                     joint_trans.push(Vector3::zeros());
                 }
             }
@@ -126,6 +143,7 @@ impl KinematicsWorkspace {
         Self {
             rot: vec![Matrix3::identity(); nb],
             pos: vec![Vector3::zeros(); nb],
+            origin: Vector3::zeros(),
             subspace: vec![Motion::ZERO; model.nv()],
             vel: vec![Motion::ZERO; nb],
             bias_acc: vec![Motion::ZERO; nb],
@@ -136,6 +154,7 @@ impl KinematicsWorkspace {
             joint_rot,
             joint_rot_k,
             joint_rot_k2,
+            joint_axis,
             joint_trans,
         }
     }
@@ -146,21 +165,26 @@ impl KinematicsWorkspace {
         debug_assert_eq!(q.len(), model.nq());
         let (quat, com) = base_pose(model, q);
         let r0 = *quat.to_rotation_matrix().matrix();
+        self.origin = match model.root() {
+            RootJoint::Fixed => Vector3::zeros(),
+            RootJoint::Free | RootJoint::Planar => com,
+        };
+        let com_rel = com - self.origin;
         self.rot[0] = r0;
-        self.pos[0] = com - r0 * model.base_com();
+        self.pos[0] = com_rel - r0 * model.base_com();
         self.base_com = com;
         match model.root() {
             RootJoint::Free => {
                 for k in 0..3 {
                     let e = Vector3::ith(k, 1.0);
                     self.subspace[k] = Motion::prismatic(e);
-                    self.subspace[3 + k] = Motion::revolute(e, com);
+                    self.subspace[3 + k] = Motion::revolute(e, com_rel);
                 }
             }
             RootJoint::Planar => {
                 self.subspace[0] = Motion::prismatic(Vector3::x());
                 self.subspace[1] = Motion::prismatic(Vector3::y());
-                self.subspace[2] = Motion::revolute(Vector3::z(), com);
+                self.subspace[2] = Motion::revolute(Vector3::z(), com_rel);
             }
             RootJoint::Fixed => {}
         }
@@ -184,7 +208,7 @@ impl KinematicsWorkspace {
                 let local =
                     self.joint_rot[i] + self.joint_rot_k[i] * s + self.joint_rot_k2[i] * (1.0 - c);
                 self.rot[i] = rp * local;
-                let axis_w = rp * (self.joint_rot[i] * j.axis);
+                let axis_w = rp * self.joint_axis[i];
                 self.subspace[nbv + i - 1] = Motion::revolute(axis_w, origin);
             }
             self.pos[i] = origin;
@@ -207,7 +231,7 @@ impl KinematicsWorkspace {
         self.base_com_vel = v_c;
         self.base_omega = omega;
         // V_0 = [omega; v_C - omega x r_C]; its rate at zero u_dot is [0; -omega x v_C].
-        self.vel[0] = Motion::new(omega, v_c - omega.cross(&self.base_com));
+        self.vel[0] = Motion::new(omega, v_c - omega.cross(&(self.base_com - self.origin)));
         self.bias_acc[0] = Motion::new(Vector3::zeros(), -omega.cross(&v_c));
         self.joint_bias[0] = self.bias_acc[0];
         for (i, b) in model.bodies().iter().enumerate().skip(1) {
@@ -225,7 +249,7 @@ impl KinematicsWorkspace {
     /// World pose of a body-fixed frame (`body`, `placement`).
     pub fn frame_pose(&self, body: usize, placement: &Isometry3<f64>) -> Isometry3<f64> {
         let r = self.rot[body];
-        let t = self.pos[body] + r * placement.translation.vector;
+        let t = self.origin + self.pos[body] + r * placement.translation.vector;
         let rot =
             Rotation3::from_matrix_unchecked(r * placement.rotation.to_rotation_matrix().matrix());
         Isometry3::from_parts(
@@ -239,9 +263,15 @@ impl KinematicsWorkspace {
     pub fn ee_position_rotation(&self, ee: &EndEffector) -> (Vector3<f64>, Matrix3<f64>) {
         let r = self.rot[ee.body];
         (
-            self.pos[ee.body] + r * ee.placement.translation.vector,
+            self.origin + self.ee_point(ee),
             r * ee.placement.rotation.to_rotation_matrix().matrix(),
         )
+    }
+
+    /// The end-effector origin relative to [`KinematicsWorkspace::origin`].
+    #[inline]
+    pub fn ee_point(&self, ee: &EndEffector) -> Vector3<f64> {
+        self.pos[ee.body] + self.rot[ee.body] * ee.placement.translation.vector
     }
 
     /// World pose of the end-effector frame.
@@ -251,7 +281,7 @@ impl KinematicsWorkspace {
 
     /// End-effector twist `[r_E_dot; omega_E] = J_v u` (after the velocity update).
     pub fn ee_twist(&self, ee: &EndEffector) -> Vector6<f64> {
-        let (p, _) = self.ee_position_rotation(ee);
+        let p = self.ee_point(ee);
         let v = &self.vel[ee.body];
         let lin = v.point_velocity(&p);
         Vector6::new(lin.x, lin.y, lin.z, v.angular.x, v.angular.y, v.angular.z)
@@ -259,7 +289,7 @@ impl KinematicsWorkspace {
 
     /// The acceleration bias `J_dot_u`: `[r_E_ddot; omega_E_dot] = J_v u_dot + J_dot_u`.
     pub fn ee_bias_acceleration(&self, ee: &EndEffector) -> Vector6<f64> {
-        let (p, _) = self.ee_position_rotation(ee);
+        let p = self.ee_point(ee);
         let v = &self.vel[ee.body];
         let a = &self.bias_acc[ee.body];
         let lin = a.point_velocity(&p) + v.angular.cross(&v.point_velocity(&p));
@@ -274,7 +304,7 @@ impl KinematicsWorkspace {
             "J_v buffer shape"
         );
         out.fill(0.0);
-        let (p, _) = self.ee_position_rotation(ee);
+        let p = self.ee_point(ee);
         let mut k = model.body_last_dof(ee.body);
         while let Some(d) = k {
             let s = &self.subspace[d];

@@ -238,12 +238,22 @@ impl WorldInertia {
     pub fn from_body(body: &RigidInertia, rot: &Matrix3<f64>, pos: &Vector3<f64>) -> Self {
         let c = rot * body.com + pos;
         let m = body.mass;
-        let ic = rot * body.inertia * rot.transpose();
+        // R I R^T - m (c c^T - |c|^2 1), symmetric: the upper triangle, then mirrored.
+        let a = rot * body.inertia;
         let cc = c.norm_squared();
-        let mut io = ic - (c * c.transpose()) * m;
-        io[(0, 0)] += m * cc;
-        io[(1, 1)] += m * cc;
-        io[(2, 2)] += m * cc;
+        let mut io = Matrix3::zeros();
+        for i in 0..3 {
+            for j in i..3 {
+                let mut v =
+                    a[(i, 0)] * rot[(j, 0)] + a[(i, 1)] * rot[(j, 1)] + a[(i, 2)] * rot[(j, 2)]
+                        - m * c[i] * c[j];
+                if i == j {
+                    v += m * cc;
+                }
+                io[(i, j)] = v;
+                io[(j, i)] = v;
+            }
+        }
         Self {
             mass: m,
             h: c * m,

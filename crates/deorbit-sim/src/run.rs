@@ -664,10 +664,35 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
         Plant::retract(&model, &plant.start, &stepper.end, &mut probe);
         let mut cs_end = plant.contact_state(&probe);
         let mut accepted_h = step_h;
-        let event = (cs_end.error > 0.0) != contact_now;
+        let mut event = (cs_end.error > 0.0) != contact_now;
+        let mut event_bound = step_h;
+        if !event && !fixed {
+            // A dip through zero and back within one step (e.g. an undershoot just below zero
+            // lasting less than a step) leaves the same sign at both ends: where e_dot turns
+            // towards the boundary inside the step, find the extremum on the dense output and,
+            // if it is past zero, locate the first crossing before it.
+            let turning = if contact_now {
+                prev_rate < 0.0 && cs_end.error_rate >= 0.0
+            } else {
+                prev_rate > 0.0 && cs_end.error_rate <= 0.0
+            };
+            if turning {
+                stepper.prepare_dense(step_h);
+                let sign = if contact_now { 1.0 } else { -1.0 };
+                let (tm, em) = golden_minimum(t0, t0 + step_h, |tt| {
+                    stepper.dense_offset(((tt - t0) / step_h).clamp(0.0, 1.0), &mut xi_buf);
+                    Plant::retract(&model, &plant.start, &xi_buf, &mut sample_state);
+                    sign * plant.contact_state(&sample_state).error
+                });
+                if (sign * em > 0.0) != contact_now {
+                    event = true;
+                    event_bound = tm - t0;
+                }
+            }
+        }
         if event {
             k1.copy_from_slice(stepper.first_rate());
-            let (mut lo, mut hi) = (0.0f64, step_h);
+            let (mut lo, mut hi) = (0.0f64, event_bound);
             let tol = 1e-12 * (1.0 + t0);
             let mut last = step_h;
             while hi - lo > tol {
@@ -748,21 +773,9 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
                 min_error = Some(min_error.map_or(cs_end.error, |m| m.min(cs_end.error)));
             }
             if first_min.is_none() && prev_rate < 0.0 && cs_end.error_rate >= 0.0 {
-                let (mut a, mut b) = (t0, t1);
-                let g = 0.5 * (5f64.sqrt() - 1.0);
-                for _ in 0..60 {
-                    let c = b - g * (b - a);
-                    let d = a + g * (b - a);
-                    let ec = dense(c, &mut plant, &mut xi_buf, &mut sample_state).error;
-                    let ed = dense(d, &mut plant, &mut xi_buf, &mut sample_state).error;
-                    if ec < ed {
-                        b = d;
-                    } else {
-                        a = c;
-                    }
-                }
-                let tm = 0.5 * (a + b);
-                let em = dense(tm, &mut plant, &mut xi_buf, &mut sample_state).error;
+                let (tm, em) = golden_minimum(t0, t1, |tt| {
+                    dense(tt, &mut plant, &mut xi_buf, &mut sample_state).error
+                });
                 first_min = Some((em, tm));
                 min_error = Some(min_error.map_or(em, |m| m.min(em)));
             }
@@ -1066,6 +1079,32 @@ fn fill_scale(
     for k in 0..6 {
         scale[o + 12 + k] = f64::INFINITY;
     }
+}
+
+/// The minimum of a unimodal `f` on `[a, b]` by golden-section search: `(t, f(t))`.
+/// One new evaluation per iteration; 45 iterations shrink the bracket by 0.618^45 = 4e-10.
+fn golden_minimum(mut a: f64, mut b: f64, mut f: impl FnMut(f64) -> f64) -> (f64, f64) {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut c = b - g * (b - a);
+    let mut d = a + g * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..45 {
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d);
+        }
+    }
+    let t = 0.5 * (a + b);
+    (t, f(t))
 }
 
 /// Tolerances from [`crate::ErrorScales`] (constant over the run).

@@ -208,3 +208,72 @@ fn generalized_jacobian_reproduces_zero_momentum_motion() {
         }
     }
 }
+
+#[test]
+fn dynamics_do_not_depend_on_where_in_space_the_chaser_is() {
+    // The same state 200 km from the world origin (a chaser after a long push): H, c, J_v and
+    // the end-effector twist are translation invariant, and the kinematics about the base CoM
+    // keep them so to round-off (about the world origin, the inertias carry m |r|^2 ~ 4e12 and
+    // their cancellation costs about ten digits).
+    let mut rng = Rng::new(7);
+    for (label, model) in chasers() {
+        let ee = match label {
+            "ur5/free" => model
+                .end_effector(UR5_EE_LINK, Isometry3::identity())
+                .unwrap(),
+            _ => model
+                .end_effector(TABLE1_EE_LINK, Isometry3::identity())
+                .unwrap(),
+        };
+        let q = random_q(&model, &mut rng);
+        let u = random_u(&model, &mut rng, 0.3);
+        let mut far = q.clone();
+        let shift = [1.5e5, -1.2e5, 4e4];
+        let nt = if model.root() == RootJoint::Free {
+            3
+        } else {
+            2
+        };
+        for k in 0..nt {
+            far[k] += shift[k];
+        }
+        let eval = |q: &[f64]| {
+            let mut dy = DynamicsWorkspace::new(&model);
+            dy.update(&model, q, &u).unwrap();
+            dy.compute_mass_matrix(&model);
+            dy.compute_bias(&model);
+            let mut jv = Mat::<f64>::zeros(6, model.nv());
+            dy.kin.ee_jacobian(&model, &ee, jv.as_mut());
+            (
+                dy.h.clone(),
+                dy.c.clone(),
+                jv,
+                dy.kin.ee_twist(&ee),
+                dy.kin.ee_position_rotation(&ee).0,
+            )
+        };
+        let (h0, c0, j0, t0, p0) = eval(&q);
+        let (h1, c1, j1, t1, p1) = eval(&far);
+        let rel = |a: f64, s: f64| a / s.max(1e-300);
+        let dh = rel((&h1 - &h0).norm_l2(), h0.norm_l2());
+        let dc = rel(
+            c0.iter()
+                .zip(&c1)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt(),
+            c0.iter().map(|a| a * a).sum::<f64>().sqrt(),
+        );
+        let dj = rel((&j1 - &j0).norm_l2(), j0.norm_l2());
+        let dt = rel((t1 - t0).norm(), t0.norm());
+        let moved = p1 - p0;
+        println!("{label}: 200 km away, H {dh:.1e}, c {dc:.1e}, J_v {dj:.1e}, twist {dt:.1e}");
+        assert!(
+            dh < 1e-13 && dc < 1e-12 && dj < 1e-13 && dt < 1e-13,
+            "{label}"
+        );
+        for k in 0..nt {
+            assert!((moved[k] - shift[k]).abs() < 1e-9, "{label}");
+        }
+    }
+}

@@ -228,30 +228,39 @@ fn a_diverging_run_stops_with_the_time() {
 }
 
 #[test]
-fn blend_derivative_choice_frozen_weights_keep_contact_weight_rates_do_not() {
+fn blend_derivative_choices_both_keep_contact_and_converge() {
     // Frozen weights (default) against the weight-rate terms from the measured force rate. With
-    // the sharp default blend (a2 = 1e-6 F_ss) the weight rate at onset is about
-    // k_e v_d / a2 ~ 6e5 1/s, so 2 w_c_dot (x_d,c_dot - x_d,f_dot) kicks the reference by metres
-    // per second squared: differentiating the blend turns it into an impulse and contact is lost.
-    // With a wide blend (a2 = 1e-2 F_ss) both choices agree closely.
+    // the sharp default blend (a2 = 1e-6 F_ss) the weights change within a2 / (k_e v_d) ~ 2 us of
+    // onset, where w_c_dot ~ 6e5 1/s and the term 2 w_c_dot (x_d,c_dot - x_d,f_dot) kicks the
+    // reference. Resolved (kinematics about the base CoM), the kick keeps contact and raises the
+    // first minimum by a few 1e-3 e_ss, the same at every tolerance; with the kinematics about the
+    // world origin round-off decided the outcome (contact was lost).
     let mut s = paper();
     s.duration = 110.0;
     s.trace = TraceOptions { interval: None };
     let frozen = simulate(&s, |_| {}).unwrap().summary;
     s.controller.derivatives = deorbit_control::BlendDerivatives::WithForceRate;
-    let rate = simulate(&s, |_| {});
+    let rate = simulate(&s, |_| {}).unwrap().summary;
+    s.integrator = deorbit_sim::IntegratorKind::Dopri5 {
+        rtol: 1e-10,
+        atol: 1e-11,
+        max_step: 0.5,
+    };
+    let tight = simulate(&s, |_| {}).unwrap().summary;
+    s.integrator = deorbit_sim::IntegratorKind::default();
     let e_ss = frozen.design.e_ss;
-    assert!(!frozen.contact_lost);
-    match &rate {
-        Ok(r) => {
-            println!(
-                "sharp blend with weight rates: contact lost {} times, min error {:?}",
-                r.summary.contact_losses, r.summary.min_contact_error
-            );
-            assert!(r.summary.contact_lost);
-        }
-        Err(e) => println!("sharp blend with weight rates: {e}"),
-    }
+    let (uf, ur, ut) = (
+        frozen.first_undershoot.unwrap().0,
+        rate.first_undershoot.unwrap().0,
+        tight.first_undershoot.unwrap().0,
+    );
+    println!(
+        "sharp blend: first undershoot frozen {uf:.5e}, with weight rates {ur:.5e} (rtol 1e-10: {ut:.5e}), differ by {:.2e} e_ss",
+        (ur - uf).abs() / e_ss
+    );
+    assert!(!frozen.contact_lost && !rate.contact_lost && !tight.contact_lost);
+    assert!((ur - ut).abs() < 1e-4 * e_ss);
+    assert!((ur - uf).abs() < 1e-2 * e_ss);
     let wide = deorbit_control::BlendParams {
         a: 1e-2 * 0.099,
         a2: 1e-2 * 0.099,
