@@ -117,32 +117,30 @@ impl OperationalSpace {
         let rows = self.space.twist_rows();
         let nv = model.nv();
         let m = rows.len();
+        // Columns of J^T (kept in `hinv_jt` until the solve returns), then c.
         for (a, &ra) in rows.iter().enumerate() {
+            let col = self.hinv_jt.col_as_slice_mut(a);
             for c in 0..nv {
-                self.rhs[(c, a)] = self.jv[(ra, c)];
+                col[c] = self.jv[(ra, c)];
             }
+            self.rhs.col_as_slice_mut(a).copy_from_slice(col);
         }
-        for c in 0..nv {
-            self.rhs[(c, m)] = dynamics.c[c];
-        }
+        self.rhs.col_as_slice_mut(m).copy_from_slice(&dynamics.c);
         dynamics.solve_in_place(self.rhs.as_mut());
+        // Lambda^-1 = J (H^-1 J^T), from the columns of J^T before they are overwritten.
         for a in 0..m {
-            for c in 0..nv {
-                self.hinv_jt[(c, a)] = self.rhs[(c, a)];
-            }
-        }
-        for c in 0..nv {
-            self.hinv_c[c] = self.rhs[(c, m)];
-        }
-        for (a, &ra) in rows.iter().enumerate() {
+            let jt = self.hinv_jt.col_as_slice(a);
             for b in 0..m {
-                let mut s = 0.0;
-                for c in 0..nv {
-                    s += self.jv[(ra, c)] * self.hinv_jt[(c, b)];
-                }
-                self.lambda_inv[(a, b)] = s;
+                let x = self.rhs.col_as_slice(b);
+                self.lambda_inv[(a, b)] = jt.iter().zip(x).map(|(p, q)| p * q).sum();
             }
         }
+        for a in 0..m {
+            self.hinv_jt
+                .col_as_slice_mut(a)
+                .copy_from_slice(self.rhs.col_as_slice(a));
+        }
+        self.hinv_c.copy_from_slice(self.rhs.col_as_slice(m));
         // Exact symmetry before factorizing.
         for a in 0..m {
             for b in 0..a {
