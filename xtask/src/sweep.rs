@@ -28,7 +28,7 @@ use anyhow::{Context, bail};
 use deorbit::control::{DesignParams, ImpedanceDesign};
 use deorbit::output::{ensure_dir, write_atomic, write_run};
 use deorbit::plot::{MapPoint, plot_envelope_map, plot_histogram};
-use deorbit::sim::{PlanarCase, Summary, TraceOptions, simulate};
+use deorbit::sim::{DEFAULT_STEP_TOLERANCE, PlanarCase, Summary, TraceOptions, simulate};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::json;
@@ -279,9 +279,11 @@ fn write_outputs(
     out: &Path,
     rows: &[CaseRow],
     seed: u64,
+    step_tolerance: f64,
     wall: f64,
     label: &str,
 ) -> anyhow::Result<bool> {
+    let tol = tolerance_flag(step_tolerance);
     ensure_dir(out)?;
     write_atomic(&out.join("cases.csv"), rows_csv(rows).as_bytes())?;
     let on: Vec<&CaseRow> = rows.iter().filter(|r| r.on_design).collect();
@@ -328,6 +330,7 @@ fn write_outputs(
         "on_design_cases": on.len(),
         "off_design_cases": off.len(),
         "seed": seed,
+        "step_tolerance": step_tolerance,
         "lost_contact_cases": rows.iter().filter(|r| r.lost).map(params).collect::<Vec<_>>(),
         "lost_contact_on_design": lost_on.len(),
         "worst_undershoot_ratio": worst_ratio,
@@ -363,7 +366,7 @@ fn write_outputs(
         md += "\n## On-design cases that lost contact\n\n";
         for r in &lost_on {
             md += &format!(
-                "- case {}: `cargo xtask sweep --seed {seed} --replay {}` {}\n",
+                "- case {}: `cargo xtask sweep --seed {seed}{tol} --replay {}` {}\n",
                 r.id, r.id, r.error
             );
         }
@@ -427,6 +430,17 @@ pub struct SweepArgs {
     pub merge: Vec<PathBuf>,
     pub replay: Option<u64>,
     pub campaign: Option<String>,
+    /// Integration error per step as a fraction of e_ss (`PlanarCase::step_tolerance`).
+    pub step_tolerance: f64,
+}
+
+/// ` --step-tolerance T` for replay commands, empty at the default.
+fn tolerance_flag(t: f64) -> String {
+    if t == DEFAULT_STEP_TOLERANCE {
+        String::new()
+    } else {
+        format!(" --step-tolerance {t:e}")
+    }
 }
 
 pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs> {
@@ -438,6 +452,7 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
         merge: Vec::new(),
         replay: None,
         campaign: None,
+        step_tolerance: DEFAULT_STEP_TOLERANCE,
     };
     let mut cases_given = false;
     let mut i = 0;
@@ -454,6 +469,15 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
             }
             "--campaign" => a.campaign = Some(value(i)?),
             "--seed" => a.seed = value(i)?.parse().context("--seed takes a whole number")?,
+            "--step-tolerance" => {
+                let t: f64 = value(i)?
+                    .parse()
+                    .context("--step-tolerance takes a number")?;
+                if !(t.is_finite() && t > 0.0 && t < 1.0) {
+                    bail!("--step-tolerance {t}: need 0 < T < 1 (a fraction of e_ss per step)");
+                }
+                a.step_tolerance = t;
+            }
             "--out" => a.out = PathBuf::from(value(i)?),
             "--replay" => a.replay = Some(value(i)?.parse().context("--replay takes a case id")?),
             "--shard" => {
@@ -480,7 +504,7 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
                 continue;
             }
             other => bail!(
-                "unknown sweep option '{other}' (--cases N --seed S --shard K/N --out DIR --merge DIR... --replay ID)"
+                "unknown sweep option '{other}' (--cases N --seed S --shard K/N --out DIR --merge DIR... --replay ID --step-tolerance T)"
             ),
         }
         i += 2;
@@ -503,7 +527,8 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
         return crate::campaign::run(name, a.cases, a.seed, &a.out);
     }
     if let Some(id) = a.replay {
-        let p = draw_case(a.seed, id);
+        let mut p = draw_case(a.seed, id);
+        p.case.step_tolerance = a.step_tolerance;
         let mut s = p.case.scenario()?;
         s.trace = TraceOptions {
             interval: Some((s.duration / 4000.0).max(1e-4)),
@@ -519,6 +544,7 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
     if !a.merge.is_empty() {
         let mut rows = Vec::new();
         let mut seed = None;
+        let mut tolerance = None;
         let mut wall = 0.0f64;
         for dir in &a.merge {
             rows.extend(read_rows(&dir.join("cases.csv"))?);
@@ -531,11 +557,28 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
                 bail!("{}: seed {sd} differs from the other shards", dir.display());
             }
             seed = Some(sd);
+            let t = s["step_tolerance"]
+                .as_f64()
+                .unwrap_or(DEFAULT_STEP_TOLERANCE);
+            if tolerance.is_some_and(|x| x != t) {
+                bail!(
+                    "{}: step tolerance {t} differs from the other shards",
+                    dir.display()
+                );
+            }
+            tolerance = Some(t);
             wall = wall.max(s["wall_time_s"].as_f64().unwrap_or(0.0));
         }
         rows.sort_by_key(|r| r.id);
         rows.dedup_by_key(|r| r.id);
-        let ok = write_outputs(&a.out, &rows, seed.unwrap_or(0), wall, "merged")?;
+        let ok = write_outputs(
+            &a.out,
+            &rows,
+            seed.unwrap_or(0),
+            tolerance.unwrap_or(DEFAULT_STEP_TOLERANCE),
+            wall,
+            "merged",
+        )?;
         println!(
             "merged {} cases from {} shards into {}",
             rows.len(),
@@ -556,7 +599,9 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
     let mut rows: Vec<CaseRow> = ids
         .par_iter()
         .map(|&id| {
-            let row = run_case(&draw_case(a.seed, id));
+            let mut p = draw_case(a.seed, id);
+            p.case.step_tolerance = a.step_tolerance;
+            let row = run_case(&p);
             bar.inc(1);
             row
         })
@@ -564,19 +609,27 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     rows.sort_by_key(|r| r.id);
+    let tol = tolerance_flag(a.step_tolerance);
     for r in rows.iter().filter(|r| r.lost && r.on_design) {
         println!(
-            "LOST contact on design: case {} -> cargo xtask sweep --seed {} --replay {}",
+            "LOST contact on design: case {} -> cargo xtask sweep --seed {}{tol} --replay {}",
             r.id, a.seed, r.id
         );
     }
     for r in rows.iter().filter(|r| r.lost && !r.on_design) {
         println!(
-            "lost contact off design (v0/v_d = {:.2}, v_max/v_d = {:.2}): case {} -> cargo xtask sweep --seed {} --replay {}",
+            "lost contact off design (v0/v_d = {:.2}, v_max/v_d = {:.2}): case {} -> cargo xtask sweep --seed {}{tol} --replay {}",
             r.values["impact_ratio"], r.values["v_max_ratio"], r.id, a.seed, r.id
         );
     }
-    let ok = write_outputs(&a.out, &rows, a.seed, wall, &format!("shard {k}/{n}"))?;
+    let ok = write_outputs(
+        &a.out,
+        &rows,
+        a.seed,
+        a.step_tolerance,
+        wall,
+        &format!("shard {k}/{n}"),
+    )?;
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a.out.join("summary.json"))?)?;
     println!(
@@ -637,6 +690,7 @@ mod tests {
             merge: Vec::new(),
             replay: None,
             campaign: None,
+            step_tolerance: 3e-4,
         };
         assert!(run(&args(dir("single"), (1, 1))).unwrap());
         assert!(run(&args(dir("s1"), (1, 2))).unwrap());
@@ -657,11 +711,36 @@ mod tests {
             }
             v
         };
-        assert_eq!(
-            strip(dir("single").join("summary.json")),
-            strip(dir("merged").join("summary.json"))
-        );
+        let merged_summary = strip(dir("merged").join("summary.json"));
+        assert_eq!(strip(dir("single").join("summary.json")), merged_summary);
+        assert_eq!(merged_summary["step_tolerance"], 3e-4);
         let _ = std::fs::remove_dir_all(&base);
+    }
+
+    #[test]
+    fn options_parse_and_bad_ones_are_refused() {
+        let v = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let a = parse(
+            &v(&["--cases", "7", "--step-tolerance", "3e-4"]),
+            PathBuf::new(),
+        )
+        .unwrap();
+        assert_eq!((a.cases, a.step_tolerance), (7, 3e-4));
+        assert_eq!(
+            parse(&[], PathBuf::new()).unwrap().step_tolerance,
+            DEFAULT_STEP_TOLERANCE
+        );
+        for bad in [
+            &["--step-tolerance", "0"][..],
+            &["--step-tolerance", "x"],
+            &["--step-tolerance", "2"],
+            &["--shard", "3/2"],
+            &["--bogus"],
+        ] {
+            assert!(parse(&v(bad), PathBuf::new()).is_err(), "{bad:?}");
+        }
+        assert_eq!(tolerance_flag(DEFAULT_STEP_TOLERANCE), "");
+        assert_eq!(tolerance_flag(3e-4), " --step-tolerance 3e-4");
     }
 
     #[test]

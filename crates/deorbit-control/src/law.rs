@@ -529,12 +529,15 @@ impl ImpedanceController {
         // J_r H^-1 c - J_r_dot z_dot.
         let nv = model.nv();
         let mut drift = Vector6::zeros();
-        for r in 0..dim {
-            let mut s = 0.0;
-            for c in 0..nv {
-                s += os.jr[(r, c)] * os.hinv_c[c];
+        for c in 0..nv {
+            let col = os.jr.col_as_slice(c);
+            let hc = os.hinv_c[c];
+            for r in 0..dim {
+                drift[r] += col[r] * hc;
             }
-            drift[r] = s - os.task.bias[r];
+        }
+        for r in 0..dim {
+            drift[r] -= os.task.bias[r];
         }
         // Blend.
         let cfg = &self.config;
@@ -578,9 +581,10 @@ impl ImpedanceController {
         let os = &self.opspace;
         let q_act = &mut self.out.generalized_force;
         for c in 0..nv {
+            let col = os.jv.col_as_slice(c);
             let mut s = 0.0;
             for (a, &ra) in rows.iter().enumerate() {
-                s += os.jv[(ra, c)] * f_act[a];
+                s += col[ra] * f_act[a];
             }
             q_act[c] = s;
         }
@@ -609,9 +613,10 @@ impl ImpedanceController {
             self.opspace.apply_lambda(&mut y);
             let os = &self.opspace;
             for c in 0..nv {
+                let col = os.jv.col_as_slice(c);
                 let mut s = q0[c];
                 for (a, &ra) in rows.iter().enumerate() {
-                    s -= os.jv[(ra, c)] * y[a];
+                    s -= col[ra] * y[a];
                 }
                 q_act[c] += s;
             }

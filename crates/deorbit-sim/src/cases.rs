@@ -18,6 +18,12 @@ use crate::{
     TrajectoryOptions,
 };
 
+/// The relative tolerance of the cases' integrator (it multiplies the error scales).
+const CASE_RTOL: f64 = 1e-9;
+
+/// Default [`PlanarCase::step_tolerance`].
+pub const DEFAULT_STEP_TOLERANCE: f64 = 1.5e-4;
+
 /// One planar case.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanarCase {
@@ -42,6 +48,8 @@ pub struct PlanarCase {
     pub settle_periods: f64,
     /// Contact periods averaged for the steady state.
     pub average_periods: usize,
+    /// Integration error per step as a fraction of e_ss ([`PlanarCase::error_scales`]).
+    pub step_tolerance: f64,
 }
 
 impl PlanarCase {
@@ -57,19 +65,23 @@ impl PlanarCase {
             impact_ratio: 1.0,
             settle_periods: 20.0,
             average_periods: 10,
+            step_tolerance: DEFAULT_STEP_TOLERANCE,
         }
     }
 
-    /// Error scales tied to the design (`ErrorScales`): `rtol * length = 3e-4 e_ss` per step
-    /// at rtol 1e-9, velocities on the contact error's decay rate `zeta_c omega_nc`, and the
-    /// Table I arm's 5 m reach. Measured on 1,000 sweep cases against the default scaling
-    /// (1 m, 1 m/s and relative joint rates): the worst undershoot deviation from (57) goes from
-    /// 2.0e-3 to 1.7e-3 e_ss and the RHS evaluations fall by 40%, because the default's joint-rate
-    /// tolerance collapses to `atol` at rest and its 1 m scale is far too tight for designs with
-    /// e_ss ~ 1e-2 m. At `1e5 e_ss` the worst deviation is 6.1e-4 e_ss (15% more evaluations), at
-    /// `1e6 e_ss` 5.5e-3.
-    pub fn error_scales(design: &ImpedanceDesign) -> crate::ErrorScales {
-        let length = 3e5 * design.e_ss;
+    /// Error scales tied to the design (`ErrorScales`) so that each step's error is about
+    /// `step_tolerance` of e_ss at rtol 1e-9: translations on `e_ss`, velocities on the contact
+    /// error's decay rate `zeta_c omega_nc`, angles through the Table I arm's 5 m reach.
+    ///
+    /// Measured on the default 5,000-case sweep against the default scaling (1 m, 1 m/s and
+    /// joint rates relative to themselves, whose tolerance collapses to `atol` at rest and whose
+    /// 1 m scale is far too tight for designs with e_ss ~ 1e-2 m): at the default 1.5e-4 the
+    /// worst undershoot and steady-state deviations are 8.6e-4 and 1.0e-3 e_ss (default scaling:
+    /// 2.0e-3 and 1.1e-3) with 40% fewer evaluations; at 3e-4, 1.7e-3 and 2.2e-3 e_ss and another
+    /// 20% fewer. The steady-state deviation of the longest cases grows with the tolerance (it
+    /// accumulates over up to 30 contact periods).
+    pub fn error_scales(&self, design: &ImpedanceDesign) -> crate::ErrorScales {
+        let length = self.step_tolerance / CASE_RTOL * design.e_ss;
         crate::ErrorScales {
             length,
             velocity: length * design.zeta_c * design.omega_nc,
@@ -129,18 +141,16 @@ impl PlanarCase {
             },
             contact_attitude: *attitude.to_rotation_matrix().matrix(),
             controller: ControllerOptions::default(),
-            // rtol 1e-9: at the default 1e-8 the worst sweep cases (light targets pushed for
-            // minutes by stiff impedances, e_ss ~ 3e-6 m) drift by up to 1.6% of e_ss; the drift
-            // is proportional to rtol (1e-9: 0.16%, 3e-10: 0.05%).
+            // The accuracy is set by `error_scales` (with rtol multiplying them).
             integrator: IntegratorKind::Dopri5 {
-                rtol: 1e-9,
+                rtol: CASE_RTOL,
                 atol: 1e-12,
                 max_step: 0.5,
             },
             duration,
             trace: TraceOptions { interval: None },
             limits: crate::RunLimits::default(),
-            error_scales: Some(Self::error_scales(&design)),
+            error_scales: Some(self.error_scales(&design)),
             steady_state: Some(SteadyStateOptions {
                 max_settle_periods: self.settle_periods,
                 periods: self.average_periods,

@@ -15,7 +15,7 @@ mod plant;
 mod run;
 mod scenario;
 
-pub use cases::PlanarCase;
+pub use cases::{DEFAULT_STEP_TOLERANCE, PlanarCase};
 pub use integrator::{IntegratorKind, RkStepper};
 pub use plant::{ContactState, Plant, PlantState};
 pub use run::{RunResult, Summary, Trace, controller_for, simulate, trace_columns, validate};

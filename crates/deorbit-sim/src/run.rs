@@ -526,6 +526,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
     let mut first_min: Option<(f64, f64)> = None;
     let mut min_error: Option<f64> = None;
     let mut prev_rate = 0.0f64;
+    let mut prev_error = plant.contact_state(&init).error;
     let mut past_first_max = false;
     let wd = design.damped_frequency();
     let mut ss_window: Option<(f64, f64, f64)> = None;
@@ -676,9 +677,19 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
             } else {
                 prev_rate > 0.0 && cs_end.error_rate <= 0.0
             };
-            if turning {
+            // The cubic Hermite of (e, e_dot) at the step ends bounds the extremum well enough to
+            // skip the search when it stays clear of zero (by half the smaller end value).
+            let sign = sign_of_side(contact_now);
+            let (e0, e1) = (sign * prev_error, sign * cs_end.error);
+            let near = turning
+                && hermite_minimum(
+                    e0,
+                    e1,
+                    sign * prev_rate * step_h,
+                    sign * cs_end.error_rate * step_h,
+                ) < 0.5 * e0.min(e1);
+            if near {
                 stepper.prepare_dense(step_h);
-                let sign = if contact_now { 1.0 } else { -1.0 };
                 let (tm, em) = golden_minimum(t0, t0 + step_h, |tt| {
                     stepper.dense_offset(((tt - t0) / step_h).clamp(0.0, 1.0), &mut xi_buf);
                     Plant::retract(&model, &plant.start, &xi_buf, &mut sample_state);
@@ -941,6 +952,7 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
             have_fsal = true;
         }
         prev_rate = cs_end.error_rate;
+        prev_error = cs_end.error;
         if !fixed {
             h = accepted_h * (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, 5.0);
             if event {
@@ -1079,6 +1091,27 @@ fn fill_scale(
     for k in 0..6 {
         scale[o + 12 + k] = f64::INFINITY;
     }
+}
+
+/// +1 in contact (the error must stay positive), -1 in free flight.
+fn sign_of_side(contact: bool) -> f64 {
+    if contact { 1.0 } else { -1.0 }
+}
+
+/// The minimum over `[0, 1]` of the cubic Hermite with end values `y0`, `y1` and end slopes
+/// `d0`, `d1` (per unit of the interval), sampled finely enough for a bound.
+fn hermite_minimum(y0: f64, y1: f64, d0: f64, d1: f64) -> f64 {
+    let mut lo = y0.min(y1);
+    for k in 1..16 {
+        let s = k as f64 / 16.0;
+        let (s2, s3) = (s * s, s * s * s);
+        let y = (2.0 * s3 - 3.0 * s2 + 1.0) * y0
+            + (s3 - 2.0 * s2 + s) * d0
+            + (-2.0 * s3 + 3.0 * s2) * y1
+            + (s3 - s2) * d1;
+        lo = lo.min(y);
+    }
+    lo
 }
 
 /// The minimum of a unimodal `f` on `[a, b]` by golden-section search: `(t, f(t))`.
