@@ -4,8 +4,8 @@
 //!   tumbling target of `examples/moving_target.toml`) against the theory; writes
 //!   `target/validate/<case>/` (summary.json, traces.csv, plots) and exits non-zero if a check
 //!   fails. Without a case, all three.
-//! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR...] [--replay ID]`: the
-//!   full-simulation property sweep (see `sweep.rs`).
+//! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR...] [--replay ID]
+//!   [--step-tolerance T]`: the full-simulation property sweep (see `sweep.rs`).
 
 mod campaign;
 mod sweep;
@@ -327,7 +327,9 @@ fn main() -> ExitCode {
         Some(other) => Err(anyhow::anyhow!(
             "unknown task '{other}'; tasks: validate, sweep"
         )),
-        None => Err(anyhow::anyhow!("usage: cargo xtask validate [planar]")),
+        None => Err(anyhow::anyhow!(
+            "usage: cargo xtask validate [planar|spatial|moving|all] | cargo xtask sweep [--cases N ...]"
+        )),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
