@@ -121,3 +121,43 @@ fn a_refused_scenario_writes_nothing_and_names_the_key_and_line() {
     );
     assert!(!out_dir.exists());
 }
+
+#[test]
+fn a_tumbling_target_runs_from_its_example_file() {
+    let dir = scratch("simulate_moving_target");
+    let out = deorbit(&[
+        "simulate",
+        "examples/moving_target.toml",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(v["contact_made"], true);
+    assert_eq!(v["contact_lost"], false);
+    assert_eq!(v["peak_joint_torques"].as_array().unwrap().len(), 6);
+    // Free target pushed off-centre: it turns away from its own tumbling.
+    assert!(v["target_attitude_disturbance"].as_f64().unwrap() > 1e-3);
+    // A bad target model is refused, naming the key.
+    let scen = dir.join("bad_model.toml");
+    let text = std::fs::read_to_string("examples/moving_target.toml")
+        .unwrap()
+        .replace(
+            "[simulation]",
+            "[controller]\ntarget_attitude_model = \"wobbly\"\n\n[simulation]",
+        )
+        .replace(
+            "../models/",
+            &format!("{}/models/", env!("CARGO_MANIFEST_DIR")),
+        );
+    std::fs::write(&scen, text).unwrap();
+    assert_one_line_error(
+        &deorbit(&["check", scen.to_str().unwrap()]),
+        "target_attitude_model",
+    );
+}
