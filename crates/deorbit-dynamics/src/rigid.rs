@@ -130,8 +130,7 @@ impl DynamicsWorkspace {
             self.composite[p].add_assign(&ci);
         }
         let dof_body = model.dof_body();
-        // Column l holds S_k . (I^c_l S_l) for the ancestors k <= l (upper triangle); coordinates
-        // on different branches do not couple, so the column starts from zero. Then mirror.
+        // H_kl = S_k . (I^c_l S_l) for the ancestors k <= l, written to both triangles.
         // The base's rows of every column come straight from `f`: its axes are the world axes
         // (translations) and rotations about the base CoM `r`, so `S_k . f` is a component of
         // `f.force` or of the moment about r, `f.moment - r x f.force` (r relative to the
@@ -139,34 +138,37 @@ impl DynamicsWorkspace {
         let nv = self.nv;
         let nb = model.root().base_dofs();
         let r = self.kin.base_com - self.kin.origin;
-        for l in (0..nv).rev() {
+        // Coordinates on different branches do not couple: start from zero and write each
+        // ancestor entry to both triangles.
+        self.h.fill(0.0);
+        let mut base = [0.0f64; 6];
+        for l in 0..nv {
             let f = self.composite[dof_body[l]].mul_motion(&self.kin.subspace[l]);
-            let col = self.h.col_as_slice_mut(l);
-            col.fill(0.0);
             for &kk in model.dof_support(l) {
                 if kk < nb {
                     break;
                 }
-                col[kk] = self.kin.subspace[kk].dot(&f);
+                let v = self.kin.subspace[kk].dot(&f);
+                self.h[(kk, l)] = v;
+                self.h[(l, kk)] = v;
             }
-            match model.root() {
+            let nbase = match model.root() {
                 RootJoint::Free => {
                     let m = f.moment - r.cross(&f.force);
-                    col[..3].copy_from_slice(f.force.as_slice());
-                    col[3..6].copy_from_slice(m.as_slice());
+                    base = [f.force.x, f.force.y, f.force.z, m.x, m.y, m.z];
+                    6
                 }
                 RootJoint::Planar => {
-                    col[0] = f.force.x;
-                    col[1] = f.force.y;
-                    col[2] = f.moment.z - (r.x * f.force.y - r.y * f.force.x);
+                    base[0] = f.force.x;
+                    base[1] = f.force.y;
+                    base[2] = f.moment.z - (r.x * f.force.y - r.y * f.force.x);
+                    3
                 }
-                RootJoint::Fixed => {}
-            }
-        }
-        for l in 0..nv {
-            for k in 0..l {
-                let v = self.h.col_as_slice(l)[k];
-                self.h.col_as_slice_mut(k)[l] = v;
+                RootJoint::Fixed => 0,
+            };
+            for (kk, &v) in base[..nbase].iter().enumerate() {
+                self.h[(kk, l)] = v;
+                self.h[(l, kk)] = v;
             }
         }
     }
