@@ -1232,5 +1232,22 @@ pub fn validate(s: &Scenario) -> Result<(), SimError> {
             "a planar task space needs a planar root".into(),
         ));
     }
+    if s.space == TaskSpace::Planar {
+        // The planar task sees the x-y plane only: the target must stay in it.
+        let t = &s.target_state;
+        let n = t.attitude * s.normal_body;
+        for (what, v) in [
+            ("target velocity z", t.velocity.z),
+            ("target angular velocity x", t.angular_velocity.x),
+            ("target angular velocity y", t.angular_velocity.y),
+            ("contact normal z (world)", n.z),
+        ] {
+            if v.abs() > 1e-12 {
+                return Err(SimError::Scenario(format!(
+                    "{what} = {v:e}: a planar scenario keeps the target in the x-y plane"
+                )));
+            }
+        }
+    }
     Ok(())
 }

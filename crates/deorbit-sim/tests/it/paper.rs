@@ -208,6 +208,19 @@ fn bad_scenarios_are_typed_errors() {
     let mut s = paper();
     s.contact_attitude = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.0, -1.0, 1.0));
     assert!(matches!(simulate(&s, |_| {}), Err(SimError::Scenario(_))));
+    // A planar scenario keeps the target in the plane.
+    let mut s = paper();
+    s.target_state.angular_velocity.x = 1e-3;
+    match simulate(&s, |_| {}) {
+        Err(SimError::Scenario(m)) => assert!(m.contains("angular velocity x"), "{m}"),
+        other => panic!(
+            "expected a scenario error, got {:?}",
+            other.map(|r| r.summary.end_time)
+        ),
+    }
+    let mut s = paper();
+    s.target_state.velocity.z = 1e-3;
+    assert!(matches!(simulate(&s, |_| {}), Err(SimError::Scenario(_))));
 }
 
 #[test]
