@@ -151,6 +151,24 @@ impl RkStepper {
         Ok(())
     }
 
+    /// One step of RK4 (`fixed`, error estimate 0) or of Dormand-Prince 5(4) (returns its scaled
+    /// error estimate).
+    pub fn step<E2>(
+        &mut self,
+        fixed: bool,
+        t: f64,
+        h: f64,
+        first_rate: Option<&[f64]>,
+        scale: &[f64],
+        f: impl FnMut(f64, &[f64], &mut [f64]) -> Result<(), E2>,
+    ) -> Result<f64, E2> {
+        if fixed {
+            self.rk4(t, h, f).map(|()| 0.0)
+        } else {
+            self.dopri5(t, h, first_rate, scale, f)
+        }
+    }
+
     /// One Dormand-Prince step of size `h` from `t`. Returns the scaled error norm (accept when
     /// <= 1) given per-component scales `scale[i] = atol + rtol |y_i|`. `first_rate`, when given,
     /// is the tangent rate at the step's start (first-same-as-last: the caller keeps the untangled

@@ -616,29 +616,20 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
             },
         };
         let t0 = t;
-        let err = if fixed {
-            stepper
-                .rk4(t0, step_h, |tt, xi, out| {
-                    closed_loop_rate(
-                        &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
-                    )
-                })
-                .map_err(at_time(t0))?;
-            0.0
-        } else {
+        if !fixed {
             match &scenario.error_scales {
                 None => fill_scale(&model, &plant.start, rtol, atol, &mut scale),
                 Some(es) => fill_physical_scale(&model, es, rtol, atol, &mut scale),
             }
-            let first = have_fsal.then_some(fsal.as_slice());
-            stepper
-                .dopri5(t0, step_h, first, &scale, |tt, xi, out| {
-                    closed_loop_rate(
-                        &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
-                    )
-                })
-                .map_err(at_time(t0))?
-        };
+        }
+        let first = have_fsal.then_some(fsal.as_slice());
+        let err = stepper
+            .step(fixed, t0, step_h, first, &scale, |tt, xi, out| {
+                closed_loop_rate(
+                    &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
+                )
+            })
+            .map_err(at_time(t0))?;
         if !err.is_finite() {
             return Err(SimError::Diverged {
                 time: t,
@@ -708,23 +699,13 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
             let mut last = step_h;
             while hi - lo > tol {
                 let mid = 0.5 * (lo + hi);
-                if fixed {
-                    stepper
-                        .rk4(t0, mid, |tt, xi, out| {
-                            closed_loop_rate(
-                                &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
-                            )
-                        })
-                        .map_err(at_time(t0))?;
-                } else {
-                    stepper
-                        .dopri5(t0, mid, Some(&k1), &scale, |tt, xi, out| {
-                            closed_loop_rate(
-                                &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
-                            )
-                        })
-                        .map_err(at_time(t0))?;
-                }
+                stepper
+                    .step(fixed, t0, mid, Some(&k1), &scale, |tt, xi, out| {
+                        closed_loop_rate(
+                            &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
+                        )
+                    })
+                    .map_err(at_time(t0))?;
                 last = mid;
                 Plant::retract(&model, &plant.start, &stepper.end, &mut probe);
                 let e = plant.contact_state(&probe).error;
@@ -735,23 +716,13 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
                 }
             }
             if last != hi {
-                if fixed {
-                    stepper
-                        .rk4(t0, hi, |tt, xi, out| {
-                            closed_loop_rate(
-                                &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
-                            )
-                        })
-                        .map_err(at_time(t0))?;
-                } else {
-                    stepper
-                        .dopri5(t0, hi, Some(&k1), &scale, |tt, xi, out| {
-                            closed_loop_rate(
-                                &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
-                            )
-                        })
-                        .map_err(at_time(t0))?;
-                }
+                stepper
+                    .step(fixed, t0, hi, Some(&k1), &scale, |tt, xi, out| {
+                        closed_loop_rate(
+                            &mut plant, &mut ctl, actuation, space, k_e, tt, xi, out, &mut rec,
+                        )
+                    })
+                    .map_err(at_time(t0))?;
             }
             accepted_h = hi;
             Plant::retract(&model, &plant.start, &stepper.end, &mut probe);
