@@ -75,3 +75,49 @@ fn the_paper_case_with_a_short_approach() {
     assert!(!r.contact_lost);
     assert!((r.steady_state_error.unwrap() - d.e_ss).abs() < 0.01 * d.e_ss);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+    /// The same random designs meeting a target that drifts (up to 2 mm/s along its face and
+    /// up to 0.3 v_d along n: the cases start only v_d T / 2 from contact, so a faster closing
+    /// drift would cross the contact pose before T) and spins at a rate its attitude control
+    /// holds (up to 0.2 deg/s about z), touched on a face 0.5 m in front of its CoM, so the
+    /// touched point moves on a circle and the normal turns: the plan relative to the turning
+    /// frame and the feed-forward of `omega x (omega x r)` keep (57) and (46).
+    ///
+    /// Why not a free target here: pushed for minutes at a point in front of its CoM, a free
+    /// target is unstable in rotation (with 120 cases, a 10 kg target pushed at 12 N by a design
+    /// with omega_nf = 0.07 rad/s spins up from rest and contact is lost, most likely because the
+    /// soft tangential impedance lets the end-effector lag the turning contact point and the lag
+    /// is a lever arm for the push).
+    /// Free targets are tested over shorter contacts in `options.rs` and
+    /// `examples/moving_target.toml`.
+    #[test]
+    fn random_cases_with_a_drifting_spinning_target(
+        case in case_strategy(),
+        spin_deg in -0.2f64..0.2,
+        (along_face, along_n) in (-2e-3f64..2e-3, -0.3f64..0.3),
+    ) {
+        let mut scenario = case.scenario().unwrap();
+        scenario.target.attitude_mode = deorbit_contact::AttitudeMode::Held;
+        // The CoM moves back so the touched point stays where the case put it.
+        scenario.target.contact_point = -scenario.normal_body * 0.5;
+        scenario.target_state.position -= scenario.target.contact_point;
+        let n = scenario.normal_body;
+        let v_d = deorbit_control::ImpedanceDesign::new(case.design).unwrap().v_d;
+        scenario.target_state.velocity =
+            nalgebra::Vector3::new(-n.y, n.x, 0.0) * along_face + n * (along_n * v_d);
+        scenario.target_state.angular_velocity = nalgebra::Vector3::new(0.0, 0.0, spin_deg.to_radians());
+        let r = simulate(&scenario, |_| {}).unwrap().summary;
+        let d = r.design;
+        prop_assert!(r.contact_made && !r.contact_lost, "{:?}", case);
+        prop_assert!((r.impact_velocity.unwrap() - d.v_d).abs() < 1e-3 * d.v_d, "impact {} vs v_d {}", r.impact_velocity.unwrap(), d.v_d);
+        if let Some((e57, _)) = d.undershoot() {
+            let (eu, _) = r.first_undershoot.unwrap();
+            prop_assert!((eu - e57).abs() < 0.01 * d.e_ss, "undershoot {} vs (57) {} (e_ss {})", eu, e57, d.e_ss);
+        }
+        let ss = r.steady_state_error.unwrap();
+        prop_assert!((ss - d.e_ss).abs() < 0.01 * d.e_ss, "steady state {} vs (46) {}", ss, d.e_ss);
+    }
+}
