@@ -2,11 +2,11 @@
 
 use serde_json::Value;
 
-use crate::{assert_one_line_error, deorbit};
+use crate::{assert_one_line_error, deorbit, deorbit_ok};
 
 #[test]
 fn paper_example_as_json() {
-    let out = deorbit(&[
+    let out = deorbit_ok(&[
         "design",
         "--zeta-f",
         "1",
@@ -20,11 +20,6 @@ fn paper_example_as_json() {
         "0.1",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     let get = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}"));
     assert!((get("m_d") - 277.78).abs() < 0.01);

@@ -2,13 +2,13 @@
 
 use serde_json::Value;
 
-use crate::{assert_one_line_error, deorbit, scratch};
+use crate::{assert_one_line_error, deorbit, deorbit_ok, scratch};
 
 const TABLE1: &str = "models/planar_table1.urdf";
 
 #[test]
 fn summary_has_the_contract_fields() {
-    let out = deorbit(&[
+    let out = deorbit_ok(&[
         "inspect",
         "--urdf",
         TABLE1,
@@ -17,11 +17,6 @@ fn summary_has_the_contract_fields() {
         "--ee",
         "end_effector",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["schema_version"], 1);
     assert_eq!(v["root"], "planar");
@@ -43,7 +38,7 @@ fn state_fields_are_consistent() {
         r#"{"q": [-2.0, 0.05, 0.0, 1.2, -1.0, 0.5], "u": [0.01, 0.0, 0.02, 0.1, 0.0, 0.0], "tau": [1.0, 0.0, 0.0], "base_wrench": [0.0, 2.0, 0.0]}"#,
     )
     .unwrap();
-    let out = deorbit(&[
+    let out = deorbit_ok(&[
         "inspect",
         "--urdf",
         TABLE1,
@@ -54,11 +49,6 @@ fn state_fields_are_consistent() {
         "--state",
         state.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     for key in [
         "nq",

@@ -17,6 +17,17 @@ pub fn deorbit(args: &[&str]) -> Output {
         .expect("run deorbit")
 }
 
+/// Runs `deorbit` with `args` and asserts it succeeded (stderr in the message if not).
+pub fn deorbit_ok(args: &[&str]) -> Output {
+    let out = deorbit(args);
+    assert!(
+        out.status.success(),
+        "deorbit {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// A fresh scratch directory under the target directory.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);

@@ -1,21 +1,16 @@
 //! `deorbit plan`, `plot`, `check` and `--help`.
 
-use crate::{assert_one_line_error, deorbit, scratch};
+use crate::{assert_one_line_error, deorbit, deorbit_ok, scratch};
 
 #[test]
 fn plan_prints_coefficients_and_writes_profile() {
     let dir = scratch("plan");
-    let out = deorbit(&[
+    let out = deorbit_ok(&[
         "plan",
         "examples/paper_planar.toml",
         "--out",
         dir.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("impact velocity 5.9406e-6"), "{text}");
     assert!(
@@ -58,17 +53,12 @@ fn plot_redraws_from_a_trace_and_rejects_bad_files() {
         .success()
     );
     let replot = dir.join("replot");
-    let out = deorbit(&[
+    deorbit_ok(&[
         "plot",
         run.join("traces.csv").to_str().unwrap(),
         "--out",
         replot.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert!(replot.join("fig4a_contact.png").exists());
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, "t,contact_error,f_ext\n0,1,x\n").unwrap();

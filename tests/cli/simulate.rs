@@ -2,17 +2,12 @@
 
 use serde_json::Value;
 
-use crate::{assert_one_line_error, deorbit, scratch};
+use crate::{assert_one_line_error, deorbit, deorbit_ok, scratch};
 
 #[test]
 fn default_run_writes_the_contract_outputs() {
     let dir = scratch("simulate_default");
-    let out = deorbit(&["simulate", "--out", dir.to_str().unwrap()]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = deorbit_ok(&["simulate", "--out", dir.to_str().unwrap()]);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("contact kept"), "{text}");
     let v: Value =
@@ -125,17 +120,12 @@ fn a_refused_scenario_writes_nothing_and_names_the_key_and_line() {
 #[test]
 fn a_tumbling_target_runs_from_its_example_file() {
     let dir = scratch("simulate_moving_target");
-    let out = deorbit(&[
+    deorbit_ok(&[
         "simulate",
         "examples/moving_target.toml",
         "--out",
         dir.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let v: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(v["contact_made"], true);

@@ -253,8 +253,6 @@ pub struct ImpedanceController {
     plan_x: [f64; 6],
     plan_v: [f64; 6],
     plan_a: [f64; 6],
-    /// The contact normal of the last evaluation (world).
-    normal: Vector3<f64>,
     frame: TargetFrame,
     out: ControlOutput,
 }
@@ -314,7 +312,6 @@ impl ImpedanceController {
             plan_x: [0.0; 6],
             plan_v: [0.0; 6],
             plan_a: [0.0; 6],
-            normal: Vector3::x(),
             frame: TargetFrame::default(),
             out: ControlOutput {
                 generalized_force: vec![0.0; nv],
@@ -390,7 +387,6 @@ impl ImpedanceController {
         }
         let (rt, rn) = (frame.rt, frame.rn);
         let n = rn.column(0).into_owned();
-        self.normal = n;
         // The target's accelerations under the measured force, acting where the end-effector's
         // line of action meets the face (as in the plant).
         let tp = ts.position + rt * cfg.target.contact_point;
@@ -563,7 +559,8 @@ impl ImpedanceController {
         let e = x - xd;
         let e_dot = x_dot - xd_dot;
         // Eq. (45) along n, eq. (40).
-        let n = self.normal;
+        // The contact normal at the measured target attitude (`references` updated the frame).
+        let n = self.frame.rn.column(0).into_owned();
         let f_des = cfg.blend.desired_force(cfg.design.params.f_d, fmag);
         let f_des_task = self.task_force(&(n * f_des));
         let f_ext_task = self.task_force(&m.f_ext);

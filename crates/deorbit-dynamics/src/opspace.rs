@@ -117,22 +117,29 @@ impl OperationalSpace {
         let rows = self.space.twist_rows();
         let nv = model.nv();
         let m = rows.len();
-        // Columns of J^T (kept in `hinv_jt` until the solve returns), then c.
+        // Columns of J^T, then c, solved together.
         for (a, &ra) in rows.iter().enumerate() {
-            let col = self.hinv_jt.col_as_slice_mut(a);
+            let col = self.rhs.col_as_slice_mut(a);
             for c in 0..nv {
                 col[c] = self.jv[(ra, c)];
             }
-            self.rhs.col_as_slice_mut(a).copy_from_slice(col);
         }
         self.rhs.col_as_slice_mut(m).copy_from_slice(&dynamics.c);
         dynamics.solve_in_place(self.rhs.as_mut());
-        // Lambda^-1 = J (H^-1 J^T), from the columns of J^T before they are overwritten.
-        for a in 0..m {
-            let jt = self.hinv_jt.col_as_slice(a);
-            for b in 0..m {
-                let x = self.rhs.col_as_slice(b);
-                self.lambda_inv[(a, b)] = jt.iter().zip(x).map(|(p, q)| p * q).sum();
+        // Lambda^-1 = J (H^-1 J^T), and H^-1 J^T kept.
+        let mut li = [[0.0f64; 6]; 6];
+        for (b, lb) in li.iter_mut().enumerate().take(m) {
+            let x = self.rhs.col_as_slice(b);
+            for c in 0..nv {
+                let jcol = self.jv.col_as_slice(c);
+                for (a, &ra) in rows.iter().enumerate() {
+                    lb[a] += jcol[ra] * x[c];
+                }
+            }
+        }
+        for (b, lb) in li.iter().enumerate().take(m) {
+            for a in 0..m {
+                self.lambda_inv[(a, b)] = lb[a];
             }
         }
         for a in 0..m {

@@ -543,6 +543,10 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
         } => (1e-3f64.min(max_step), max_step, rtol, atol, false),
     };
     let mut scale = vec![0.0; nt];
+    // Design-scaled tolerances are constant over the run; the default ones follow the state.
+    if let Some(es) = &scenario.error_scales {
+        fill_physical_scale(&model, es, rtol, atol, &mut scale);
+    }
     let mut fsal = vec![0.0; nt];
     let mut have_fsal = false;
     let mut k1 = vec![0.0; nt];
@@ -616,11 +620,8 @@ pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<Ru
             },
         };
         let t0 = t;
-        if !fixed {
-            match &scenario.error_scales {
-                None => fill_scale(&model, &plant.start, rtol, atol, &mut scale),
-                Some(es) => fill_physical_scale(&model, es, rtol, atol, &mut scale),
-            }
+        if !fixed && scenario.error_scales.is_none() {
+            fill_scale(&model, &plant.start, rtol, atol, &mut scale);
         }
         let first = have_fsal.then_some(fsal.as_slice());
         let err = stepper

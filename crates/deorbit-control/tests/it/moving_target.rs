@@ -141,7 +141,7 @@ fn free_space_reference_follows_a_tumbling_target() {
         case.target.coast(&case.state, dt, &reference)
     });
     println!("3-D free space, tumbling target: worst relative rate mismatch {worst:.2e}");
-    assert!(worst < 1e-6, "{worst:e}");
+    assert!(worst < 1e-7, "{worst:e}");
 
     let model = planar_table1_model(RootJoint::Planar).unwrap();
     let ee = model
@@ -164,7 +164,7 @@ fn free_space_reference_follows_a_tumbling_target() {
         planar.target.coast(&planar.state, dt, &reference)
     });
     println!("planar free space, rotating target: worst relative rate mismatch {worst:.2e}");
-    assert!(worst < 1e-6, "{worst:e}");
+    assert!(worst < 1e-7, "{worst:e}");
 }
 
 #[test]
@@ -182,5 +182,5 @@ fn contact_reference_follows_a_pushed_spinning_target() {
         angular_velocity: omega,
     });
     println!("3-D contact, spinning pushed target: worst relative rate mismatch {worst:.2e}");
-    assert!(worst < 1e-6, "{worst:e}");
+    assert!(worst < 1e-7, "{worst:e}");
 }
