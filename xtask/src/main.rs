@@ -6,8 +6,11 @@
 //!   fails. Without a case, all three.
 //! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR...] [--replay ID]
 //!   [--step-tolerance T]`: the full-simulation property sweep (see `sweep.rs`).
+//! - `golden [--write] [--no-sweep]`: compares every example's summary and the default sweep's
+//!   with `tests/golden/` bit for bit (see `golden.rs`).
 
 mod campaign;
+mod golden;
 mod sweep;
 
 use std::path::PathBuf;
@@ -17,7 +20,7 @@ use anyhow::Context;
 use deorbit::output::{summary_json, write_run};
 use deorbit::sim::simulate;
 
-fn target_dir() -> PathBuf {
+pub(crate) fn target_dir() -> PathBuf {
     std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| {
@@ -321,14 +324,15 @@ fn main() -> ExitCode {
                 "unknown validation case '{other}' (planar, spatial, moving)"
             )),
         },
+        Some("golden") => golden::run(&args[1..]),
         Some("sweep") => {
             sweep::parse(&args[1..], target_dir().join("sweep")).and_then(|a| sweep::run(&a))
         }
         Some(other) => Err(anyhow::anyhow!(
-            "unknown task '{other}'; tasks: validate, sweep"
+            "unknown task '{other}'; tasks: validate, sweep, golden"
         )),
         None => Err(anyhow::anyhow!(
-            "usage: cargo xtask validate [planar|spatial|moving|all] | cargo xtask sweep [--cases N ...]"
+            "usage: cargo xtask validate [planar|spatial|moving|all] | cargo xtask sweep [--cases N ...] | cargo xtask golden [--write] [--no-sweep]"
         )),
     };
     match result {
