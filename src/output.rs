@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use deorbit_sim::{Summary, Trace};
+use deorbit_sim::{Summary, Trace, TraceSchema, TraceSink, TraceSinkError};
 use serde_json::{Value, json};
 
 /// Errors writing or reading output files.
@@ -139,6 +139,89 @@ pub fn trace_csv(trace: &Trace) -> Result<Vec<u8>, OutputError> {
         path: "traces.csv".into(),
         message: e.to_string(),
     })
+}
+
+/// A `traces.csv` written row by row as a run goes (a [`TraceSink`]): into a temporary name in
+/// the output folder, renamed into place by [`TraceFile::finish`]. Dropped without `finish` (a
+/// failed run), it removes its temporary file. Rows are formatted as [`trace_csv`] formats them,
+/// so the file is byte-identical to the in-memory route.
+pub struct TraceFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    out: Option<std::io::BufWriter<std::fs::File>>,
+    field: String,
+    rows: usize,
+}
+
+impl TraceFile {
+    /// Creates the temporary file for `path`.
+    pub fn create(path: &Path) -> Result<Self, OutputError> {
+        let tmp = temp_path(path);
+        let file = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp,
+            out: Some(std::io::BufWriter::with_capacity(1 << 16, file)),
+            field: String::with_capacity(32),
+            rows: 0,
+        })
+    }
+
+    /// Rows written.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    fn put(&mut self, line: &[u8]) -> Result<(), TraceSinkError> {
+        use std::io::Write;
+        let out = self.out.as_mut().expect("open until finish");
+        out.write_all(line)
+            .map_err(|e| TraceSinkError(format!("{}: {e}", self.tmp.display())))
+    }
+
+    /// Flushes the file and renames it into place.
+    pub fn finish(mut self) -> Result<PathBuf, OutputError> {
+        use std::io::Write;
+        let mut out = self.out.take().expect("open until finish");
+        out.flush().map_err(|e| io_err(&self.tmp, e))?;
+        let file = out.into_inner().map_err(|e| io_err(&self.tmp, e.error()))?;
+        file.sync_all().map_err(|e| io_err(&self.tmp, e))?;
+        drop(file);
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| io_err(&self.path, e))?;
+        Ok(self.path.clone())
+    }
+}
+
+impl Drop for TraceFile {
+    fn drop(&mut self) {
+        if self.out.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+impl TraceSink for TraceFile {
+    fn begin(&mut self, schema: &TraceSchema) -> Result<(), TraceSinkError> {
+        let header = schema.names().join(",") + "\n";
+        self.put(header.as_bytes())
+    }
+
+    fn write_row(&mut self, values: &[f64]) -> Result<(), TraceSinkError> {
+        use std::fmt::Write;
+        let mut line = std::mem::take(&mut self.field);
+        line.clear();
+        for (i, v) in values.iter().enumerate() {
+            if i > 0 {
+                line.push(',');
+            }
+            let _ = write!(line, "{v:e}");
+        }
+        line.push('\n');
+        let r = self.put(line.as_bytes());
+        self.field = line;
+        self.rows += 1;
+        r
+    }
 }
 
 /// Reads a trace CSV written by [`trace_csv`].

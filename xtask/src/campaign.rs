@@ -163,6 +163,7 @@ fn run_one(
     s.limits = RunLimits {
         stop_at_first_loss: true,
         max_steps: Some(300_000),
+        max_trace_rows: None,
     };
     let peaks = if name == "saturation" {
         Some(simulate(&s, |_| {})?.summary)

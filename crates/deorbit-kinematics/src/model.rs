@@ -38,6 +38,29 @@ impl RootJoint {
         }
     }
 
+    /// Number of translational base velocity coordinates (0, 2 or 3): the first ones.
+    pub fn base_translations(self) -> usize {
+        match self {
+            RootJoint::Fixed => 0,
+            RootJoint::Planar => 2,
+            RootJoint::Free => 3,
+        }
+    }
+
+    /// The base part of a generalized force `[F_s; n_s; tau]` as a force and a torque in world
+    /// axes (the planar base's force in x-y and torque about z; none for a fixed base).
+    pub fn base_wrench(self, generalized: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+        let g = generalized;
+        match self {
+            RootJoint::Free => (
+                Vector3::new(g[0], g[1], g[2]),
+                Vector3::new(g[3], g[4], g[5]),
+            ),
+            RootJoint::Planar => (Vector3::new(g[0], g[1], 0.0), Vector3::new(0.0, 0.0, g[2])),
+            RootJoint::Fixed => (Vector3::zeros(), Vector3::zeros()),
+        }
+    }
+
     /// The lower-case name used in files and on the command line.
     pub fn name(self) -> &'static str {
         match self {

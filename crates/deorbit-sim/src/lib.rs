@@ -1,28 +1,56 @@
 //! # deorbit-sim
 //!
-//! The closed loop: the plant (chaser dynamics, target, contact) integrated together with the
-//! impedance controller, by fixed-step RK4 or adaptive Dormand-Prince 5(4) with dense output and
-//! event location for contact onset and loss. Control is continuous (evaluated at every
-//! right-hand-side evaluation) by default, or sampled with a zero-order hold, optional measurement
-//! delay and seeded white noise; the controller's model may differ from the plant's. Runs produce
-//! a decimated [`Trace`] and a [`Summary`] with DESIGN.md's figures.
+//! The closed loop: the plant (chaser dynamics, target, contact) integrated together with a
+//! controller (the impedance controller of eq. 24 by default, or the caller's own
+//! [`Controller`]), by fixed-step RK4 or adaptive Dormand-Prince 5(4), both with dense output and
+//! contact-event location. Control is continuous (evaluated at every right-hand-side
+//! evaluation) or sampled with a zero-order hold, optional measurement delay and seeded noise;
+//! the controller's model may differ from the plant's.
+//!
+//! [`Simulation`] is the stepping engine (one accepted step per [`Simulation::step`]);
+//! [`simulate`] runs a scenario to its end over it. Observers ([`Observer`]) receive every
+//! accepted step with its dense output; the [`Summary`] comes from the built-in ones, and trace
+//! rows go to a [`TraceSink`] as the run goes.
+//!
+//! Modules: `integrator` (the [`Integrator`] trait, RK4, Dormand-Prince), `events` (event
+//! location), `sensing` (samples, delay line, noise models), `controller`, `observers`,
+//! `trace` (the trace schema and sinks), `plant`, `simulation`, `run` (the summary, budgets,
+//! validation), `scenario`, `cases`.
 //!
 //! It uses every layer below and never reads or writes files (the root package does).
 
 mod cases;
+mod controller;
+pub mod events;
 mod integrator;
+mod observers;
 mod plant;
 mod run;
 mod scenario;
+pub mod sensing;
+mod simulation;
+mod trace;
 
 pub use cases::{DEFAULT_STEP_TOLERANCE, PlanarCase};
-pub use integrator::{IntegratorKind, RkStepper};
-pub use plant::{ContactState, Plant, PlantState};
-pub use run::{RunResult, Summary, Trace, controller_for, simulate, trace_columns, validate};
+pub use controller::{
+    ControlReport, Controller, controller_for, expected_contact_frame, target_model,
+};
+pub use integrator::{Dopri5, Integrator, IntegratorKind, RateFn, Rk4, Trial};
+pub use observers::{
+    AttitudeDisturbance, ContactEvent, Dense, Observer, Peaks, SteadyState, StepView, TraceRows,
+    Undershoot, continuous_measurement,
+};
+pub use plant::{ContactState, Plant, PlantState, TangentLayout};
+pub use run::{
+    DEFAULT_MAX_STEPS_CEILING, DEFAULT_MAX_STEPS_FLOOR, DEFAULT_MAX_TRACE_ROWS, RunBudget,
+    RunResult, Summary, simulate, validate,
+};
 pub use scenario::{
     ControllerOptions, ErrorScales, NoiseOptions, RunLimits, Scenario, SteadyStateOptions,
     TraceOptions, TrajectoryOptions, paper_initial_configuration,
 };
+pub use simulation::{RunUntil, Simulation, Step, StepInfo};
+pub use trace::{Column, Trace, TraceSchema, TraceSink, TraceSinkError, trace_columns};
 
 /// Errors of a simulation run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -46,12 +74,97 @@ pub enum SimError {
     /// A planner error.
     #[error(transparent)]
     Planner(#[from] deorbit_planner::PlannerError),
-    /// The run produced NaN or infinity, or the step size collapsed.
+    /// The trace sink failed.
+    #[error("writing the trace: {0}")]
+    TraceSink(#[from] TraceSinkError),
+    /// A failure during the run, with the time and the original error as its source.
+    #[error("the run failed at t = {time:.6} s")]
+    AtTime {
+        /// Simulation time (s).
+        time: f64,
+        /// What failed.
+        #[source]
+        source: Box<SimError>,
+    },
+    /// A state, rate or error estimate became NaN or infinite.
+    #[error("the run diverged at t = {time:.6} s: {what} is not finite")]
+    NonFinite {
+        /// Simulation time (s).
+        time: f64,
+        /// What became non-finite.
+        what: &'static str,
+    },
+    /// The adaptive step size fell below what the time's precision can resolve.
+    #[error(
+        "the run diverged at t = {time:.6} s: step size underflow ({step:e} s); the dynamics are \
+         too stiff for the tolerances (simulation.rtol, simulation.atol)"
+    )]
+    StepSizeUnderflow {
+        /// Simulation time (s).
+        time: f64,
+        /// The step size reached (s).
+        step: f64,
+    },
+    /// The run used up its step budget.
+    #[error(
+        "the run stopped at t = {time:.6} s after {steps} accepted steps, its budget \
+         (simulation.max_steps): raise it, loosen the tolerances, or shorten simulation.duration"
+    )]
+    StepBudget {
+        /// Simulation time (s).
+        time: f64,
+        /// Steps taken.
+        steps: usize,
+    },
+    /// The run would need more steps or trace rows than its budget allows (refused at set-up).
+    #[error("the run needs {needed:e} {what}, more than its budget of {cap}; change {keys}")]
+    TooLarge {
+        /// What is counted.
+        what: &'static str,
+        /// What the run needs.
+        needed: f64,
+        /// The budget.
+        cap: usize,
+        /// The scenario keys that set it.
+        keys: &'static str,
+    },
+    /// The run produced NaN or infinity, or the step size collapsed (kept for callers matching
+    /// on it; the engine reports [`SimError::NonFinite`], [`SimError::StepSizeUnderflow`] and
+    /// [`SimError::StepBudget`]).
     #[error("simulation diverged at t = {time:.6} s: {what}")]
     Diverged {
-        /// Simulation time.
+        /// Simulation time (s).
         time: f64,
         /// What failed.
         what: String,
     },
+}
+
+impl SimError {
+    /// `e` as a failure at time `t`: errors that carry their time already are kept as they are.
+    pub fn at(t: f64, e: impl Into<SimError>) -> SimError {
+        match e.into() {
+            e @ (SimError::AtTime { .. }
+            | SimError::NonFinite { .. }
+            | SimError::StepSizeUnderflow { .. }
+            | SimError::StepBudget { .. }
+            | SimError::Diverged { .. }) => e,
+            other => SimError::AtTime {
+                time: t,
+                source: Box::new(other),
+            },
+        }
+    }
+
+    /// The time of a failure during the run, if it is one.
+    pub fn time(&self) -> Option<f64> {
+        match self {
+            SimError::AtTime { time, .. }
+            | SimError::NonFinite { time, .. }
+            | SimError::StepSizeUnderflow { time, .. }
+            | SimError::StepBudget { time, .. }
+            | SimError::Diverged { time, .. } => Some(*time),
+            _ => None,
+        }
+    }
 }

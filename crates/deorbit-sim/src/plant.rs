@@ -6,6 +6,60 @@ use deorbit_dynamics::DynamicsWorkspace;
 use deorbit_kinematics::{ChaserModel, EndEffector, RootJoint, dexp_inv, integrate_configuration};
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
+/// The plant's tangent layout: where each part of the state lives in a tangent vector (and in
+/// its rate). `2 nv + 18` components: the chaser's configuration offset (`nv`, the base's first),
+/// its velocity (`nv`), then the target's position, attitude (rotation vector), velocity and
+/// angular velocity (3 each), then the actuators' external impulse (6: force, then moment about
+/// the world origin).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TangentLayout {
+    /// Chaser velocity coordinates.
+    pub nv: usize,
+}
+
+impl TangentLayout {
+    /// The layout of a chaser with `nv` velocity coordinates.
+    pub fn new(nv: usize) -> Self {
+        Self { nv }
+    }
+    /// Tangent dimension.
+    pub fn dim(&self) -> usize {
+        2 * self.nv + 18
+    }
+    /// The chaser's configuration offset.
+    pub fn configuration(&self) -> std::ops::Range<usize> {
+        0..self.nv
+    }
+    /// The chaser's velocity.
+    pub fn velocity(&self) -> std::ops::Range<usize> {
+        self.nv..2 * self.nv
+    }
+    /// First index of the target's position (then attitude, velocity, angular velocity).
+    pub fn target(&self) -> usize {
+        2 * self.nv
+    }
+    /// The target's position.
+    pub fn target_position(&self) -> std::ops::Range<usize> {
+        self.target()..self.target() + 3
+    }
+    /// The target's attitude (rotation vector).
+    pub fn target_attitude(&self) -> std::ops::Range<usize> {
+        self.target() + 3..self.target() + 6
+    }
+    /// The target's velocity.
+    pub fn target_velocity(&self) -> std::ops::Range<usize> {
+        self.target() + 6..self.target() + 9
+    }
+    /// The target's angular velocity.
+    pub fn target_angular_velocity(&self) -> std::ops::Range<usize> {
+        self.target() + 9..self.target() + 12
+    }
+    /// The actuators' external impulse (force 3, moment 3).
+    pub fn impulse(&self) -> std::ops::Range<usize> {
+        self.target() + 12..self.target() + 18
+    }
+}
+
 /// The full plant state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlantState {
@@ -85,12 +139,14 @@ pub struct Plant {
     pub last_contact: ContactState,
     /// Target control torque of the last evaluation.
     pub last_target_torque: Vector3<f64>,
+    /// The contact error's acceleration at the last evaluation (m/s^2; 0 out of contact).
+    pub last_error_accel: f64,
 }
 
 impl Plant {
     /// Tangent dimension of the plant state.
     pub fn tangent_dim(model: &ChaserModel) -> usize {
-        2 * model.nv() + 18
+        TangentLayout::new(model.nv()).dim()
     }
 
     /// Plant buffers starting from `state`.
@@ -120,24 +176,26 @@ impl Plant {
             last_rate: vec![0.0; nt],
             last_contact: ContactState::default(),
             last_target_torque: Vector3::zeros(),
+            last_error_accel: 0.0,
         }
     }
 
     /// `out = start (+) xi`.
     pub fn retract(model: &ChaserModel, start: &PlantState, xi: &[f64], out: &mut PlantState) {
-        let nv = model.nv();
-        integrate_configuration(model, &start.q, &xi[..nv], &mut out.q);
-        for k in 0..nv {
-            out.u[k] = start.u[k] + xi[nv + k];
+        let l = TangentLayout::new(model.nv());
+        integrate_configuration(model, &start.q, &xi[l.configuration()], &mut out.q);
+        for (k, d) in xi[l.velocity()].iter().enumerate() {
+            out.u[k] = start.u[k] + d;
         }
-        let o = 2 * nv;
-        let v3 = |i: usize| Vector3::new(xi[o + i], xi[o + i + 1], xi[o + i + 2]);
-        out.target.position = start.target.position + v3(0);
-        out.target.attitude = UnitQuaternion::from_scaled_axis(v3(3)) * start.target.attitude;
-        out.target.velocity = start.target.velocity + v3(6);
-        out.target.angular_velocity = start.target.angular_velocity + v3(9);
-        for k in 0..6 {
-            out.impulse[k] = start.impulse[k] + xi[o + 12 + k];
+        let v3 = |r: std::ops::Range<usize>| Vector3::from_column_slice(&xi[r]);
+        out.target.position = start.target.position + v3(l.target_position());
+        out.target.attitude =
+            UnitQuaternion::from_scaled_axis(v3(l.target_attitude())) * start.target.attitude;
+        out.target.velocity = start.target.velocity + v3(l.target_velocity());
+        out.target.angular_velocity =
+            start.target.angular_velocity + v3(l.target_angular_velocity());
+        for (k, d) in xi[l.impulse()].iter().enumerate() {
+            out.impulse[k] = start.impulse[k] + d;
         }
     }
 
@@ -148,6 +206,14 @@ impl Plant {
         kin.update_configuration(&self.model, &state.q);
         kin.update_velocity(&self.model, &state.u);
         self.contact_from_kinematics(&state.target)
+    }
+
+    /// [`Plant::contact_state`] at the step's start state.
+    pub fn contact_state_at_start(&mut self) -> ContactState {
+        let kin = &mut self.dynamics.kin;
+        kin.update_configuration(&self.model, &self.start.q);
+        kin.update_velocity(&self.model, &self.start.u);
+        self.contact_from_kinematics(&self.start.target)
     }
 
     fn contact_from_kinematics(&self, target: &TargetState) -> ContactState {
@@ -199,17 +265,7 @@ impl Plant {
         let cs = self.contact_from_kinematics(&stage.target);
         let prepared = actuate(&stage, &cs, &mut self.dynamics, &mut self.force_buf)?;
         // The actuators' external wrench (thrusters at r_C0, wheel torque), for the impulse.
-        let (fs, ns) = match self.model.root() {
-            RootJoint::Free => (
-                Vector3::new(self.force_buf[0], self.force_buf[1], self.force_buf[2]),
-                Vector3::new(self.force_buf[3], self.force_buf[4], self.force_buf[5]),
-            ),
-            RootJoint::Planar => (
-                Vector3::new(self.force_buf[0], self.force_buf[1], 0.0),
-                Vector3::new(0.0, 0.0, self.force_buf[2]),
-            ),
-            RootJoint::Fixed => (Vector3::zeros(), Vector3::zeros()),
-        };
+        let (fs, ns) = self.model.root().base_wrench(&self.force_buf);
         let moment = ns + self.dynamics.kin.base_com.cross(&fs);
         // H u_dot + c = Q_act - J_v^T [F_ext; 0].
         self.ext_buf.fill(0.0);
@@ -238,21 +294,20 @@ impl Plant {
             &self.target_reference,
         );
         // Raw rates, then the dexp^-1 corrections of the rotation parts at offset xi.
-        let o = 2 * nv;
-        out[..nv].copy_from_slice(&stage.u);
-        out[nv..o].copy_from_slice(&self.udot);
-        let put = |out: &mut [f64], i: usize, v: &Vector3<f64>| {
-            out[o + i] = v.x;
-            out[o + i + 1] = v.y;
-            out[o + i + 2] = v.z;
+        let l = TangentLayout::new(nv);
+        out[l.configuration()].copy_from_slice(&stage.u);
+        out[l.velocity()].copy_from_slice(&self.udot);
+        let put = |out: &mut [f64], r: std::ops::Range<usize>, v: &Vector3<f64>| {
+            out[r].copy_from_slice(v.as_slice());
         };
-        put(out, 0, &stage.target.velocity);
-        put(out, 3, &stage.target.angular_velocity);
-        put(out, 6, &acc.linear);
-        put(out, 9, &acc.angular);
-        put(out, 12, &fs);
+        put(out, l.target_position(), &stage.target.velocity);
+        put(out, l.target_attitude(), &stage.target.angular_velocity);
+        put(out, l.target_velocity(), &acc.linear);
+        put(out, l.target_angular_velocity(), &acc.angular);
+        let imp = l.impulse();
+        put(out, imp.start..imp.start + 3, &fs);
         // The target's own attitude controller is an external torque too.
-        put(out, 15, &(moment + acc.control_torque));
+        put(out, imp.start + 3..imp.end, &(moment + acc.control_torque));
         self.last_rate.copy_from_slice(out);
         if self.model.root() == RootJoint::Free {
             let th = Vector3::new(xi[3], xi[4], xi[5]);
@@ -262,9 +317,9 @@ impl Plant {
             out[4] = r.y;
             out[5] = r.z;
         }
-        let th = Vector3::new(xi[o + 3], xi[o + 4], xi[o + 5]);
+        let th = Vector3::from_column_slice(&xi[l.target_attitude()]);
         let r = dexp_inv(&th, &stage.target.angular_velocity);
-        put(out, 3, &r);
+        put(out, l.target_attitude(), &r);
         self.last_contact = cs;
         self.last_target_torque = acc.control_torque;
         self.stage = stage;

@@ -179,9 +179,12 @@ pub struct ErrorScales {
 pub struct RunLimits {
     /// End the run at the first contact loss.
     pub stop_at_first_loss: bool,
-    /// Largest number of accepted steps (`None`: unlimited); beyond it the run is
-    /// `SimError::Diverged`.
+    /// Largest number of accepted steps (`None`: the default budget, `RunBudget`); beyond it
+    /// the run stops with `SimError::StepBudget`.
     pub max_steps: Option<usize>,
+    /// Largest number of trace rows (`None`: `DEFAULT_MAX_TRACE_ROWS`); a run that would record
+    /// more is refused at set-up.
+    pub max_trace_rows: Option<usize>,
 }
 
 /// A steady-state window for short runs (sweeps): settle for `min(5 / (zeta_c omega_nc),

@@ -231,8 +231,12 @@ fn a_diverging_run_stops_with_the_time() {
     s.integrator = IntegratorKind::Rk4 { dt: 0.5 };
     s.trace = TraceOptions { interval: None };
     match simulate(&s, |_| {}) {
-        Err(SimError::Diverged { time, what }) => {
-            println!("diverged at {time} s: {what}");
+        Err(e @ (SimError::NonFinite { .. } | SimError::AtTime { .. })) => {
+            let time = e.time().unwrap();
+            println!(
+                "diverged at {time} s: {e} ({:?})",
+                std::error::Error::source(&e)
+            );
             assert!(time > 0.0 && time < 130.0);
         }
         Err(other) => panic!("expected divergence, got {other}"),

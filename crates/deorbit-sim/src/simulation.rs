@@ -1,0 +1,718 @@
+//! The stepping engine: [`Simulation`] advances the closed loop (plant, sensors, controller) one
+//! accepted integrator step at a time and reports what happened ([`Step`]), feeding every
+//! accepted step to the observers. `simulate` (module `run`) is a short loop over it.
+//!
+//! Per step: a control sample if one is due (sampled control), attempts until the integrator
+//! accepts, the contact-event location (sign test, a crossing hidden inside the step, bisection),
+//! the dense output, the observers, then the step is taken.
+
+use std::time::Instant;
+
+use deorbit_control::ImpedanceDesign;
+use deorbit_kinematics::TaskSpace;
+
+use crate::controller::{ControlReport, Controller, controller_for};
+use crate::events::{self, golden_minimum};
+use crate::integrator::{Integrator, Trial};
+use crate::observers::{
+    AttitudeDisturbance, ContactEvent, Dense, Observer, Peaks, SteadyState, StepView, TraceRows,
+    Undershoot, continuous_measurement,
+};
+use crate::plant::{ContactState, Plant, PlantState};
+use crate::run::{RunBudget, Summary, fill_physical_scale, fill_scale, summary_of};
+use crate::sensing::{DelayLine, NoiseModel, SampleClock, WhiteNoise};
+use crate::trace::{TraceSchema, TraceSink};
+use crate::{Scenario, SimError};
+
+/// What one call of [`Simulation::step`] did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Step {
+    /// One step was accepted.
+    Accepted(StepInfo),
+    /// The run had already reached its end (or stopped at the first loss); nothing was done.
+    Finished,
+}
+
+/// An accepted step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    /// Start time (s).
+    pub t0: f64,
+    /// End time (s).
+    pub t1: f64,
+    /// Steps the integrator rejected before accepting this one.
+    pub rejected: usize,
+    /// Whether the controller sampled at the step's start (sampled control).
+    pub control_sample: bool,
+    /// A contact event at the step's end.
+    pub event: Option<ContactEvent>,
+    /// Whether the run has now reached its end.
+    pub finished: bool,
+}
+
+/// How [`Simulation::run_until`] ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RunUntil {
+    /// The first accepted step end at or past the requested time was reached (the step sequence
+    /// is that of an uninterrupted run: steps are never cut at the requested time).
+    Reached {
+        /// The time reached (>= the requested one).
+        time: f64,
+    },
+    /// The run ended before the requested time.
+    Finished {
+        /// The end time.
+        time: f64,
+    },
+}
+
+/// The sensors of sampled control.
+struct Sensors {
+    clock: SampleClock,
+    delay: DelayLine,
+    noise: Box<dyn NoiseModel>,
+}
+
+/// The bookkeeping of the last right-hand-side evaluation.
+struct StageRecord {
+    command: Vec<f64>,
+    report: ControlReport,
+    evaluations: usize,
+}
+
+/// The closed loop of a [`Simulation`], borrowed field by field.
+macro_rules! closed_loop {
+    ($s:ident) => {
+        ClosedLoop {
+            plant: &mut $s.plant,
+            controller: $s.controller.as_mut(),
+            rec: &mut $s.rec,
+            held: $s
+                .sensors
+                .is_some()
+                .then_some(($s.held.as_slice(), $s.held_report)),
+            share: $s.share_dynamics,
+        }
+    };
+}
+
+/// The plant driven by the controller, as the integrators' right-hand side.
+struct ClosedLoop<'a> {
+    plant: &'a mut Plant,
+    controller: &'a mut dyn Controller,
+    rec: &'a mut StageRecord,
+    /// Sampled control: the held command and its sample's report.
+    held: Option<(&'a [f64], ControlReport)>,
+    /// The controller's model is the plant's: it computes H, its factor and c in the plant's
+    /// workspace and the forward dynamics reuses them.
+    share: bool,
+}
+
+impl ClosedLoop<'_> {
+    /// The tangent rate at offset `xi` from the step's start, at time `t`.
+    fn rate(&mut self, t: f64, xi: &[f64], out: &mut [f64]) -> Result<(), SimError> {
+        let Self {
+            plant,
+            controller,
+            rec,
+            held,
+            share,
+        } = self;
+        rec.evaluations += 1;
+        let error_accel = plant.last_error_accel;
+        let law = plant.contact;
+        plant.rate(xi, out, |st, cs, dynamics, q_act| {
+            if let Some((h, report)) = held {
+                q_act.copy_from_slice(h);
+                rec.command.copy_from_slice(h);
+                rec.report = *report;
+                return Ok(false);
+            }
+            let m = continuous_measurement(t, st, cs, &law, error_accel);
+            let (report, prepared) = if *share {
+                controller.compute_in_plant(&m, dynamics, q_act)?
+            } else {
+                (controller.compute(&m, q_act)?, false)
+            };
+            rec.command.copy_from_slice(q_act);
+            rec.report = report;
+            Ok(prepared)
+        })
+    }
+}
+
+impl StageRecord {
+    fn new(nv: usize) -> Self {
+        Self {
+            command: vec![0.0; nv],
+            report: ControlReport::default(),
+            evaluations: 0,
+        }
+    }
+}
+
+/// The closed loop as a stepping engine.
+pub struct Simulation<'s> {
+    space: TaskSpace,
+    t_end: f64,
+    design: ImpedanceDesign,
+    planned_impact_velocity: f64,
+    share_dynamics: bool,
+    adaptive_scale: Option<(f64, f64)>,
+    stop_at_first_loss: bool,
+    budget: RunBudget,
+    pub(crate) plant: Plant,
+    controller: Box<dyn Controller + 's>,
+    integrator: Box<dyn Integrator>,
+    sensors: Option<Sensors>,
+    held: Vec<f64>,
+    held_report: ControlReport,
+    rec: StageRecord,
+    command_buf: Vec<f64>,
+    scale: Vec<f64>,
+    xi: Vec<f64>,
+    probe: PlantState,
+    scratch: PlantState,
+    pub(crate) init: PlantState,
+    t: f64,
+    pub(crate) steps: usize,
+    pub(crate) rejected: usize,
+    contact: bool,
+    prev_error: f64,
+    prev_rate: f64,
+    end_contact: ContactState,
+    pub(crate) onset: Option<(f64, f64)>,
+    pub(crate) losses: Vec<f64>,
+    finished: bool,
+    pub(crate) undershoot: Undershoot,
+    pub(crate) steady: SteadyState,
+    pub(crate) peaks: Peaks,
+    pub(crate) disturbance: AttitudeDisturbance,
+    trace: Option<TraceRows<'s>>,
+    schema: TraceSchema,
+    observers: Vec<Box<dyn Observer + 's>>,
+    pub(crate) started: Instant,
+}
+
+/// The plant of `scenario` at its initial state.
+fn plant_of(scenario: &Scenario) -> (Plant, PlantState) {
+    let init = PlantState {
+        q: scenario.q0.clone(),
+        u: scenario.u0.clone(),
+        target: scenario.target_state,
+        impulse: [0.0; 6],
+    };
+    let plant = Plant::new(
+        scenario.chaser.clone(),
+        scenario.ee.clone(),
+        scenario.target.clone(),
+        scenario.contact,
+        scenario.normal_body,
+        init.clone(),
+    );
+    (plant, init)
+}
+
+/// The integrator's error scales: constant ones from the scenario's physical scales (filled into
+/// `scale`), or `Some((rtol, atol))` when they follow the state (filled at every attempt).
+fn error_scales(scenario: &Scenario, plant: &Plant, scale: &mut [f64]) -> Option<(f64, f64)> {
+    match scenario.integrator {
+        crate::IntegratorKind::Dopri5 { rtol, atol, .. } => {
+            if let Some(es) = &scenario.error_scales {
+                fill_physical_scale(&plant.model, es, rtol, atol, scale);
+                None
+            } else {
+                Some((rtol, atol))
+            }
+        }
+        crate::IntegratorKind::Rk4 { .. } => None,
+    }
+}
+
+impl<'s> Simulation<'s> {
+    /// A run of `scenario` with its impedance controller: validated, bounded (its step and trace
+    /// budgets, module `run`), at t = 0. No trace is recorded until a sink is attached.
+    pub fn new(scenario: &Scenario) -> Result<Self, SimError> {
+        let (ctl, _) = controller_for(scenario)?;
+        Self::with_controller(scenario, Box::new(ctl))
+    }
+
+    /// The same with a controller of the caller's (called at each control sample under sampled
+    /// control, at every right-hand-side evaluation otherwise). The scenario's design still
+    /// names the figures of the summary (v_d, e_ss, ...).
+    pub fn with_controller(
+        scenario: &Scenario,
+        controller: Box<dyn Controller + 's>,
+    ) -> Result<Self, SimError> {
+        let started = Instant::now();
+        crate::run::validate(scenario)?;
+        let budget = RunBudget::of(scenario)?;
+        let design = ImpedanceDesign::new(scenario.design)?;
+        let planned_impact_velocity = scenario.trajectory.impact_velocity.unwrap_or(design.v_d);
+        let model = scenario.chaser.clone();
+        let (nq, nv, nj) = (model.nq(), model.nv(), model.num_joints());
+        let root = model.root();
+        let (mut plant, init) = plant_of(scenario);
+        let nt = Plant::tangent_dim(&plant.model);
+        let integrator = scenario.integrator.build(nt);
+        let opts = &scenario.controller;
+        let sensors = opts.period.map(|p| Sensors {
+            clock: SampleClock::new(p),
+            delay: DelayLine::new(opts.delay_periods, nq, nv),
+            noise: Box::new(WhiteNoise::new(opts.noise)),
+        });
+        let mut scale = vec![0.0; nt];
+        let adaptive_scale = error_scales(scenario, &plant, &mut scale);
+        let end_contact = plant.contact_state(&init);
+        let target_reference = plant.target_reference;
+        Ok(Self {
+            space: scenario.space,
+            t_end: scenario.duration,
+            design,
+            planned_impact_velocity,
+            share_dynamics: opts.model.is_none(),
+            adaptive_scale,
+            stop_at_first_loss: scenario.limits.stop_at_first_loss,
+            budget,
+            controller,
+            integrator,
+            sensors,
+            held: vec![0.0; nv],
+            held_report: ControlReport::default(),
+            rec: StageRecord::new(nv),
+            command_buf: vec![0.0; nv],
+            scale,
+            xi: vec![0.0; nt],
+            probe: init.clone(),
+            scratch: init.clone(),
+            t: 0.0,
+            steps: 0,
+            rejected: 0,
+            contact: end_contact.error > 0.0,
+            prev_error: end_contact.error,
+            prev_rate: 0.0,
+            end_contact,
+            onset: None,
+            losses: Vec::new(),
+            finished: false,
+            undershoot: Undershoot::default(),
+            steady: SteadyState::new(&design, scenario.duration, scenario.steady_state),
+            peaks: Peaks::new(root, nj),
+            disturbance: AttitudeDisturbance::new(
+                scenario.target.clone(),
+                scenario.target_state,
+                target_reference,
+            ),
+            trace: None,
+            schema: TraceSchema::new(nj),
+            observers: Vec::new(),
+            plant,
+            init,
+            started,
+        })
+    }
+
+    /// Records trace rows every `interval` seconds (from t = 0) into `sink`. Call before the
+    /// first step.
+    pub fn set_trace_sink(
+        &mut self,
+        interval: f64,
+        sink: Box<dyn TraceSink + 's>,
+    ) -> Result<(), SimError> {
+        self.trace = Some(TraceRows::new(&self.schema, interval, self.t_end, sink)?);
+        Ok(())
+    }
+
+    /// Attaches an observer of every accepted step.
+    pub fn add_observer(&mut self, observer: Box<dyn Observer + 's>) {
+        self.observers.push(observer);
+    }
+
+    /// The trace schema of this run.
+    pub fn schema(&self) -> &TraceSchema {
+        &self.schema
+    }
+
+    /// Simulation time (s).
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// End time (s).
+    pub fn end_time(&self) -> f64 {
+        self.t_end
+    }
+
+    /// The plant state now.
+    pub fn state(&self) -> &PlantState {
+        &self.plant.start
+    }
+
+    /// The contact now.
+    pub fn contact(&self) -> &ContactState {
+        &self.end_contact
+    }
+
+    /// Whether the chaser is in contact now.
+    pub fn in_contact(&self) -> bool {
+        self.contact
+    }
+
+    /// The command in force at the last step's end and the controller's report.
+    pub fn command(&self) -> (&[f64], ControlReport) {
+        (&self.rec.command, self.rec.report)
+    }
+
+    /// Whether the run has ended.
+    pub fn is_finished(&self) -> bool {
+        self.finished
+    }
+
+    /// Accepted steps so far.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Right-hand-side evaluations so far.
+    pub fn rhs_evaluations(&self) -> usize {
+        self.rec.evaluations
+    }
+
+    /// The summary of the run so far.
+    pub fn summary(&mut self) -> Summary {
+        summary_of(self)
+    }
+
+    /// Rows the trace sink received.
+    pub fn trace_rows(&self) -> usize {
+        self.trace.as_ref().map_or(0, TraceRows::rows)
+    }
+
+    /// Ends the run's use of the trace sink and hands it back.
+    pub fn take_trace_sink(&mut self) -> Option<Box<dyn TraceSink + 's>> {
+        self.trace.take().map(TraceRows::into_sink)
+    }
+
+    /// The design the summary's figures refer to.
+    pub fn design(&self) -> &ImpedanceDesign {
+        &self.design
+    }
+
+    pub(crate) fn planned_impact_velocity(&self) -> f64 {
+        self.planned_impact_velocity
+    }
+
+    pub(crate) fn rhs_count(&self) -> usize {
+        self.rec.evaluations
+    }
+
+    /// Steps until the first accepted step end at or past `t` (or the end of the run). The steps
+    /// are those of an uninterrupted run: none is cut at `t`.
+    pub fn run_until(&mut self, t: f64) -> Result<RunUntil, SimError> {
+        while self.t < t {
+            if let Step::Finished = self.step()? {
+                break;
+            }
+        }
+        Ok(if self.t >= t {
+            RunUntil::Reached { time: self.t }
+        } else {
+            RunUntil::Finished { time: self.t }
+        })
+    }
+
+    /// Takes a control sample if one is due: measure (noise, delay), compute, hold.
+    fn sample_if_due(&mut self) -> Result<bool, SimError> {
+        let t = self.t;
+        let Some(s) = &mut self.sensors else {
+            return Ok(false);
+        };
+        if !s.clock.due(t) {
+            return Ok(false);
+        }
+        let plant = &mut self.plant;
+        let cs = plant.contact_state_at_start();
+        let (_, r) = plant.dynamics.kin.ee_position_rotation(&plant.ee);
+        let start = &plant.start;
+        let slot = s.delay.slot();
+        slot.q.copy_from_slice(&start.q);
+        slot.u.copy_from_slice(&start.u);
+        slot.contact = cs;
+        slot.ee_rotation = r;
+        slot.target = start.target;
+        s.noise.perturb(slot, self.space);
+        s.delay.commit();
+        let m = s.delay.delayed().measurement(t);
+        self.held_report = self
+            .controller
+            .compute(&m, &mut self.held)
+            .map_err(|e| SimError::at(t, e))?;
+        s.clock.advance();
+        self.integrator.restart();
+        Ok(true)
+    }
+
+    /// Advances one accepted step and reports it.
+    pub fn step(&mut self) -> Result<Step, SimError> {
+        if self.finished || self.t >= self.t_end * (1.0 - 1e-15) {
+            self.finished = true;
+            return Ok(Step::Finished);
+        }
+        let control_sample = self.sample_if_due()?;
+        let t0 = self.t;
+        let (step_h, rejected) = self.attempt(t0)?;
+        let (h, event, end) = self.locate_event(t0, step_h)?;
+        let t1 = t0 + h;
+        let contact_event = event.then_some(if self.contact {
+            ContactEvent::Loss { time: t1 }
+        } else {
+            ContactEvent::Onset {
+                time: t1,
+                impact_velocity: end.error_rate,
+            }
+        });
+        self.observe(t0, h, end, contact_event)?;
+        self.take(h, end, contact_event)?;
+        Ok(Step::Accepted(StepInfo {
+            t0,
+            t1,
+            rejected,
+            control_sample,
+            event: contact_event,
+            finished: self.finished,
+        }))
+    }
+
+    /// Attempts steps from `t0` until the integrator accepts one: `(its size, rejections)`.
+    fn attempt(&mut self, t0: f64) -> Result<(f64, usize), SimError> {
+        let t_stop = match &self.sensors {
+            Some(s) => self.t_end.min(s.clock.next()),
+            None => self.t_end,
+        };
+        let mut cl = closed_loop!(self);
+        let mut rejected = 0;
+        loop {
+            let mut h = self.integrator.next_step();
+            if t0 + h >= t_stop - 1e-12 * t_stop.max(1.0) {
+                h = t_stop - t0;
+            }
+            if let Some((rtol, atol)) = self.adaptive_scale {
+                fill_scale(
+                    &cl.plant.model,
+                    &cl.plant.start,
+                    rtol,
+                    atol,
+                    &mut self.scale,
+                );
+            }
+            let trial = self
+                .integrator
+                .attempt(t0, h, &self.scale, &mut |tt, xi, out| cl.rate(tt, xi, out))
+                .map_err(|e| SimError::at(t0, e))?;
+            match trial {
+                Trial::Accepted => return Ok((h, rejected)),
+                Trial::Rejected => {
+                    rejected += 1;
+                    self.rejected += 1;
+                }
+            }
+        }
+    }
+
+    /// Contact events in the accepted step of size `step_h`: the sign at its end, a crossing
+    /// hidden inside it, then bisection on the step size so that the step ends just past the
+    /// crossing. Prepares the dense output. Returns `(step size, event, contact at the end)`.
+    fn locate_event(
+        &mut self,
+        t0: f64,
+        step_h: f64,
+    ) -> Result<(f64, bool, ContactState), SimError> {
+        let contact = self.contact;
+        let mut end = self.end_contact_of_step();
+        let mut event = events::crossed(contact, end.error);
+        let mut bound = step_h;
+        let mut dense_ready = false;
+        if !event
+            && events::may_hide_crossing(
+                contact,
+                (self.prev_error, self.prev_rate),
+                (end.error, end.error_rate),
+                step_h,
+            )
+        {
+            dense_ready = true;
+            if let Some(t_min) = self.hidden_crossing(t0, step_h)? {
+                event = true;
+                bound = t_min - t0;
+            }
+        }
+        let mut h = step_h;
+        let mut cl = closed_loop!(self);
+        if event {
+            let (integrator, probe) = (&mut self.integrator, &mut self.probe);
+            let tol = 1e-12 * (1.0 + t0);
+            let (hi, last) = events::bisect_step(bound, tol, |mid| {
+                integrator.shorten(t0, mid, &mut |tt, xi, out| cl.rate(tt, xi, out))?;
+                Plant::retract(
+                    &cl.plant.model,
+                    &cl.plant.start,
+                    integrator.end_offset(),
+                    probe,
+                );
+                Ok::<_, SimError>(events::crossed(
+                    contact,
+                    cl.plant.contact_state(probe).error,
+                ))
+            })
+            .map_err(|e| SimError::at(t0, e))?;
+            if last.unwrap_or(step_h) != hi {
+                integrator
+                    .shorten(t0, hi, &mut |tt, xi, out| cl.rate(tt, xi, out))
+                    .map_err(|e| SimError::at(t0, e))?;
+            }
+            h = hi;
+            end = self.end_contact_of_step();
+            cl = closed_loop!(self);
+            dense_ready = false;
+        }
+        if !dense_ready {
+            self.integrator
+                .prepare_dense(t0, h, &mut |tt, xi, out| cl.rate(tt, xi, out))
+                .map_err(|e| SimError::at(t0, e))?;
+        }
+        Ok((h, event, end))
+    }
+
+    /// The candidate end state of the last step (into `probe`) and its contact.
+    fn end_contact_of_step(&mut self) -> ContactState {
+        let p = &mut self.plant;
+        Plant::retract(
+            &p.model,
+            &p.start,
+            self.integrator.end_offset(),
+            &mut self.probe,
+        );
+        p.contact_state(&self.probe)
+    }
+
+    /// The extremum of the contact error inside a step that ends on the side it started, on the
+    /// dense output (which this prepares): `Some(its time)` if it is past zero.
+    fn hidden_crossing(&mut self, t0: f64, step_h: f64) -> Result<Option<f64>, SimError> {
+        let contact = self.contact;
+        let mut cl = closed_loop!(self);
+        let integrator = &mut self.integrator;
+        integrator
+            .prepare_dense(t0, step_h, &mut |tt, xi, out| cl.rate(tt, xi, out))
+            .map_err(|e| SimError::at(t0, e))?;
+        let sign = events::side_sign(contact);
+        let (xi, scratch, plant) = (&mut self.xi, &mut self.scratch, cl.plant);
+        let (tm, em) = golden_minimum(t0, t0 + step_h, |tt| {
+            integrator.dense_offset(((tt - t0) / step_h).clamp(0.0, 1.0), xi);
+            Plant::retract(&plant.model, &plant.start, xi, scratch);
+            Ok::<_, SimError>(sign * plant.contact_state(scratch).error)
+        })?;
+        Ok(((sign * em > 0.0) != contact).then_some(tm))
+    }
+
+    /// Feeds the accepted step (from `t0`, of size `h`) to the observers, before it is taken.
+    fn observe(
+        &mut self,
+        t0: f64,
+        h: f64,
+        end: ContactState,
+        event: Option<ContactEvent>,
+    ) -> Result<(), SimError> {
+        let cl = closed_loop!(self);
+        let end_report = match cl.held {
+            Some((_, r)) => r,
+            None => cl.rec.report,
+        };
+        let error_accel = cl.plant.last_error_accel;
+        let mut view = StepView {
+            t0,
+            t1: t0 + h,
+            contact: self.contact,
+            contact_made: self.onset.is_some(),
+            contact_lost: !self.losses.is_empty(),
+            start_error: (self.prev_error, self.prev_rate),
+            end_contact: end,
+            end_state: &self.probe,
+            end_command: &cl.rec.command,
+            end_report,
+            event,
+            dense: Dense {
+                plant: cl.plant,
+                integrator: self.integrator.as_ref(),
+                t0,
+                h,
+                xi: &mut self.xi,
+                state: &mut self.scratch,
+                controller: cl.controller,
+                held: cl.held,
+                command: &mut self.command_buf,
+                error_accel,
+            },
+        };
+        self.undershoot.on_step(&mut view)?;
+        self.steady.on_step(&mut view)?;
+        if let Some(tr) = &mut self.trace {
+            tr.on_step(&mut view)?;
+        }
+        self.peaks.on_step(&mut view)?;
+        self.disturbance.on_step(&mut view)?;
+        for o in &mut self.observers {
+            o.on_step(&mut view)?;
+        }
+        Ok(())
+    }
+
+    /// Takes the accepted step of size `h`: the end state becomes the state, the contact log
+    /// and the budget are updated.
+    fn take(
+        &mut self,
+        h: f64,
+        end: ContactState,
+        event: Option<ContactEvent>,
+    ) -> Result<(), SimError> {
+        let plant = &mut self.plant;
+        std::mem::swap(&mut plant.start, &mut self.probe);
+        self.t += h;
+        self.steps += 1;
+        self.integrator.accept(h, event.is_some(), &plant.last_rate);
+        match event {
+            Some(ContactEvent::Onset {
+                time,
+                impact_velocity,
+            }) => {
+                self.contact = true;
+                if self.onset.is_none() {
+                    self.onset = Some((time, impact_velocity));
+                }
+            }
+            Some(ContactEvent::Loss { time }) => {
+                self.contact = false;
+                self.losses.push(time);
+            }
+            None => {}
+        }
+        self.prev_rate = end.error_rate;
+        self.prev_error = end.error;
+        self.end_contact = end;
+        let s = &plant.start;
+        if s.q.iter().chain(s.u.iter()).any(|v| !v.is_finite()) {
+            return Err(SimError::NonFinite {
+                time: self.t,
+                what: "plant state",
+            });
+        }
+        let stopped = self.stop_at_first_loss && !self.losses.is_empty();
+        if !stopped && self.steps >= self.budget.max_steps {
+            return Err(SimError::StepBudget {
+                time: self.t,
+                steps: self.steps,
+            });
+        }
+        self.finished = stopped || self.t >= self.t_end * (1.0 - 1e-15);
+        Ok(())
+    }
+}

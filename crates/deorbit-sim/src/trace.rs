@@ -1,0 +1,308 @@
+//! The trace: one schema of columns with units ([`TraceSchema`]), the [`TraceSink`] trait that
+//! receives rows as a run goes, and the in-memory recorder [`Trace`]. The root package's streaming
+//! CSV writer implements the same trait.
+
+/// One trace column: name and unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Column {
+    /// Column name in the CSV header.
+    pub name: &'static str,
+    /// SI unit ("1" for dimensionless).
+    pub unit: &'static str,
+    /// What it is.
+    pub meaning: &'static str,
+}
+
+const HEAD: [Column; 8] = [
+    Column {
+        name: "t",
+        unit: "s",
+        meaning: "time",
+    },
+    Column {
+        name: "contact_error",
+        unit: "m",
+        meaning: "contact error e, eq. (42)",
+    },
+    Column {
+        name: "contact_error_rate",
+        unit: "m/s",
+        meaning: "its rate",
+    },
+    Column {
+        name: "f_ext",
+        unit: "N",
+        meaning: "contact force magnitude",
+    },
+    Column {
+        name: "f_des",
+        unit: "N",
+        meaning: "desired force magnitude, eq. (45)",
+    },
+    Column {
+        name: "ee_velocity_n",
+        unit: "m/s",
+        meaning: "end-effector velocity along n",
+    },
+    Column {
+        name: "target_velocity_n",
+        unit: "m/s",
+        meaning: "target contact-point velocity along n",
+    },
+    Column {
+        name: "in_contact",
+        unit: "1",
+        meaning: "1 while e > 0, else 0",
+    },
+];
+
+const TAIL: [Column; 18] = [
+    Column {
+        name: "base_force_x",
+        unit: "N",
+        meaning: "base thruster force, world x",
+    },
+    Column {
+        name: "base_force_y",
+        unit: "N",
+        meaning: "base thruster force, world y",
+    },
+    Column {
+        name: "base_force_z",
+        unit: "N",
+        meaning: "base thruster force, world z",
+    },
+    Column {
+        name: "base_torque_x",
+        unit: "N m",
+        meaning: "base torque, world x",
+    },
+    Column {
+        name: "base_torque_y",
+        unit: "N m",
+        meaning: "base torque, world y",
+    },
+    Column {
+        name: "base_torque_z",
+        unit: "N m",
+        meaning: "base torque, world z",
+    },
+    Column {
+        name: "ee_x",
+        unit: "m",
+        meaning: "end-effector position, world x",
+    },
+    Column {
+        name: "ee_y",
+        unit: "m",
+        meaning: "end-effector position, world y",
+    },
+    Column {
+        name: "ee_z",
+        unit: "m",
+        meaning: "end-effector position, world z",
+    },
+    Column {
+        name: "target_x",
+        unit: "m",
+        meaning: "target CoM, world x",
+    },
+    Column {
+        name: "target_y",
+        unit: "m",
+        meaning: "target CoM, world y",
+    },
+    Column {
+        name: "target_z",
+        unit: "m",
+        meaning: "target CoM, world z",
+    },
+    Column {
+        name: "tracking_error",
+        unit: "m",
+        meaning: "norm of the position part of the task error",
+    },
+    Column {
+        name: "w_c",
+        unit: "1",
+        meaning: "contact-trajectory weight of eq. (44)",
+    },
+    Column {
+        name: "w_condition",
+        unit: "1",
+        meaning: "condition estimate of Lambda^-1",
+    },
+    Column {
+        name: "target_torque_x",
+        unit: "N m",
+        meaning: "target attitude-control torque, world x",
+    },
+    Column {
+        name: "target_torque_y",
+        unit: "N m",
+        meaning: "target attitude-control torque, world y",
+    },
+    Column {
+        name: "target_torque_z",
+        unit: "N m",
+        meaning: "target attitude-control torque, world z",
+    },
+];
+
+/// The trace columns of a chaser with `num_joints` joints: the head, `tau_1 ... tau_n` (N m or N),
+/// then the tail. Defined once; the recorder, the CSV writer and the plotter use it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TraceSchema {
+    num_joints: usize,
+    names: Vec<String>,
+}
+
+impl TraceSchema {
+    /// The schema of a chaser with `num_joints` joints.
+    pub fn new(num_joints: usize) -> Self {
+        let mut names: Vec<String> = HEAD.iter().map(|c| c.name.to_string()).collect();
+        names.extend((1..=num_joints).map(|i| format!("tau_{i}")));
+        names.extend(TAIL.iter().map(|c| c.name.to_string()));
+        Self { num_joints, names }
+    }
+
+    /// Column names in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Number of columns.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Whether there are no columns (never: kept for the convention).
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+
+    /// Every column with its unit and meaning (joint torques as one entry per joint).
+    pub fn columns(&self) -> Vec<Column> {
+        let mut c = HEAD.to_vec();
+        c.extend((0..self.num_joints).map(|_| Column {
+            name: "tau_i",
+            unit: "N m (revolute) or N (prismatic)",
+            meaning: "joint actuator effort of joint i",
+        }));
+        c.extend(TAIL);
+        c
+    }
+
+    /// The documented columns, once each (`tau_i` standing for every joint).
+    pub fn documented() -> Vec<Column> {
+        let mut c = HEAD.to_vec();
+        c.push(Column {
+            name: "tau_i",
+            unit: "N m (revolute) or N (prismatic)",
+            meaning: "joint actuator effort of joint i (i = 1 ... number of joints)",
+        });
+        c.extend(TAIL);
+        c
+    }
+}
+
+/// Names of the trace columns (the schema's).
+pub fn trace_columns(num_joints: usize) -> Vec<String> {
+    TraceSchema::new(num_joints).names
+}
+
+/// Receives trace rows as a run goes.
+pub trait TraceSink {
+    /// Called once before the first row.
+    fn begin(&mut self, schema: &TraceSchema) -> Result<(), TraceSinkError>;
+    /// One row, in the schema's column order.
+    fn write_row(&mut self, values: &[f64]) -> Result<(), TraceSinkError>;
+}
+
+/// A trace sink failed (e.g. the disk is full).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct TraceSinkError(pub String);
+
+impl<S: TraceSink + ?Sized> TraceSink for &mut S {
+    fn begin(&mut self, schema: &TraceSchema) -> Result<(), TraceSinkError> {
+        (**self).begin(schema)
+    }
+    fn write_row(&mut self, values: &[f64]) -> Result<(), TraceSinkError> {
+        (**self).write_row(values)
+    }
+}
+
+/// A trace held in memory: `columns` names, `data` row-major.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    /// Column names.
+    pub columns: Vec<String>,
+    /// Row-major values.
+    pub data: Vec<f64>,
+}
+
+impl Trace {
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        if self.columns.is_empty() {
+            0
+        } else {
+            self.data.len() / self.columns.len()
+        }
+    }
+
+    /// Row `i`.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let n = self.columns.len();
+        &self.data[i * n..(i + 1) * n]
+    }
+
+    /// Column `name`, or `None`.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.columns.iter().position(|c| c == name)?;
+        Some((0..self.rows()).map(|i| self.row(i)[j]).collect())
+    }
+}
+
+impl TraceSink for Trace {
+    fn begin(&mut self, schema: &TraceSchema) -> Result<(), TraceSinkError> {
+        self.columns = schema.names().to_vec();
+        self.data.clear();
+        Ok(())
+    }
+    fn write_row(&mut self, values: &[f64]) -> Result<(), TraceSinkError> {
+        self.data.extend_from_slice(values);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schema_lists_head_joints_tail() {
+        let s = TraceSchema::new(3);
+        assert_eq!(s.len(), 8 + 3 + 18);
+        assert_eq!(s.names()[0], "t");
+        assert_eq!(s.names()[8], "tau_1");
+        assert_eq!(s.names()[10], "tau_3");
+        assert_eq!(s.names()[11], "base_force_x");
+        assert_eq!(s.columns().len(), s.len());
+        assert_eq!(TraceSchema::documented().len(), 8 + 1 + 18);
+    }
+
+    #[test]
+    fn recorder_keeps_rows() {
+        let mut t = Trace::default();
+        let s = TraceSchema::new(0);
+        t.begin(&s).unwrap();
+        let row: Vec<f64> = (0..s.len()).map(|i| i as f64).collect();
+        t.write_row(&row).unwrap();
+        t.write_row(&row).unwrap();
+        assert_eq!(t.rows(), 2);
+        assert_eq!(t.column("contact_error").unwrap(), vec![1.0, 1.0]);
+        assert!(t.column("nope").is_none());
+    }
+}
