@@ -224,6 +224,53 @@ impl TraceSink for TraceFile {
     }
 }
 
+/// Streams the rows of a trace CSV to `row(columns, values)`, checking every line as
+/// [`read_trace_csv`] does, without holding the file in memory.
+pub fn stream_trace_csv(
+    path: &Path,
+    mut row: impl FnMut(&[String], &[f64]),
+) -> Result<usize, OutputError> {
+    let bad = |message: String| OutputError::Trace {
+        path: path.display().to_string(),
+        message,
+    };
+    let mut r = csv::Reader::from_path(path).map_err(|e| io_err(path, e))?;
+    let columns: Vec<String> = r
+        .headers()
+        .map_err(|e| bad(e.to_string()))?
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    if columns.first().map(String::as_str) != Some("t") {
+        return Err(bad("the first column must be 't'".into()));
+    }
+    let mut values = vec![0.0; columns.len()];
+    let mut rec = csv::StringRecord::new();
+    let mut n = 0;
+    while r.read_record(&mut rec).map_err(|e| bad(e.to_string()))? {
+        if rec.len() != columns.len() {
+            return Err(bad(format!(
+                "line {}: {} fields, header has {}",
+                n + 2,
+                rec.len(),
+                columns.len()
+            )));
+        }
+        for (j, f) in rec.iter().enumerate() {
+            values[j] = f.trim().parse().map_err(|_| {
+                bad(format!(
+                    "line {}: column '{}' is not a number: '{f}'",
+                    n + 2,
+                    columns[j]
+                ))
+            })?;
+        }
+        row(&columns, &values);
+        n += 1;
+    }
+    Ok(n)
+}
+
 /// Reads a trace CSV written by [`trace_csv`].
 pub fn read_trace_csv(path: &Path) -> Result<Trace, OutputError> {
     let bad = |message: String| OutputError::Trace {
@@ -289,6 +336,33 @@ pub fn write_run(
             trace,
             summary.contact_onset_time,
         )?);
+    }
+    Ok(files)
+}
+
+/// Writes `summary.json` into `dir`, moves a streamed trace into place and draws the plots from
+/// it (streaming). Returns the files written.
+pub fn write_streamed_run(
+    dir: &Path,
+    summary: &Summary,
+    trace: Option<TraceFile>,
+) -> Result<Vec<PathBuf>, OutputError> {
+    ensure_dir(dir)?;
+    let mut files = Vec::new();
+    let json = serde_json::to_string_pretty(&summary_json(summary)).expect("JSON of plain numbers");
+    let p = dir.join("summary.json");
+    write_atomic(&p, json.as_bytes())?;
+    files.push(p);
+    if let Some(t) = trace
+        && t.rows() > 0
+    {
+        let p = t.finish()?;
+        files.extend(crate::plot::plot_run_file(
+            dir,
+            &p,
+            Some((summary.contact_onset_time, summary.end_time)),
+        )?);
+        files.push(p);
     }
     Ok(files)
 }

@@ -156,56 +156,256 @@ fn figure(
     )
 }
 
-fn col(trace: &Trace, name: &str) -> Vec<f64> {
-    trace
-        .column(name)
-        .unwrap_or_else(|| vec![f64::NAN; trace.rows()])
+/// Pixel columns of a decimated window: more than any figure's width, so a window with fewer
+/// rows than this is drawn from every row.
+pub const DECIMATION_BUCKETS: usize = 4000;
+
+/// Min/max decimation of a stream of trace rows over a time window `[t0, t1]` into buckets (one
+/// per pixel column or finer): a bucket with one or two rows keeps them as they are; one with
+/// more becomes two rows at its first and last times holding each column's minimum and
+/// maximum, in the order they occurred. Every column's envelope is kept exactly; memory is
+/// bounded by the bucket count, whatever the length of the run.
+pub struct Decimator {
+    t0: f64,
+    t1: f64,
+    width: usize,
+    count: Vec<usize>,
+    first: Vec<Vec<f64>>,
+    last_t: Vec<f64>,
+    min: Vec<Vec<(f64, f64)>>,
+    max: Vec<Vec<(f64, f64)>>,
+    second: Vec<Vec<f64>>,
 }
 
-/// Draws Fig. 4 (a)-(c) for the contact phase and the approach figure. `onset` selects the contact
-/// window (from a little before onset to the end); without contact everything is the approach.
+impl Decimator {
+    /// Rows of `width` columns (the first is t) over `[t0, t1]` into `buckets`.
+    pub fn new(width: usize, t0: f64, t1: f64, buckets: usize) -> Self {
+        let v = || vec![Vec::new(); buckets];
+        Self {
+            t0,
+            t1,
+            width,
+            count: vec![0; buckets],
+            first: v(),
+            last_t: vec![f64::NAN; buckets],
+            min: vec![Vec::new(); buckets],
+            max: vec![Vec::new(); buckets],
+            second: v(),
+        }
+    }
+
+    /// Adds a row (ignored outside the window).
+    pub fn push(&mut self, row: &[f64]) {
+        let t = row[0];
+        if !(t >= self.t0 && t <= self.t1) {
+            return;
+        }
+        let n = self.count.len();
+        let span = (self.t1 - self.t0).max(f64::MIN_POSITIVE);
+        let k = (((t - self.t0) / span * n as f64) as usize).min(n - 1);
+        self.count[k] += 1;
+        self.last_t[k] = t;
+        match self.count[k] {
+            1 => {
+                self.first[k] = row.to_vec();
+                self.min[k] = row.iter().map(|&v| (v, t)).collect();
+                self.max[k] = self.min[k].clone();
+            }
+            c => {
+                if c == 2 {
+                    self.second[k] = row.to_vec();
+                }
+                for j in 0..self.width {
+                    if row[j] < self.min[k][j].0 {
+                        self.min[k][j] = (row[j], t);
+                    }
+                    if row[j] > self.max[k][j].0 {
+                        self.max[k][j] = (row[j], t);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The decimated rows as a trace with `columns`.
+    pub fn finish(self, columns: &[String]) -> Trace {
+        let mut data = Vec::new();
+        for k in 0..self.count.len() {
+            match self.count[k] {
+                0 => {}
+                1 => data.extend_from_slice(&self.first[k]),
+                2 => {
+                    data.extend_from_slice(&self.first[k]);
+                    data.extend_from_slice(&self.second[k]);
+                }
+                _ => {
+                    let (mut a, mut b) = (vec![0.0; self.width], vec![0.0; self.width]);
+                    for j in 0..self.width {
+                        let (lo, hi) = (self.min[k][j], self.max[k][j]);
+                        (a[j], b[j]) = if lo.1 <= hi.1 {
+                            (lo.0, hi.0)
+                        } else {
+                            (hi.0, lo.0)
+                        };
+                    }
+                    a[0] = self.first[k][0];
+                    b[0] = self.last_t[k];
+                    data.extend(a);
+                    data.extend(b);
+                }
+            }
+        }
+        Trace {
+            columns: columns.to_vec(),
+            data,
+        }
+    }
+}
+
+fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, OutputError> {
+    let c = trace.column(name).ok_or_else(|| OutputError::Trace {
+        path: "trace".into(),
+        message: format!("missing column '{name}': cannot plot it"),
+    })?;
+    if !c.is_empty() && !c.iter().any(|v| v.is_finite()) {
+        return Err(OutputError::Trace {
+            path: "trace".into(),
+            message: format!("column '{name}' has no finite value: nothing to plot"),
+        });
+    }
+    Ok(c)
+}
+
+/// The plotting windows of a run: the contact phase (from a second before onset to the end) and
+/// the approach (to onset); without contact, both are the whole run.
+fn windows(onset: Option<f64>, end: f64) -> ((f64, f64), (f64, f64)) {
+    let start = onset.map(|t| (t - 1.0).max(0.0)).unwrap_or(0.0);
+    ((start, end), (0.0, onset.unwrap_or(end)))
+}
+
+/// Draws the run's figures from a trace held in memory (decimated as a stream would be).
 pub fn plot_run(
     dir: &Path,
     trace: &Trace,
     onset: Option<f64>,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let t_all = col(trace, "t");
-    let t_onset = onset.or_else(|| {
-        let ic = col(trace, "in_contact");
-        t_all
-            .iter()
-            .zip(&ic)
-            .find(|(_, c)| **c > 0.5)
-            .map(|(t, _)| *t)
-    });
-    let start = t_onset.map(|t| (t - 1.0).max(0.0)).unwrap_or(0.0);
-    let idx: Vec<usize> = (0..trace.rows()).filter(|&i| t_all[i] >= start).collect();
-    let pick = |name: &str| -> Vec<f64> {
-        let c = col(trace, name);
-        idx.iter().map(|&i| c[i]).collect()
+    let t_all = col(trace, "t")?;
+    let onset = match onset {
+        Some(t) => Some(t),
+        None => first_contact(trace)?,
     };
-    let t: Vec<f64> = idx.iter().map(|&i| t_all[i]).collect();
+    let end = t_all.iter().copied().fold(0.0, f64::max);
+    let ((c0, c1), (a0, a1)) = windows(onset, end);
+    let w = trace.columns.len();
+    let mut contact = Decimator::new(w, c0, c1, DECIMATION_BUCKETS);
+    let mut approach = Decimator::new(w, a0, a1, DECIMATION_BUCKETS);
+    for i in 0..trace.rows() {
+        contact.push(trace.row(i));
+        approach.push(trace.row(i));
+    }
+    plot_windows(
+        dir,
+        &contact.finish(&trace.columns),
+        &approach.finish(&trace.columns),
+        onset.is_some(),
+    )
+}
+
+fn first_contact(trace: &Trace) -> Result<Option<f64>, OutputError> {
+    let (t, ic) = (col(trace, "t")?, col(trace, "in_contact")?);
+    Ok(t.iter().zip(&ic).find(|(_, c)| **c > 0.5).map(|(t, _)| *t))
+}
+
+/// Draws the run's figures from a trace file, streaming it twice (once for the end time and
+/// the first contact when `onset_end` is not given, once through the decimators): memory is
+/// bounded whatever the file's length.
+pub fn plot_run_file(
+    dir: &Path,
+    path: &Path,
+    onset_end: Option<(Option<f64>, f64)>,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let (onset, end) = match onset_end {
+        Some(v) => v,
+        None => {
+            let mut end = 0.0f64;
+            let mut onset = None;
+            let mut ic = None;
+            crate::output::stream_trace_csv(path, |cols, row| {
+                let j = *ic.get_or_insert_with(|| cols.iter().position(|c| c == "in_contact"));
+                end = end.max(row[0]);
+                if onset.is_none() && j.is_some_and(|j| row[j] > 0.5) {
+                    onset = Some(row[0]);
+                }
+            })?;
+            (onset, end)
+        }
+    };
+    let ((c0, c1), (a0, a1)) = windows(onset, end);
+    let mut decimators: Option<(Decimator, Decimator)> = None;
+    let mut columns = Vec::new();
+    crate::output::stream_trace_csv(path, |cols, row| {
+        let (c, a) = decimators.get_or_insert_with(|| {
+            columns = cols.to_vec();
+            (
+                Decimator::new(cols.len(), c0, c1, DECIMATION_BUCKETS),
+                Decimator::new(cols.len(), a0, a1, DECIMATION_BUCKETS),
+            )
+        });
+        c.push(row);
+        a.push(row);
+    })?;
+    let Some((c, a)) = decimators else {
+        return Err(OutputError::Trace {
+            path: path.display().to_string(),
+            message: "no rows to plot".into(),
+        });
+    };
+    plot_windows(
+        dir,
+        &c.finish(&columns),
+        &a.finish(&columns),
+        onset.is_some(),
+    )
+    .map_err(|e| match e {
+        OutputError::Trace { message, .. } => OutputError::Trace {
+            path: path.display().to_string(),
+            message,
+        },
+        other => other,
+    })
+}
+
+/// Draws Fig. 4 (a)-(c) from the contact window's rows and the approach figure from the
+/// approach window's.
+fn plot_windows(
+    dir: &Path,
+    contact: &Trace,
+    approach_rows: &Trace,
+    has_contact: bool,
+) -> Result<Vec<PathBuf>, OutputError> {
+    let t = col(contact, "t")?;
+    let pick = |name: &str| col(contact, name);
     let mut files = Vec::new();
     let a = [
         Panel {
             title: "position error along n".into(),
             y_label: "e (m)",
-            series: vec![("e".into(), pick("contact_error"))],
+            series: vec![("e".into(), pick("contact_error")?)],
         },
         Panel {
             title: "velocities along n".into(),
             y_label: "v (m/s)",
             series: vec![
-                ("chaser end-effector".into(), pick("ee_velocity_n")),
-                ("target".into(), pick("target_velocity_n")),
+                ("chaser end-effector".into(), pick("ee_velocity_n")?),
+                ("target".into(), pick("target_velocity_n")?),
             ],
         },
         Panel {
             title: "contact force".into(),
             y_label: "F_ext (N)",
             series: vec![
-                ("F_ext".into(), pick("f_ext")),
-                ("F_des".into(), pick("f_des")),
+                ("F_ext".into(), pick("f_ext")?),
+                ("F_des".into(), pick("f_des")?),
             ],
         },
     ];
@@ -217,12 +417,12 @@ pub fn plot_run(
         &a,
         (900, 900),
     )?);
-    let taus: Vec<(String, Vec<f64>)> = trace
+    let taus: Vec<(String, Vec<f64>)> = contact
         .columns
         .iter()
         .filter(|c| c.starts_with("tau_"))
-        .map(|c| (format!("joint {}", &c[4..]), pick(c)))
-        .collect();
+        .map(|c| Ok((format!("joint {}", &c[4..]), pick(c)?)))
+        .collect::<Result<_, OutputError>>()?;
     let b = [Panel {
         title: "joint torques".into(),
         y_label: "tau (N m)",
@@ -242,16 +442,16 @@ pub fn plot_run(
             y_label: "F_s (N)",
             series: ["x", "y", "z"]
                 .iter()
-                .map(|a| (format!("F_{a}"), pick(&format!("base_force_{a}"))))
-                .collect(),
+                .map(|a| Ok((format!("F_{a}"), pick(&format!("base_force_{a}"))?)))
+                .collect::<Result<_, OutputError>>()?,
         },
         Panel {
             title: "base moment (reaction wheels)".into(),
             y_label: "n_s (N m)",
             series: ["x", "y", "z"]
                 .iter()
-                .map(|a| (format!("n_{a}"), pick(&format!("base_torque_{a}"))))
-                .collect(),
+                .map(|a| Ok((format!("n_{a}"), pick(&format!("base_torque_{a}"))?)))
+                .collect::<Result<_, OutputError>>()?,
         },
     ];
     files.extend(figure(
@@ -262,35 +462,31 @@ pub fn plot_run(
         &c,
         (900, 700),
     )?);
-    let end = t_onset.unwrap_or(f64::INFINITY);
-    let fidx: Vec<usize> = (0..trace.rows()).filter(|&i| t_all[i] <= end).collect();
-    let fpick = |name: &str| -> Vec<f64> {
-        let c = col(trace, name);
-        fidx.iter().map(|&i| c[i]).collect()
-    };
-    let ft: Vec<f64> = fidx.iter().map(|&i| t_all[i]).collect();
+    let ft = col(approach_rows, "t")?;
+    let fpick = |name: &str| col(approach_rows, name);
     let approach = [
         Panel {
             title: "end-effector and target positions".into(),
             y_label: "position (m)",
             series: vec![
-                ("EE x".into(), fpick("ee_x")),
-                ("EE y".into(), fpick("ee_y")),
-                ("target x".into(), fpick("target_x")),
-                ("target y".into(), fpick("target_y")),
+                ("EE x".into(), fpick("ee_x")?),
+                ("EE y".into(), fpick("ee_y")?),
+                ("target x".into(), fpick("target_x")?),
+                ("target y".into(), fpick("target_y")?),
             ],
         },
         Panel {
             title: "free-space tracking error |e|".into(),
             y_label: "|e| (m)",
-            series: vec![("|e|".into(), fpick("tracking_error"))],
+            series: vec![("|e|".into(), fpick("tracking_error")?)],
         },
         Panel {
             title: "contact error (negative: gap)".into(),
             y_label: "e (m)",
-            series: vec![("e".into(), fpick("contact_error"))],
+            series: vec![("e".into(), fpick("contact_error")?)],
         },
     ];
+    let _ = has_contact;
     if ft.len() > 1 {
         files.extend(figure(
             dir,

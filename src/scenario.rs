@@ -368,6 +368,13 @@ pub struct SimulationFile {
     /// Trace interval (s); 0 disables the trace.
     #[serde(default)]
     pub trace_interval: Option<f64>,
+    /// Step budget (accepted steps); default: ten times the fewest steps the run can take, at
+    /// least 1e6, at most 1e8.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_steps: Option<usize>,
+    /// Trace-row budget; default 1e7.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_trace_rows: Option<usize>,
 }
 
 /// A scenario file.
@@ -747,10 +754,16 @@ impl ScenarioFile {
             duration: s.duration,
             trace,
             steady_state: None,
-            limits: deorbit_sim::RunLimits::default(),
+            limits: deorbit_sim::RunLimits {
+                max_steps: s.max_steps,
+                max_trace_rows: s.max_trace_rows,
+                ..deorbit_sim::RunLimits::default()
+            },
             error_scales: None,
         };
         deorbit_sim::validate(&scenario).map_err(|e| invalid("scenario", e.to_string()))?;
+        deorbit_sim::RunBudget::of(&scenario)
+            .map_err(|e| invalid("simulation.max_steps", e.to_string()))?;
         deorbit_sim::controller_for(&scenario).map_err(|e| invalid("scenario", e.to_string()))?;
         Ok(scenario)
     }

@@ -1,11 +1,12 @@
 //! `deorbit simulate`: run a scenario (default: the paper's planar example) with a progress bar,
-//! print the summary and write summary.json, traces.csv and the plots.
+//! print the summary and write summary.json, traces.csv (streamed as the run goes) and the
+//! plots (drawn from the streamed file, decimated).
 
 use std::path::PathBuf;
 
 use anyhow::Context;
-use deorbit::output::{summary_table, write_run};
-use deorbit::sim::simulate;
+use deorbit::output::{TraceFile, ensure_dir, summary_table, write_streamed_run};
+use deorbit::sim::{Simulation, Step};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Arguments of `deorbit simulate`.
@@ -24,33 +25,52 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         None => deorbit::scenario::paper_planar()?,
         Some(path) => deorbit::scenario::load(path)?,
     };
+    let name = scenario.name.clone();
+    // The output folder is checked before the run, not after it.
+    ensure_dir(&args.out)?;
+    let mut trace = match scenario.trace.interval {
+        Some(_) => Some(TraceFile::create(&args.out.join("traces.csv"))?),
+        None => None,
+    };
+    let mut sim = Simulation::new(&scenario).with_context(|| format!("setting up {name}"))?;
+    if let (Some(dt), Some(file)) = (scenario.trace.interval, trace.as_mut()) {
+        sim.set_trace_sink(dt, Box::new(file))?;
+    }
     let bar = ProgressBar::new((scenario.duration * 10.0).ceil() as u64);
     bar.set_style(
         ProgressStyle::with_template("{prefix} [{bar:40}] {msg} ({elapsed})")
             .expect("valid template")
             .progress_chars("=> "),
     );
-    bar.set_prefix(format!("simulating {}", scenario.name));
+    bar.set_prefix(format!("simulating {name}"));
     let duration = scenario.duration;
-    let result = simulate(&scenario, |t| {
-        bar.set_position((t * 10.0) as u64);
-        bar.set_message(format!("t = {t:.1} / {duration} s"));
-    });
+    let outcome = loop {
+        match sim.step() {
+            Ok(Step::Accepted(_)) => {
+                let t = sim.time();
+                bar.set_position((t * 10.0) as u64);
+                bar.set_message(format!("t = {t:.1} / {duration} s"));
+            }
+            Ok(Step::Finished) => break Ok(()),
+            Err(e) => break Err(e),
+        }
+    };
     bar.finish_and_clear();
-    let result = result.with_context(|| format!("simulating {}", scenario.name))?;
+    outcome.with_context(|| format!("simulating {name}"))?;
+    let summary = sim.summary();
+    drop(sim);
     println!(
-        "{}: {}",
-        scenario.name,
-        if result.summary.contact_lost {
+        "{name}: {}",
+        if summary.contact_lost {
             "CONTACT LOST"
-        } else if result.summary.contact_made {
+        } else if summary.contact_made {
             "contact kept"
         } else {
             "no contact"
         }
     );
-    print!("{}", summary_table(&result.summary));
-    let files = write_run(&args.out, &result.summary, &result.trace)?;
+    print!("{}", summary_table(&summary));
+    let files = write_streamed_run(&args.out, &summary, trace)?;
     println!("wrote {} files to {}", files.len(), args.out.display());
     Ok(())
 }

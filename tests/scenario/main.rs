@@ -1,6 +1,12 @@
 //! Scenario files: the embedded default equals the programmatic paper example, and a TOML round
 //! trip simulates bit-identically.
 
+mod alloc;
+// The counting allocator is the one test-only use of unsafe code (a `GlobalAlloc`).
+#[allow(unsafe_code)]
+#[path = "../../crates/deorbit-dynamics/tests/support/counting_alloc.rs"]
+mod counting_alloc;
+
 use deorbit::scenario::{PAPER_PLANAR_TOML, ScenarioFile, paper_planar};
 use deorbit::sim::{Scenario, TraceOptions, simulate};
 

@@ -295,3 +295,25 @@ fn blend_derivative_choices_both_keep_contact_and_converge() {
     );
     assert!(!wf.contact_lost && !wr.contact_lost);
 }
+
+#[test]
+fn run_until_keeps_the_step_sequence_of_an_uninterrupted_run() {
+    let mut s = paper();
+    s.trace = TraceOptions { interval: None };
+    let whole = simulate(&s, |_| {}).unwrap().summary;
+    let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
+    for t in [1.0, 50.0, 100.0, 100.5, 129.0] {
+        match sim.run_until(t).unwrap() {
+            deorbit_sim::RunUntil::Reached { time } => assert!(time >= t && sim.time() == time),
+            other => panic!("{other:?}"),
+        }
+    }
+    assert!(matches!(
+        sim.run_until(1e9).unwrap(),
+        deorbit_sim::RunUntil::Finished { time } if time == 130.0
+    ));
+    let mut parts = sim.summary();
+    parts.wall_time_s = whole.wall_time_s;
+    assert_eq!(parts, whole);
+    assert!(matches!(sim.step().unwrap(), deorbit_sim::Step::Finished));
+}
