@@ -10,7 +10,7 @@ use crate::trace::{Trace, TraceSchema};
 use crate::{Scenario, SimError};
 use deorbit_control::ImpedanceDesign;
 
-/// What a run measured (DESIGN.md summary keys, and more).
+/// What a run measured (the summary.json keys, and more).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Summary {
     /// The design the controller used.

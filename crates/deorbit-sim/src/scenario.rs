@@ -147,7 +147,7 @@ pub struct Scenario {
     pub duration: f64,
     /// Trace recording.
     pub trace: TraceOptions,
-    /// Steady-state window; `None`: DESIGN.md's (whole periods from onset + 5/(zeta_c omega_nc)
+    /// Steady-state window; `None`: the default (whole periods from onset + 5/(zeta_c omega_nc)
     /// to the end of the run).
     pub steady_state: Option<SteadyStateOptions>,
     /// Run limits (defaults: run to the end).
