@@ -296,6 +296,27 @@ impl KinematicsWorkspace {
         Vector6::new(lin.x, lin.y, lin.z, a.angular.x, a.angular.y, a.angular.z)
     }
 
+    /// End-effector acceleration `[r_E_ddot; omega_E_dot] = J_v u_dot + J_dot_u` (after the
+    /// velocity update), without forming `J_v`.
+    pub fn ee_acceleration(
+        &self,
+        model: &ChaserModel,
+        ee: &EndEffector,
+        u_dot: &[f64],
+    ) -> Vector6<f64> {
+        let p = self.ee_point(ee);
+        let mut acc = self.ee_bias_acceleration(ee);
+        let mut k = model.body_last_dof(ee.body);
+        while let Some(d) = k {
+            let s = &self.subspace[d];
+            let lin = s.point_velocity(&p) * u_dot[d];
+            let ang = s.angular * u_dot[d];
+            acc += Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z);
+            k = model.dof_parent()[d];
+        }
+        acc
+    }
+
     /// Writes `J_v` (6 x nv, linear rows first, world) of the end-effector into `out`.
     pub fn ee_jacobian(&self, model: &ChaserModel, ee: &EndEffector, mut out: MatMut<'_, f64>) {
         assert_eq!(

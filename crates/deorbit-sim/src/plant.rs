@@ -139,7 +139,10 @@ pub struct Plant {
     pub last_contact: ContactState,
     /// Target control torque of the last evaluation.
     pub last_target_torque: Vector3<f64>,
-    /// The contact error's acceleration at the last evaluation (m/s^2; 0 out of contact).
+    /// The contact error's acceleration at the last evaluation (m/s^2), computed only where the
+    /// contact law needs it (Hunt-Crossley damping, in contact; 0 otherwise). The force rate a
+    /// measurement reports is taken with the previous stage's value: the acceleration depends
+    /// on the command being computed from that measurement.
     pub last_error_accel: f64,
 }
 
@@ -206,6 +209,29 @@ impl Plant {
         kin.update_configuration(&self.model, &state.q);
         kin.update_velocity(&self.model, &state.u);
         self.contact_from_kinematics(&state.target)
+    }
+
+    /// The contact error's acceleration at the last evaluated stage (kinematics updated there,
+    /// `udot` solved): `d^2/dt^2 n . (r_E - r_t)` with `n` and the target point turning with the
+    /// target,
+    /// `n . (a_E - a_t) + 2 (omega x n) . (v_E - v_t) + (alpha x n + omega x (omega x n)) . (r_E - r_t)`.
+    fn error_acceleration(
+        &self,
+        target: &TargetState,
+        cs: &ContactState,
+        acc: &deorbit_contact::TargetAcceleration,
+    ) -> f64 {
+        let a_ee = self
+            .dynamics
+            .kin
+            .ee_acceleration(&self.model, &self.ee, &self.udot);
+        let a_ee = Vector3::new(a_ee[0], a_ee[1], a_ee[2]);
+        let a_tp = self.target.contact_point_acceleration(target, acc);
+        let (n, w, alpha) = (cs.normal, target.angular_velocity, acc.angular);
+        let wn = w.cross(&n);
+        let dv = cs.ee_twist.fixed_rows::<3>(0) - cs.target_point_velocity;
+        let dp = cs.ee_position - cs.target_point;
+        n.dot(&(a_ee - a_tp)) + 2.0 * wn.dot(&dv) + (alpha.cross(&n) + w.cross(&wn)).dot(&dp)
     }
 
     /// [`Plant::contact_state`] at the step's start state.
@@ -293,6 +319,11 @@ impl Plant {
             &cs.application_point(),
             &self.target_reference,
         );
+        self.last_error_accel = if self.contact.hunt_crossley > 0.0 && cs.error > 0.0 {
+            self.error_acceleration(&stage.target, &cs, &acc)
+        } else {
+            0.0
+        };
         // Raw rates, then the dexp^-1 corrections of the rotation parts at offset xi.
         let l = TangentLayout::new(nv);
         out[l.configuration()].copy_from_slice(&stage.u);

@@ -3,7 +3,6 @@
 
 use deorbit_kinematics::{RootJoint, TaskSpace};
 
-use crate::integrator::IntegratorKind;
 use crate::plant::{Plant, PlantState};
 use crate::simulation::{Simulation, Step};
 use crate::trace::{Trace, TraceSchema};
@@ -341,22 +340,11 @@ pub fn validate(s: &Scenario) -> Result<(), SimError> {
     if !(s.duration.is_finite() && s.duration > 0.0) {
         return Err(bad("duration", s.duration));
     }
-    match s.integrator {
-        IntegratorKind::Rk4 { dt } => {
-            if !(dt.is_finite() && dt > 0.0) {
-                return Err(bad("integrator dt", dt));
-            }
-        }
-        IntegratorKind::Dopri5 {
-            rtol,
-            atol,
-            max_step,
-        } => {
-            for (n, v) in [("rtol", rtol), ("atol", atol), ("max_step", max_step)] {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(bad(n, v));
-                }
-            }
+    for (key, v) in s.integrator.settings() {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(SimError::Scenario(format!(
+                "simulation.{key} = {v} is invalid: it must be finite and positive"
+            )));
         }
     }
     if let Some(p) = s.controller.period

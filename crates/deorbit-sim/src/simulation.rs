@@ -216,16 +216,12 @@ fn plant_of(scenario: &Scenario) -> (Plant, PlantState) {
 /// The integrator's error scales: constant ones from the scenario's physical scales (filled into
 /// `scale`), or `Some((rtol, atol))` when they follow the state (filled at every attempt).
 fn error_scales(scenario: &Scenario, plant: &Plant, scale: &mut [f64]) -> Option<(f64, f64)> {
-    match scenario.integrator {
-        crate::IntegratorKind::Dopri5 { rtol, atol, .. } => {
-            if let Some(es) = &scenario.error_scales {
-                fill_physical_scale(&plant.model, es, rtol, atol, scale);
-                None
-            } else {
-                Some((rtol, atol))
-            }
-        }
-        crate::IntegratorKind::Rk4 { .. } => None,
+    let (rtol, atol) = scenario.integrator.tolerances()?;
+    if let Some(es) = &scenario.error_scales {
+        fill_physical_scale(&plant.model, es, rtol, atol, scale);
+        None
+    } else {
+        Some((rtol, atol))
     }
 }
 

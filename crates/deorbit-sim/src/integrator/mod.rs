@@ -5,9 +5,11 @@
 //! is `y0 (+) xi` and the rotation parts of `xi` evolve with `dexp^-1`, so quaternions stay unit and
 //! the order of the scheme is kept. The caller supplies the tangent rate `f(t, xi) -> xi_dot`.
 //!
-//! Adding a method: a new file here with a type implementing [`Integrator`], a variant of
-//! [`IntegratorKind`] with its settings and its arm in [`IntegratorKind::build`], and its name in
-//! the scenario parser.
+//! Adding a method: a new file with a type implementing [`Integrator`] and its settings
+//! implementing [`IntegratorMethod`], handed to a run as `IntegratorKind::Custom`, and its name
+//! in the scenario parser; nothing in the engine changes (a test drives the paper's example with
+//! a method defined in the test file alone). RK4 and Dormand-Prince are built in as variants so
+//! that scenarios compare and print by value.
 
 mod dopri5;
 mod rk4;
@@ -20,8 +22,26 @@ use crate::SimError;
 /// The tangent rate the integrators call: `f(t, xi, xi_dot)`.
 pub type RateFn<'a> = dyn FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError> + 'a;
 
+/// The settings of an integration method defined outside this crate: how to build it, and what
+/// the engine needs to know of it.
+pub trait IntegratorMethod: std::fmt::Debug + Send + Sync {
+    /// The method's name (for messages and comparison).
+    fn name(&self) -> &str;
+    /// The integrator for a tangent space of dimension `dim`.
+    fn build(&self, dim: usize) -> Box<dyn Integrator>;
+    /// The largest step it takes (s).
+    fn largest_step(&self) -> f64;
+    /// Its settings by scenario key, each of which must be finite and positive.
+    fn settings(&self) -> Vec<(&'static str, f64)>;
+    /// `(rtol, atol)` when the error scales follow the state (`atol + rtol |y|`), `None` for a
+    /// fixed-step method.
+    fn tolerances(&self) -> Option<(f64, f64)> {
+        None
+    }
+}
+
 /// Which integrator a run uses, with its settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum IntegratorKind {
     /// Classical RK4 with a fixed step (s).
     Rk4 {
@@ -37,6 +57,32 @@ pub enum IntegratorKind {
         /// Largest step (s).
         max_step: f64,
     },
+    /// A method defined elsewhere.
+    Custom(std::sync::Arc<dyn IntegratorMethod>),
+}
+
+impl PartialEq for IntegratorKind {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (IntegratorKind::Rk4 { dt: a }, IntegratorKind::Rk4 { dt: b }) => a == b,
+            (
+                IntegratorKind::Dopri5 {
+                    rtol: a,
+                    atol: b,
+                    max_step: c,
+                },
+                IntegratorKind::Dopri5 {
+                    rtol: x,
+                    atol: y,
+                    max_step: z,
+                },
+            ) => (a, b, c) == (x, y, z),
+            (IntegratorKind::Custom(a), IntegratorKind::Custom(b)) => {
+                a.name() == b.name() && a.settings() == b.settings()
+            }
+            _ => false,
+        }
+    }
 }
 
 impl Default for IntegratorKind {
@@ -62,6 +108,17 @@ impl IntegratorKind {
                 atol,
                 max_step,
             } => Box::new(Dopri5::new(dim, rtol, atol, max_step)),
+            IntegratorKind::Custom(ref m) => m.build(dim),
+        }
+    }
+
+    /// `(rtol, atol)` of an adaptive method (its error scales follow the state unless the
+    /// scenario gives physical ones), `None` for a fixed step.
+    pub fn tolerances(&self) -> Option<(f64, f64)> {
+        match *self {
+            IntegratorKind::Rk4 { .. } => None,
+            IntegratorKind::Dopri5 { rtol, atol, .. } => Some((rtol, atol)),
+            IntegratorKind::Custom(ref m) => m.tolerances(),
         }
     }
 
@@ -70,6 +127,7 @@ impl IntegratorKind {
         match *self {
             IntegratorKind::Rk4 { dt } => dt,
             IntegratorKind::Dopri5 { max_step, .. } => max_step,
+            IntegratorKind::Custom(ref m) => m.largest_step(),
         }
     }
 
@@ -82,6 +140,7 @@ impl IntegratorKind {
                 atol,
                 max_step,
             } => vec![("rtol", rtol), ("atol", atol), ("max_step", max_step)],
+            IntegratorKind::Custom(ref m) => m.settings(),
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Integration tests of deorbit-sim.
 
 mod cases;
+mod custom_integrator;
 mod options;
 mod paper;
 mod push;

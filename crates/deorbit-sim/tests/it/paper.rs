@@ -317,3 +317,65 @@ fn run_until_keeps_the_step_sequence_of_an_uninterrupted_run() {
     assert_eq!(parts, whole);
     assert!(matches!(sim.step().unwrap(), deorbit_sim::Step::Finished));
 }
+
+/// The contact force's rate (from the law, with the contact error's acceleration of the plant)
+/// against a central difference of the force along the plant's own motion, for Hunt-Crossley
+/// contact on a target pushed off its centre line and turning.
+#[test]
+fn hunt_crossley_force_rate_matches_a_finite_difference() {
+    let mut s = paper();
+    s.contact.hunt_crossley = 2e6;
+    s.trace = TraceOptions { interval: None };
+    let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
+    sim.run_until(100.3).unwrap();
+    assert!(sim.in_contact());
+    let state = sim.state().clone();
+    let mut plant = deorbit_sim::Plant::new(
+        s.chaser.clone(),
+        s.ee.clone(),
+        s.target.clone(),
+        s.contact,
+        s.normal_body,
+        state.clone(),
+    );
+    let nt = deorbit_sim::Plant::tangent_dim(&s.chaser);
+    // Some actuation, held: the identity holds for any command.
+    let command: Vec<f64> = (0..s.chaser.nv()).map(|k| 0.3 * (k as f64 + 1.0)).collect();
+    let mut rate = vec![0.0; nt];
+    plant
+        .rate(&vec![0.0; nt], &mut rate, |_, _, _, q| {
+            q.copy_from_slice(&command);
+            Ok(false)
+        })
+        .unwrap();
+    let cs = plant.last_contact;
+    let law = s.contact;
+    let analytic = law.force_rate(cs.error, cs.error_rate, plant.last_error_accel);
+    let force_at = |plant: &mut deorbit_sim::Plant, h: f64| {
+        let xi: Vec<f64> = rate.iter().map(|r| r * h).collect();
+        let mut st = state.clone();
+        deorbit_sim::Plant::retract(&s.chaser, &state, &xi, &mut st);
+        plant.contact_state(&st).force
+    };
+    // The contact error is a difference of positions metres from the origin: steps much below
+    // 1e-4 s lose digits to that cancellation, larger ones to truncation (O(h^2)).
+    let fd_at = |plant: &mut deorbit_sim::Plant, h: f64| {
+        (force_at(plant, h) - force_at(plant, -h)) / (2.0 * h)
+    };
+    let (fd, fd_half) = (fd_at(&mut plant, 2e-4), fd_at(&mut plant, 1e-4));
+    // Richardson: the O(h^2) error removed.
+    let fd = fd_half + (fd_half - fd) / 3.0;
+    let spring_only = law.stiffness * cs.error_rate;
+    println!("force rate {analytic:e}, central difference {fd:e}, spring term {spring_only:e}");
+    assert!(cs.force > 0.0 && plant.last_error_accel != 0.0);
+    assert!(
+        (analytic - fd).abs() < 1e-6 * fd.abs(),
+        "{analytic} vs {fd}"
+    );
+    // The damping term matters here, and its acceleration part too: without e_ddot the rate is
+    // off by far more than the tolerance.
+    let without_accel = law.force_rate(cs.error, cs.error_rate, 0.0);
+    println!("without the error's acceleration: {without_accel:e}");
+    assert!((spring_only - fd).abs() > 1e-3 * fd.abs());
+    assert!((without_accel - fd).abs() > 1e-3 * fd.abs());
+}
