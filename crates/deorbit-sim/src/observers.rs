@@ -168,26 +168,42 @@ pub struct Undershoot {
     past_first_max: bool,
 }
 
+impl Undershoot {
+    /// One step in contact since the first onset (no loss yet): `start_rate` and `end` are
+    /// `e_dot` at its start and `(e, e_dot)` at its end; `minimum()` finds the minimum of `e`
+    /// inside the step as `(t, e)` (called only at the first turn from falling to rising).
+    pub fn update<E>(
+        &mut self,
+        start_rate: f64,
+        end: (f64, f64),
+        minimum: impl FnOnce() -> Result<(f64, f64), E>,
+    ) -> Result<(), E> {
+        let (end_error, end_rate) = end;
+        if start_rate > 0.0 && end_rate <= 0.0 {
+            self.past_first_max = true;
+        }
+        if self.past_first_max {
+            self.min_error = Some(self.min_error.map_or(end_error, |m| m.min(end_error)));
+        }
+        if self.first.is_none() && start_rate < 0.0 && end_rate >= 0.0 {
+            let (tm, em) = minimum()?;
+            self.first = Some((em, tm));
+            self.min_error = Some(self.min_error.map_or(em, |m| m.min(em)));
+        }
+        Ok(())
+    }
+}
+
 impl Observer for Undershoot {
     fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
         if !(s.contact_made && !s.contact_lost && s.contact) {
             return Ok(());
         }
-        let (prev_rate, end) = (s.start_error.1, s.end_contact);
-        if prev_rate > 0.0 && end.error_rate <= 0.0 {
-            self.past_first_max = true;
-        }
-        if self.past_first_max {
-            self.min_error = Some(self.min_error.map_or(end.error, |m| m.min(end.error)));
-        }
-        if self.first.is_none() && prev_rate < 0.0 && end.error_rate >= 0.0 {
-            let d = &mut s.dense;
-            let (tm, em) =
-                golden_minimum(s.t0, s.t1, |tt| Ok::<_, SimError>(d.contact_at(tt).error))?;
-            self.first = Some((em, tm));
-            self.min_error = Some(self.min_error.map_or(em, |m| m.min(em)));
-        }
-        Ok(())
+        let (t0, t1, d) = (s.t0, s.t1, &mut s.dense);
+        let end = (s.end_contact.error, s.end_contact.error_rate);
+        self.update(s.start_error.1, end, || {
+            golden_minimum(t0, t1, |tt| Ok::<_, SimError>(d.contact_at(tt).error))
+        })
     }
 }
 
@@ -258,24 +274,47 @@ impl SteadyState {
     }
 }
 
-impl Observer for SteadyState {
-    fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
+impl SteadyState {
+    /// Samples the window on `[.., t1]` with `contact_at(t) -> (e, F)`, then opens it if contact
+    /// was first made at `onset`.
+    pub fn update(
+        &mut self,
+        t1: f64,
+        mut contact_at: impl FnMut(f64) -> (f64, f64),
+        first_onset: Option<f64>,
+    ) {
         if let Some((ws, we, dt)) = self.window {
-            while self.next <= s.t1 && self.next < we {
+            while self.next <= t1 && self.next < we {
                 if self.next >= ws {
-                    let c = s.dense.contact_at(self.next);
-                    self.sum_error += c.error;
-                    self.sum_force += c.force;
+                    let (e, f) = contact_at(self.next);
+                    self.sum_error += e;
+                    self.sum_force += f;
                     self.samples += 1;
                 }
                 self.next += dt;
             }
         }
-        if let Some(ContactEvent::Onset { time, .. }) = s.event
-            && !s.contact_made
-        {
-            self.open_window(time);
+        if let Some(t) = first_onset {
+            self.open_window(t);
         }
+    }
+}
+
+impl Observer for SteadyState {
+    fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
+        let first_onset = match s.event {
+            Some(ContactEvent::Onset { time, .. }) if !s.contact_made => Some(time),
+            _ => None,
+        };
+        let d = &mut s.dense;
+        self.update(
+            s.t1,
+            |t| {
+                let c = d.contact_at(t);
+                (c.error, c.force)
+            },
+            first_onset,
+        );
         Ok(())
     }
 }
@@ -313,23 +352,29 @@ impl Peaks {
     }
 }
 
-impl Observer for Peaks {
-    fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
-        let r = s.end_report;
+impl Peaks {
+    /// The command and report at a step's end; the tracking error counts before contact.
+    pub fn record(&mut self, command: &[f64], r: &ControlReport, before_contact: bool) {
         self.w_condition = self.w_condition.max(r.condition);
         self.saturated |= r.saturated;
-        if !s.contact_made {
+        if before_contact {
             self.free_space_tracking_error = self.free_space_tracking_error.max(r.tracking_error);
         }
         let nb = self.root.base_dofs();
-        for (p, v) in self.joint_torques.iter_mut().zip(&s.end_command[nb..]) {
+        for (p, v) in self.joint_torques.iter_mut().zip(&command[nb..]) {
             *p = p.max(v.abs());
         }
-        let (bf, bt) = self.root.base_wrench(s.end_command);
+        let (bf, bt) = self.root.base_wrench(command);
         for k in 0..3 {
             self.base_force[k] = self.base_force[k].max(bf[k].abs());
             self.base_torque[k] = self.base_torque[k].max(bt[k].abs());
         }
+    }
+}
+
+impl Observer for Peaks {
+    fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
+        self.record(s.end_command, &s.end_report, !s.contact_made);
         Ok(())
     }
 }
@@ -357,17 +402,17 @@ impl AttitudeDisturbance {
     }
 }
 
+impl AttitudeDisturbance {
+    /// The target's own motion advanced by `dt`, against its actual `attitude` then.
+    pub fn update(&mut self, dt: f64, attitude: &UnitQuaternion<f64>) {
+        self.coasting = self.target.coast(&self.coasting, dt, &self.reference);
+        self.max = self.max.max(attitude.angle_to(&self.coasting.attitude));
+    }
+}
+
 impl Observer for AttitudeDisturbance {
     fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
-        self.coasting = self
-            .target
-            .coast(&self.coasting, s.t1 - s.t0, &self.reference);
-        self.max = self.max.max(
-            s.end_state
-                .target
-                .attitude
-                .angle_to(&self.coasting.attitude),
-        );
+        self.update(s.t1 - s.t0, &s.end_state.target.attitude);
         Ok(())
     }
 }
@@ -461,5 +506,96 @@ impl Observer for TraceRows<'_> {
             };
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use deorbit_control::DesignParams;
+    use nalgebra::Matrix3;
+
+    #[test]
+    fn undershoot_finds_the_first_minimum_and_the_deepest_after_the_first_maximum() {
+        let mut u = Undershoot::default();
+        // e(t) = 1 - cos(t) e^{-0.1 t} sampled at step ends; the first turn is a rise.
+        let e = |t: f64| 1.0 - (t).cos() * (-0.1 * t).exp();
+        let de = |t: f64| (t).sin() * (-0.1 * t).exp() + 0.1 * (t).cos() * (-0.1 * t).exp();
+        let h = 0.1;
+        for k in 0..200 {
+            let (t0, t1) = (k as f64 * h, (k + 1) as f64 * h);
+            u.update(de(t0), (e(t1), de(t1)), || {
+                golden_minimum(t0, t1, |t| Ok::<_, ()>(e(t)))
+            })
+            .unwrap();
+        }
+        // The first minimum after the first maximum is near t = 2 pi (where e_dot = 0).
+        let (em, tm) = u.first.unwrap();
+        assert!((tm - 2.0 * std::f64::consts::PI).abs() < 0.1, "{tm}");
+        assert!((em - e(tm)).abs() < 1e-15);
+        assert!(u.min_error.unwrap() <= em);
+    }
+
+    #[test]
+    fn steady_state_averages_whole_periods_after_settling() {
+        let design = ImpedanceDesign::new(DesignParams::default()).unwrap();
+        let wd = design.damped_frequency().unwrap();
+        let mut ss = SteadyState::new(&design, 200.0, None);
+        // A constant plus a sine of the contact period: the mean over whole periods is the
+        // constant (to the midpoint rule's error).
+        let signal = |t: f64| (2.0 + (wd * t).sin(), 3.0);
+        ss.update(100.0, signal, Some(100.0));
+        let mut t: f64 = 100.0;
+        while t < 200.0 {
+            t += 0.37;
+            ss.update(t.min(200.0), signal, None);
+        }
+        let (e, f) = ss.means().unwrap();
+        assert!((e - 2.0).abs() < 1e-9 && (f - 3.0).abs() < 1e-12, "{e} {f}");
+        assert!(ss.samples >= 400 && ss.samples % 400 == 0, "{}", ss.samples);
+    }
+
+    #[test]
+    fn peaks_split_base_wrench_and_joints() {
+        let mut pk = Peaks::new(RootJoint::Planar, 2);
+        let r = ControlReport {
+            condition: 7.0,
+            tracking_error: 0.5,
+            ..ControlReport::default()
+        };
+        pk.record(&[1.0, -2.0, 3.0, -4.0, 5.0], &r, true);
+        pk.record(
+            &[-0.5, 0.0, 0.0, 1.0, -6.0],
+            &ControlReport::default(),
+            false,
+        );
+        assert_eq!(pk.base_force, [1.0, 2.0, 0.0]);
+        assert_eq!(pk.base_torque, [0.0, 0.0, 3.0]);
+        assert_eq!(pk.joint_torques, vec![4.0, 6.0]);
+        assert_eq!((pk.w_condition, pk.free_space_tracking_error), (7.0, 0.5));
+    }
+
+    #[test]
+    fn a_target_left_alone_is_not_disturbed() {
+        let mut target =
+            TargetBody::new(10.0, Matrix3::from_diagonal(&Vector3::new(1.0, 2.0, 3.0))).unwrap();
+        target.attitude_mode = deorbit_contact::AttitudeMode::Free;
+        let mut s0 = TargetState::at_rest(Vector3::zeros());
+        s0.angular_velocity = Vector3::new(0.1, 0.0, 0.2);
+        let reference = s0.attitude;
+        let mut d = AttitudeDisturbance::new(target.clone(), s0, reference);
+        // The actual motion is the same coasting motion: no disturbance.
+        let mut actual = s0;
+        for _ in 0..10 {
+            actual = target.coast(&actual, 0.5, &reference);
+            d.update(0.5, &actual.attitude);
+        }
+        assert!(d.max < 1e-12, "{}", d.max);
+        // A rotation of 0.01 rad about x is seen as 0.01 rad.
+        let turned =
+            UnitQuaternion::from_scaled_axis(Vector3::new(0.01, 0.0, 0.0)) * actual.attitude;
+        let mut d2 = d.clone();
+        d2.update(0.0, &turned);
+        assert!((d2.max - 0.01).abs() < 1e-12, "{}", d2.max);
     }
 }

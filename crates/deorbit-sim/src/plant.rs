@@ -340,6 +340,18 @@ impl Plant {
         // The target's own attitude controller is an external torque too.
         put(out, imp.start + 3..imp.end, &(moment + acc.control_torque));
         self.last_rate.copy_from_slice(out);
+        self.tangent_corrections(xi, &stage.target.angular_velocity, out);
+        self.last_contact = cs;
+        self.last_target_torque = acc.control_torque;
+        self.stage = stage;
+        Ok(())
+    }
+}
+
+impl Plant {
+    /// The `dexp^-1` corrections of the rotation parts of a raw rate at offset `xi` (the free
+    /// base's attitude and the target's), in place.
+    fn tangent_corrections(&self, xi: &[f64], target_omega: &Vector3<f64>, out: &mut [f64]) {
         if self.model.root() == RootJoint::Free {
             let th = Vector3::new(xi[3], xi[4], xi[5]);
             let w = Vector3::new(out[3], out[4], out[5]);
@@ -348,13 +360,10 @@ impl Plant {
             out[4] = r.y;
             out[5] = r.z;
         }
+        let l = TangentLayout::new(self.model.nv());
         let th = Vector3::from_column_slice(&xi[l.target_attitude()]);
-        let r = dexp_inv(&th, &stage.target.angular_velocity);
-        put(out, l.target_attitude(), &r);
-        self.last_contact = cs;
-        self.last_target_torque = acc.control_torque;
-        self.stage = stage;
-        Ok(())
+        let r = dexp_inv(&th, target_omega);
+        out[l.target_attitude()].copy_from_slice(r.as_slice());
     }
 }
 
