@@ -1,4 +1,4 @@
-//! Output files of a run: `summary.json` (DESIGN.md keys), `traces.csv`, and the plots. Every
+//! Output files of a run: `summary.json`, `traces.csv` and the plots (`docs/outputs.md`). Every
 //! file is written to a temporary name in the same folder and renamed into place, so a failed run
 //! never leaves a half-written file.
 
@@ -75,12 +75,15 @@ fn opt(v: Option<f64>) -> Value {
     }
 }
 
-/// The summary as DESIGN.md's JSON object (schema version 1), with extra figures after the
-/// required keys.
+/// The `summary.json` schema version (`docs/outputs.md`). 2: `trace_schema_version` added.
+pub const SUMMARY_SCHEMA_VERSION: u32 = 2;
+
+/// The summary as its `summary.json` object (`docs/outputs.md`).
 pub fn summary_json(s: &Summary) -> Value {
     let d = &s.design;
     json!({
-        "schema_version": 1,
+        "schema_version": SUMMARY_SCHEMA_VERSION,
+        "trace_schema_version": deorbit_sim::TRACE_SCHEMA_VERSION,
         "m_d": d.m_d,
         "b_d": d.b_d,
         "k_d": d.params.k_d,

@@ -195,8 +195,10 @@ pub struct TargetFile {
     /// Contact point relative to the CoM, body frame (m).
     #[serde(default)]
     pub contact_point: [f64; 3],
-    /// Contact normal, body frame (the chaser pushes along it).
-    pub normal: [f64; 3],
+    /// Contact normal, body frame (the chaser pushes along it); or give the contact attitude
+    /// (`trajectory.contact_rpy_deg`) alone, or both if they agree within 1e-4 rad.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<[f64; 3]>,
 }
 
 fn held() -> String {
@@ -228,10 +230,10 @@ pub struct DesignFile {
     pub k_d: f64,
     /// F_d (N).
     pub f_d: f64,
-    /// `a` of eq. (45) (N); default 1e-4 of the steady contact force.
+    /// `a` of eq. (45) (N); default 1e-6 of the steady contact force.
     #[serde(default)]
     pub a: Option<f64>,
-    /// `a2` of eq. (44) (N), `a1 = 1/a2`; default 1e-4 of the steady contact force.
+    /// `a2` of eq. (44) (N), `a1 = 1/a2`; default 1e-6 of the steady contact force.
     #[serde(default)]
     pub a2: Option<f64>,
     /// `frozen` (default) or `force_rate`.
@@ -251,9 +253,14 @@ pub struct TrajectoryFile {
     /// Impact velocity override (m/s); default v_d.
     #[serde(default)]
     pub impact_velocity: Option<f64>,
-    /// End-effector attitude at contact (deg); its x-axis must be the contact normal.
-    #[serde(default)]
-    pub contact_rpy_deg: [f64; 3],
+    /// End-effector attitude at contact (deg, world at t = 0); its x-axis is the contact normal.
+    /// Absent: built from `target.normal` and `contact_roll_deg`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_rpy_deg: Option<[f64; 3]>,
+    /// With the normal alone: the contact attitude's roll about the normal (deg, default 0) from
+    /// the frame whose z-axis is the world z-axis made perpendicular to n.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_roll_deg: Option<f64>,
 }
 
 /// Measurement noise.
@@ -565,14 +572,6 @@ impl ScenarioFile {
         target
             .validate()
             .map_err(|e| invalid("target", e.to_string()))?;
-        let normal = Vector3::from(t.normal);
-        if normal.norm().is_nan() || normal.norm() <= 1e-9 || normal.iter().any(|v| !v.is_finite())
-        {
-            return Err(invalid(
-                "target.normal",
-                "must be a non-zero finite vector".into(),
-            ));
-        }
         let target_state = TargetState {
             position: Vector3::from(t.position),
             attitude: rpy_deg(&t.rpy_deg),
@@ -626,7 +625,8 @@ impl ScenarioFile {
                 ));
             }
         };
-        let contact_attitude = *rpy_deg(&tr.contact_rpy_deg).to_rotation_matrix().matrix();
+        let (normal, contact_attitude) = contact_geometry(t.normal, tr, &target_state.attitude)
+            .map_err(|(k, m)| invalid(k, m))?;
         let cf = &self.controller;
         let ctl_model = if cf.mass_scale.is_some() || cf.inertia_scale.is_some() {
             let (ms, is) = (
@@ -761,11 +761,116 @@ impl ScenarioFile {
             },
             error_scales: None,
         };
-        deorbit_sim::validate(&scenario).map_err(|e| invalid("scenario", e.to_string()))?;
-        deorbit_sim::RunBudget::of(&scenario)
-            .map_err(|e| invalid("simulation.max_steps", e.to_string()))?;
-        deorbit_sim::controller_for(&scenario).map_err(|e| invalid("scenario", e.to_string()))?;
+        // Everything the simulator checks before it steps, each error under its key.
+        let sim_error = |e: deorbit_sim::SimError| match e {
+            deorbit_sim::SimError::Invalid { key, message } => invalid(&key, message),
+            e @ deorbit_sim::SimError::TooLarge { what: "steps", .. } => {
+                invalid("simulation.max_steps", e.to_string())
+            }
+            e @ deorbit_sim::SimError::TooLarge { .. } => {
+                invalid("simulation.max_trace_rows", e.to_string())
+            }
+            other => invalid("scenario", other.to_string()),
+        };
+        deorbit_sim::validate(&scenario).map_err(sim_error)?;
+        deorbit_sim::RunBudget::of(&scenario).map_err(sim_error)?;
+        deorbit_sim::controller_for(&scenario).map_err(sim_error)?;
         Ok(scenario)
+    }
+}
+
+/// A value error: the key and what is wrong.
+type KeyError = (&'static str, String);
+
+/// Largest angle between a given contact normal and the x-axis of a given contact attitude.
+pub const CONTACT_AXIS_TOLERANCE_RAD: f64 = 1e-4;
+
+/// The contact normal (target body frame) and the contact attitude (world, t = 0), from the
+/// normal alone (the frame whose z-axis is the world z made perpendicular to n, turned by
+/// `contact_roll_deg` about n), the attitude alone, or both when they agree within
+/// [`CONTACT_AXIS_TOLERANCE_RAD`]; then the attitude is turned so that its x-axis is the
+/// normal (its y-axis made perpendicular to n, Gram-Schmidt; only when they differ by more than
+/// round-off, 1e-12 rad). Errors name the key.
+fn contact_geometry(
+    normal: Option<[f64; 3]>,
+    tr: &TrajectoryFile,
+    target_attitude: &UnitQuaternion<f64>,
+) -> Result<(Vector3<f64>, Matrix3<f64>), KeyError> {
+    let normal = match normal {
+        Some(n) => {
+            let v = Vector3::from(n);
+            if v.iter().any(|x| !x.is_finite()) || v.norm() <= 1e-9 {
+                return Err(("target.normal", "must be a non-zero finite vector".into()));
+            }
+            Some(v)
+        }
+        None => None,
+    };
+    if let Some(r) = tr.contact_rpy_deg
+        && r.iter().any(|x| !x.is_finite())
+    {
+        return Err(("trajectory.contact_rpy_deg", format!("{r:?} is not finite")));
+    }
+    match (normal, tr.contact_rpy_deg, tr.contact_roll_deg) {
+        (None, None, _) => Err((
+            "target.normal",
+            "give the contact normal, or the contact attitude (trajectory.contact_rpy_deg)".into(),
+        )),
+        (_, Some(_), Some(_)) => Err((
+            "trajectory.contact_roll_deg",
+            "give either the contact attitude or the roll about the normal, not both".into(),
+        )),
+        (Some(n), None, roll) => {
+            let roll = roll.unwrap_or(0.0);
+            if !roll.is_finite() {
+                return Err((
+                    "trajectory.contact_roll_deg",
+                    format!("{roll} is not finite"),
+                ));
+            }
+            let nw = target_attitude * n.normalize();
+            let mut y = Vector3::z().cross(&nw);
+            if y.norm() < 1e-9 {
+                // n along world z: the world x-axis made perpendicular to n gives y.
+                y = nw.cross(&Vector3::x());
+            }
+            let y = y.normalize();
+            let frame = Matrix3::from_columns(&[nw, y, nw.cross(&y)]);
+            let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), roll.to_radians());
+            Ok((n, frame * turn.matrix()))
+        }
+        (None, Some(r), None) => {
+            let att = *rpy_deg(&r).to_rotation_matrix().matrix();
+            let n = target_attitude.inverse() * Vector3::from(att.column(0));
+            Ok((n, att))
+        }
+        (Some(n), Some(r), None) => {
+            let att = *rpy_deg(&r).to_rotation_matrix().matrix();
+            let nw = target_attitude * n.normalize();
+            let x = Vector3::from(att.column(0));
+            let angle = x.dot(&nw).clamp(-1.0, 1.0).acos();
+            if angle > CONTACT_AXIS_TOLERANCE_RAD {
+                return Err((
+                    "trajectory.contact_rpy_deg",
+                    format!(
+                        "the attitude's x-axis {:?} is {angle:.3e} rad from the contact normal \
+                         {:?} (target.normal, in the world); they must agree within \
+                         {CONTACT_AXIS_TOLERANCE_RAD:e} rad, or give only one",
+                        x.as_slice(),
+                        nw.as_slice()
+                    ),
+                ));
+            }
+            let att = if angle > 1e-12 {
+                // Gram-Schmidt from the normal: x = n, y the attitude's y made perpendicular.
+                let y0 = Vector3::from(att.column(1));
+                let y = (y0 - nw * nw.dot(&y0)).normalize();
+                Matrix3::from_columns(&[nw, y, nw.cross(&y)])
+            } else {
+                att
+            };
+            Ok((n, att))
+        }
     }
 }
 

@@ -1,4 +1,4 @@
-//! `deorbit design`: size the impedance from the desired free-space response (DESIGN.md contract).
+//! `deorbit design`: size the impedance from the desired free-space response (`docs/outputs.md`).
 
 use deorbit::control::{DesignParams, ImpedanceDesign};
 use serde_json::json;

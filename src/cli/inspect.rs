@@ -1,4 +1,4 @@
-//! `deorbit inspect`: the DESIGN.md contract for outside tools.
+//! `deorbit inspect`: the JSON contract for outside tools (`docs/outputs.md`).
 
 use std::path::PathBuf;
 

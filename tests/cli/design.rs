@@ -1,4 +1,4 @@
-//! `deorbit design` against the DESIGN.md contract.
+//! `deorbit design` against its contract (`docs/outputs.md`).
 
 use serde_json::Value;
 

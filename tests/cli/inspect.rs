@@ -1,4 +1,4 @@
-//! `deorbit inspect` against the DESIGN.md contract.
+//! `deorbit inspect` against its contract (`docs/outputs.md`).
 
 use serde_json::Value;
 

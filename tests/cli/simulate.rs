@@ -37,7 +37,8 @@ fn default_run_writes_the_contract_outputs() {
     ] {
         assert!(v.get(key).is_some(), "summary lacks {key}");
     }
-    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["schema_version"], 2);
+    assert_eq!(v["trace_schema_version"], 1);
     assert_eq!(v["contact_lost"], false);
     assert_eq!(v["peak_joint_torques"].as_array().unwrap().len(), 3);
     assert_eq!(v["peak_base_force"].as_array().unwrap().len(), 3);

@@ -2,6 +2,8 @@
 //! trip simulates bit-identically.
 
 mod alloc;
+mod contact_geometry;
+mod docs;
 // The counting allocator is the one test-only use of unsafe code (a `GlobalAlloc`).
 #[allow(unsafe_code)]
 #[path = "../../crates/deorbit-dynamics/tests/support/counting_alloc.rs"]

@@ -1,4 +1,4 @@
-//! `cargo xtask sweep --campaign <name>`: robustness campaigns (issue 9). Each disturbance is
+//! `cargo xtask sweep --campaign <name>`: robustness campaigns. Each disturbance is
 //! applied to the paper's planar example (the full 130 s scenario) and to a set of random
 //! on-design cases of the property sweep; the contact-retention rate is reported per level.
 //!

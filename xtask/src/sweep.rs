@@ -1,5 +1,5 @@
-//! `cargo xtask sweep`: full planar multibody simulations over the design space (issue 6) and the
-//! robustness campaigns (issue 9), in parallel, sharded and mergeable.
+//! `cargo xtask sweep`: full planar multibody simulations over the design space and the
+//! robustness campaigns, in parallel, sharded and mergeable.
 //!
 //! ## The parameter space and why each bound is there
 //! - `zeta_f in (0, 1]`: the paper's claim is for critically damped or underdamped free-space

@@ -138,7 +138,7 @@ impl ImpedanceDesign {
     }
 
     /// The undershoot of eq. (57) at `v0 = v_d` and its time
-    /// `t_u = (2 pi - asin(zeta_c)) / omega_d` (DESIGN.md), or `None` if `zeta_c >= 1`.
+    /// `t_u = (2 pi - asin(zeta_c)) / omega_d` (`docs/paper-notes.md`), or `None` if `zeta_c >= 1`.
     pub fn undershoot(&self) -> Option<(f64, f64)> {
         let wd = self.damped_frequency()?;
         let t_u = (2.0 * PI - self.zeta_c.asin()) / wd;

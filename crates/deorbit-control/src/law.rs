@@ -10,7 +10,7 @@
 //! [`BlendDerivatives::WithForceRate`] adds the weight-rate terms from the measured force rate,
 //! `x_d_dot += w_c_dot (x_d,c - x_d,f)`, `x_d_ddot += 2 w_c_dot (x_d,c_dot - x_d,f_dot)` (the
 //! `w_c_ddot` term needs the force's second derivative and is left out). Because `x_d,f` is planned
-//! relative to the target (DESIGN.md), `x_d,c - x_d,f` stays of order `v_d (t - T)` and the two
+//! relative to the target (`docs/paper-notes.md`), `x_d,c - x_d,f` stays of order `v_d (t - T)` and the two
 //! choices differ little; the simulator's validation measures by how much.
 //!
 //! **Moving targets.** The contact frame {n} is fixed to the target (`R_n = R_t R_n,body`) and
@@ -49,7 +49,7 @@ use crate::{ControlError, ImpedanceDesign};
 /// Default blend parameters as a fraction of the steady contact force ([`BlendParams::for_design`]).
 pub const BLEND_FRACTION: f64 = 1e-6;
 
-/// The blend parameters of (44)-(45). DESIGN.md: `a1 = 1 / a2` so the trajectory weights sum to
+/// The blend parameters of (44)-(45). `docs/paper-notes.md`: `a1 = 1 / a2` so the trajectory weights sum to
 /// one exactly.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BlendParams {
@@ -61,7 +61,7 @@ pub struct BlendParams {
 
 impl BlendParams {
     /// Both parameters at [`BLEND_FRACTION`] of the steady contact force
-    /// `F_ss = F_d k_e / (k_d + k_e)`: small against the force that holds contact (DESIGN.md).
+    /// `F_ss = F_d k_e / (k_d + k_e)`: small against the force that holds contact (`docs/paper-notes.md`).
     ///
     /// In contact the leftover weight `w_f = a2 / (|F| + a2)` multiplies `x_d,f - x_d,c`, which
     /// grows as `v_d (t - T)` while `x_d,f` keeps advancing, so the contact error drifts from (46)
@@ -160,7 +160,7 @@ pub struct ControllerConfig {
     /// Natural length `l0` of the wrist spring (m), known to the controller.
     pub natural_length: f64,
     /// The task's fixed reference attitude (world): the contact frame {n} expected at contact.
-    /// The task attitude is measured relative to it (DESIGN.md), and its x-axis is the normal
+    /// The task attitude is measured relative to it (`docs/conventions.md`), and its x-axis is the normal
     /// at contact for a target that does not rotate.
     pub contact_frame: Matrix3<f64>,
     /// The contact frame {n} in the target's body axes: at target attitude `R_t` the frame is

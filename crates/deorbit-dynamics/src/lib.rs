@@ -1,6 +1,6 @@
 //! # deorbit-dynamics
 //!
-//! The chaser's equations of motion, eq. (3) in the H-tilde form of DESIGN.md:
+//! The chaser's equations of motion, eq. (3) in the H-tilde form of `docs/conventions.md`:
 //! `H(q) u_dot + c(q, u) = Q`, for fixed, planar and free roots. It owns the world-frame
 //! composite-rigid-body algorithm (H), recursive Newton-Euler (c and inverse dynamics), the faer
 //! Cholesky factor of H and the solves built on it (forward dynamics, eq. 16; the operational-space

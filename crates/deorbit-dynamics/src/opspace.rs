@@ -1,5 +1,5 @@
 //! The operational-space matrix `W = J_r H^-1 J_v^T` (eq. 20) and its inverse applied through the
-//! Cholesky factor of the symmetric `Lambda^-1 = J_v H^-1 J_v^T` (DESIGN.md: in 3-D W itself is not
+//! Cholesky factor of the symmetric `Lambda^-1 = J_v H^-1 J_v^T` (`docs/conventions.md`: in 3-D W itself is not
 //! symmetric, `W = T_E^-1 Lambda^-1`, so `W^-1 y = Lambda (T_E y)`). No explicit inverse is formed.
 
 use deorbit_kinematics::euler::euler_rate_matrix;

@@ -1,4 +1,4 @@
-//! The chaser's equations of motion in the H-tilde form (eq. 3, DESIGN.md):
+//! The chaser's equations of motion in the H-tilde form (eq. 3, `docs/conventions.md`):
 //! `H(q) u_dot + c(q, u) = Q`, by world-frame CRBA and RNEA, with the Cholesky factor of H from
 //! faer. Everything after [`DynamicsWorkspace::new`] is allocation-free.
 

@@ -30,7 +30,7 @@ impl SpacecraftBase {
         }
     }
 
-    /// The benchmark bus of DESIGN.md: 500 kg, inertia diag(187.5, 187.5, 187.5) kg m^2, CoM at
+    /// The project's benchmark bus: 500 kg, inertia diag(187.5, 187.5, 187.5) kg m^2, CoM at
     /// its origin.
     pub fn benchmark() -> Self {
         Self::new(
@@ -99,7 +99,7 @@ fn arm_root_link(arm: &ChaserBuilder) -> Result<String, KinematicsError> {
 /// Name of the end-effector link of the Table I chaser.
 pub const TABLE1_EE_LINK: &str = "end_effector";
 
-/// The paper's Table I planar chaser (DESIGN.md's reading of the table): a 400 kg base
+/// The paper's Table I planar chaser (read as `docs/paper-notes.md` says): a 400 kg base
 /// (I = 200 kg m^2) and three links of 50 kg turning about z. `l_i` is joint i to the CoM of link i,
 /// `r_i` the CoM to joint i+1; `r0 = 1.0 m` puts joint 1 on the base's +x axis. Links 1-2 are 2.0 m
 /// (I = 16.67 kg m^2), link 3 is 1.0 m (I = 4.17 kg m^2). Each link frame sits at its joint with x

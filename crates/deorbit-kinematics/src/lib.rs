@@ -10,7 +10,7 @@
 //! It depends on no other deorbit crate. It never integrates dynamics, never reads any file but
 //! the URDF it is asked to, and nothing after [`KinematicsWorkspace::new`] allocates.
 //!
-//! Conventions (DESIGN.md): SI units; one world frame; the base reference point is the base CoM
+//! Conventions (`docs/conventions.md`): SI units; one world frame; the base reference point is the base CoM
 //! r_C0; `q = [r_C0, quat wxyz, joints]` (free), `[x, y, theta, joints]` (planar), `[joints]`
 //! (fixed); `u = [r_C0_dot, omega_0 (world), q_dot]`; joints in depth-first order of the URDF tree
 //! with children in document order; fixed joints merged into their parent body.

@@ -8,7 +8,7 @@ use nalgebra::{Isometry3, SymmetricEigen, Translation3, UnitQuaternion, Vector3}
 use crate::KinematicsError;
 use crate::spatial::RigidInertia;
 
-/// How the base is attached to the world (DESIGN.md, "State of the chaser").
+/// How the base is attached to the world (`docs/conventions.md`, "State of the chaser").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum RootJoint {
     /// The base is fixed in the world: `q = [joints]`.
@@ -168,7 +168,7 @@ pub struct Frame {
 }
 
 /// An end-effector: a body-fixed frame given by a link and a fixed offset pose (a tool frame). Its
-/// x-axis is the contact normal `n` at contact (DESIGN.md, "Contact frame").
+/// x-axis is the contact normal `n` at contact (`docs/conventions.md`, "Contact frame").
 #[derive(Clone, Debug, PartialEq)]
 pub struct EndEffector {
     /// The link it is attached to.

@@ -3,7 +3,7 @@
 //! `J_s` (eq. 8) and `J_q` (eq. 11).
 //!
 //! The end-effector attitude `delta_E` is measured relative to a reference rotation `R_ref` (the
-//! contact frame's orientation at contact, DESIGN.md): `R_E = R_ref R(delta_E)`. With
+//! contact frame's orientation at contact, `docs/conventions.md`): `R_E = R_ref R(delta_E)`. With
 //! `T_E = diag(I, R_ref E(delta_E))`, `J_r = T_E^-1 J_v` and
 //! `J_r_dot z_dot = T_E^-1 (J_dot_u - [0; R_ref E_dot delta_E_dot])`. In the planar task space
 //! `x = (x, y, theta - theta_ref)` and `J_r` is `J_v` restricted to rows (x, y, omega_z).
@@ -178,7 +178,7 @@ pub enum Form {
     Euler,
 }
 
-/// `J_s` of eq. (8): maps the generalized displacement (all of `z`, DESIGN.md) to the base's
+/// `J_s` of eq. (8): maps the generalized displacement (all of `z`, `docs/paper-notes.md`) to the base's
 /// `[delta r_C0; a delta theta_0]`; `base_dofs x nv`. In the velocity form it is `[I 0]`.
 pub fn base_jacobian(
     model: &ChaserModel,

@@ -9,7 +9,7 @@ use crate::spatial::RigidInertia;
 use crate::{ChaserModel, KinematicsError, RootJoint};
 
 /// Parses URDF text into a link/joint description. Geometry, `<transmission>`, `<gazebo>` and
-/// `<mimic>` are ignored (DESIGN.md); every movable joint is an independent degree of freedom.
+/// `<mimic>` are ignored (`docs/conventions.md`); every movable joint is an independent degree of freedom.
 pub fn builder_from_urdf_str(text: &str) -> Result<ChaserBuilder, KinematicsError> {
     let robot = urdf_rs::read_from_string(text).map_err(|e| KinematicsError::UrdfParse {
         message: e.to_string(),

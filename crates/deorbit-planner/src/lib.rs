@@ -11,7 +11,7 @@
 //! composing the plan with the target's motion, position and attitude (done by the controller,
 //! which differentiates the composition with the target's measured velocities and its model's
 //! accelerations). For `t >= T` the reference keeps advancing along
-//! `n` at the impact velocity until contact is made (DESIGN.md), and holds the other components.
+//! `n` at the impact velocity until contact is made (`docs/paper-notes.md`), and holds the other components.
 //!
 //! Each component is written directly as a polynomial `p(t)`; the paper's arc-length form follows as
 //! `s(t) = (p(t) - p(0)) / (p(T) - p(0))` ([`ComponentPlan::arc_length`]).

@@ -155,11 +155,14 @@ fn plan_start(scenario: &Scenario) -> Result<(Vec<f64>, Vec<f64>), SimError> {
     let rn = scenario.contact_attitude;
     let normal_world = scenario.target_state.attitude * scenario.normal_body.normalize();
     if (rn.column(0) - normal_world).norm() > 1e-6 {
-        return Err(SimError::Scenario(format!(
-            "the contact attitude's x-axis {:?} is not the contact normal {:?}",
-            rn.column(0).as_slice(),
-            normal_world.as_slice()
-        )));
+        return Err(SimError::invalid(
+            "trajectory.contact_rpy_deg",
+            format!(
+                "the contact attitude's x-axis {:?} is not the contact normal {:?} (target.normal)",
+                rn.column(0).as_slice(),
+                normal_world.as_slice()
+            ),
+        ));
     }
     // The plan is relative to the target's contact frame, which turns with the target: start
     // pose and velocity of the end-effector relative to that frame at t = 0.

@@ -42,23 +42,30 @@ pub use observers::{
 };
 pub use plant::{ContactState, Plant, PlantState, TangentLayout};
 pub use run::{
-    DEFAULT_MAX_STEPS_CEILING, DEFAULT_MAX_STEPS_FLOOR, DEFAULT_MAX_TRACE_ROWS, RunBudget,
-    RunResult, Summary, simulate, validate,
+    DEFAULT_MAX_STEPS_CEILING, DEFAULT_MAX_STEPS_FLOOR, DEFAULT_MAX_TRACE_ROWS, MAX_DELAY_PERIODS,
+    RunBudget, RunResult, Summary, simulate, validate,
 };
 pub use scenario::{
     ControllerOptions, ErrorScales, NoiseOptions, RunLimits, Scenario, SteadyStateOptions,
     TraceOptions, TrajectoryOptions, paper_initial_configuration,
 };
 pub use simulation::{RunUntil, Simulation, Step, StepInfo};
-pub use trace::{Column, Trace, TraceSchema, TraceSink, TraceSinkError, trace_columns};
+pub use trace::{
+    Column, TRACE_SCHEMA_VERSION, Trace, TraceSchema, TraceSink, TraceSinkError, trace_columns,
+};
 
 /// Errors of a simulation run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
-    /// The scenario is inconsistent.
-    #[error("scenario: {0}")]
-    Scenario(String),
+    /// A scenario value is invalid: `key` is its path in the scenario file (`controller.period`).
+    #[error("{key}: {message}")]
+    Invalid {
+        /// The scenario key (table.key).
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A kinematics error.
     #[error(transparent)]
     Kinematics(#[from] deorbit_kinematics::KinematicsError),
@@ -141,6 +148,14 @@ pub enum SimError {
 }
 
 impl SimError {
+    /// An invalid scenario value at `key`.
+    pub fn invalid(key: &str, message: String) -> SimError {
+        SimError::Invalid {
+            key: key.to_string(),
+            message,
+        }
+    }
+
     /// `e` as a failure at time `t`: errors that carry their time already are kept as they are.
     pub fn at(t: f64, e: impl Into<SimError>) -> SimError {
         match e.into() {

@@ -336,55 +336,97 @@ fn total_momentum(plant: &mut Plant, state: &PlantState) -> [f64; 6] {
 
 /// Checks a scenario's numbers before running it.
 pub fn validate(s: &Scenario) -> Result<(), SimError> {
-    let bad = |what: &str, v: f64| SimError::Scenario(format!("{what} = {v} is invalid"));
-    if !(s.duration.is_finite() && s.duration > 0.0) {
-        return Err(bad("duration", s.duration));
-    }
+    let positive = |key: &'static str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(SimError::invalid(
+                key,
+                format!("{v} is invalid: it must be finite and positive"),
+            ))
+        }
+    };
+    positive("simulation.duration", s.duration)?;
     for (key, v) in s.integrator.settings() {
         if !(v.is_finite() && v > 0.0) {
-            return Err(SimError::Scenario(format!(
-                "simulation.{key} = {v} is invalid: it must be finite and positive"
-            )));
+            return Err(SimError::Invalid {
+                key: format!("simulation.{key}"),
+                message: format!("{v} is invalid: it must be finite and positive"),
+            });
         }
     }
-    if let Some(p) = s.controller.period
-        && !(p.is_finite() && p > 0.0)
-    {
-        return Err(bad("control period", p));
+    let c = &s.controller;
+    if let Some(p) = c.period {
+        positive("controller.period", p)?;
     }
-    if s.controller.period.is_none() && (s.controller.delay_periods > 0 || s.controller.noise.any())
-    {
-        return Err(SimError::Scenario(
-            "measurement delay and noise need a control period".into(),
+    if c.period.is_none() && c.delay_periods > 0 {
+        return Err(SimError::invalid(
+            "controller.delay_periods",
+            "a measurement delay needs a control period (controller.period)".into(),
         ));
     }
-    if let Some(dt) = s.trace.interval
-        && !(dt.is_finite() && dt > 0.0)
-    {
-        return Err(bad("trace interval", dt));
+    if c.period.is_none() && c.noise.any() {
+        return Err(SimError::invalid(
+            "controller.noise",
+            "measurement noise needs a control period (controller.period)".into(),
+        ));
     }
-    s.contact.validate()?;
-    s.target.validate()?;
+    if c.delay_periods > MAX_DELAY_PERIODS {
+        return Err(SimError::invalid(
+            "controller.delay_periods",
+            format!(
+                "{} is more than {MAX_DELAY_PERIODS} (the delay line holds one sample per period)",
+                c.delay_periods
+            ),
+        ));
+    }
+    if let Some(dt) = s.trace.interval {
+        positive("simulation.trace_interval", dt)?;
+    }
+    s.contact
+        .validate()
+        .map_err(|e| SimError::invalid("contact", e.to_string()))?;
+    s.target
+        .validate()
+        .map_err(|e| SimError::invalid("target", e.to_string()))?;
     if s.space == TaskSpace::Planar && s.chaser.root() != RootJoint::Planar {
-        return Err(SimError::Scenario(
+        return Err(SimError::invalid(
+            "chaser.root",
             "a planar task space needs a planar root".into(),
         ));
     }
     if s.space == TaskSpace::Planar {
-        // The planar task sees the x-y plane only: the target must stay in it.
-        let t = &s.target_state;
-        let n = t.attitude * s.normal_body;
-        for (what, v) in [
-            ("target velocity z", t.velocity.z),
-            ("target angular velocity x", t.angular_velocity.x),
-            ("target angular velocity y", t.angular_velocity.y),
-            ("contact normal z (world)", n.z),
-        ] {
-            if v.abs() > 1e-12 {
-                return Err(SimError::Scenario(format!(
-                    "{what} = {v:e}: a planar scenario keeps the target in the x-y plane"
-                )));
-            }
+        validate_planar_target(s)?;
+    }
+    Ok(())
+}
+
+/// The longest measurement delay, in control periods (the delay line holds one sample each).
+pub const MAX_DELAY_PERIODS: usize = 100_000;
+
+/// The planar task sees the x-y plane only: the target must stay in it.
+fn validate_planar_target(s: &Scenario) -> Result<(), SimError> {
+    let t = &s.target_state;
+    let n = t.attitude * s.normal_body;
+    for (key, what, v) in [
+        ("target.velocity", "z component", t.velocity.z),
+        (
+            "target.angular_velocity",
+            "x component",
+            t.angular_velocity.x,
+        ),
+        (
+            "target.angular_velocity",
+            "y component",
+            t.angular_velocity.y,
+        ),
+        ("target.normal", "z component in the world", n.z),
+    ] {
+        if v.abs() > 1e-12 {
+            return Err(SimError::invalid(
+                key,
+                format!("{what} = {v:e}: a planar scenario keeps the target in the x-y plane"),
+            ));
         }
     }
     Ok(())

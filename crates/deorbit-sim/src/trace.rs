@@ -2,6 +2,10 @@
 //! receives rows as a run goes, and the in-memory recorder [`Trace`]. The root package's streaming
 //! CSV writer implements the same trait.
 
+/// The version of the trace columns (`TraceSchema`), recorded in `summary.json` as
+/// `trace_schema_version`; it changes when a column is added, removed or changes meaning.
+pub const TRACE_SCHEMA_VERSION: u32 = 1;
+
 /// One trace column: name and unit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Column {

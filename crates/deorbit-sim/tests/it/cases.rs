@@ -5,7 +5,7 @@ use deorbit_control::DesignParams;
 use deorbit_sim::{PlanarCase, simulate};
 use proptest::prelude::*;
 
-/// The parameter space of issue 6 (bounds explained in the sweep docs).
+/// The sweeps' parameter space (bounds explained in `xtask/src/sweep.rs`).
 pub fn case_strategy() -> impl Strategy<Value = PlanarCase> {
     (
         (

@@ -126,7 +126,7 @@ fn a_method_defined_outside_the_engine_runs_the_paper_example() {
     // A bad setting is refused by name.
     s.integrator = IntegratorKind::Custom(Arc::new(HeunMethod { dt: -1.0 }));
     match simulate(&s, |_| {}) {
-        Err(SimError::Scenario(m)) => assert!(m.contains("simulation.dt"), "{m}"),
+        Err(SimError::Invalid { key, .. }) => assert_eq!(key, "simulation.dt"),
         other => panic!("{other:?}"),
     }
 }

@@ -192,13 +192,33 @@ fn rk4_agrees_with_dormand_prince() {
 }
 
 #[test]
-fn bad_scenarios_are_typed_errors() {
+fn bad_scenarios_are_typed_errors_naming_the_key() {
+    let key_of = |s: &Scenario| match simulate(s, |_| {}) {
+        Err(SimError::Invalid { key, message }) => {
+            println!("{key}: {message}");
+            key
+        }
+        other => panic!(
+            "expected an invalid key, got {:?}",
+            other.map(|r| r.summary.end_time)
+        ),
+    };
     let mut s = paper();
     s.duration = -1.0;
-    assert!(matches!(simulate(&s, |_| {}), Err(SimError::Scenario(_))));
+    assert_eq!(key_of(&s), "simulation.duration");
     let mut s = paper();
     s.controller.delay_periods = 2;
-    assert!(matches!(simulate(&s, |_| {}), Err(SimError::Scenario(_))));
+    assert_eq!(key_of(&s), "controller.delay_periods");
+    let mut s = paper();
+    s.controller.period = Some(-1.0);
+    assert_eq!(key_of(&s), "controller.period");
+    let mut s = paper();
+    s.controller.period = Some(1e-3);
+    s.controller.delay_periods = usize::MAX;
+    assert_eq!(key_of(&s), "controller.delay_periods");
+    let mut s = paper();
+    s.integrator = IntegratorKind::Rk4 { dt: f64::NAN };
+    assert_eq!(key_of(&s), "simulation.dt");
     let mut s = paper();
     s.design.k_e = 0.0;
     assert!(matches!(simulate(&s, |_| {}), Err(SimError::Control(_))));
@@ -207,20 +227,14 @@ fn bad_scenarios_are_typed_errors() {
     assert!(matches!(simulate(&s, |_| {}), Err(SimError::Kinematics(_))));
     let mut s = paper();
     s.contact_attitude = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.0, -1.0, 1.0));
-    assert!(matches!(simulate(&s, |_| {}), Err(SimError::Scenario(_))));
+    assert_eq!(key_of(&s), "trajectory.contact_rpy_deg");
     // A planar scenario keeps the target in the plane.
     let mut s = paper();
     s.target_state.angular_velocity.x = 1e-3;
-    match simulate(&s, |_| {}) {
-        Err(SimError::Scenario(m)) => assert!(m.contains("angular velocity x"), "{m}"),
-        other => panic!(
-            "expected a scenario error, got {:?}",
-            other.map(|r| r.summary.end_time)
-        ),
-    }
+    assert_eq!(key_of(&s), "target.angular_velocity");
     let mut s = paper();
     s.target_state.velocity.z = 1e-3;
-    assert!(matches!(simulate(&s, |_| {}), Err(SimError::Scenario(_))));
+    assert_eq!(key_of(&s), "target.velocity");
 }
 
 #[test]

@@ -1,0 +1,149 @@
+//! The contract documents cannot drift from the code: every `summary.json` key, every trace
+//! column and every scenario key has its entry in `docs/`.
+
+use std::path::Path;
+
+use deorbit::output::summary_json;
+use deorbit::sim::{TraceSchema, simulate};
+
+fn doc(name: &str) -> String {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("docs")
+        .join(name);
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn documented(text: &str, key: &str) -> bool {
+    text.contains(&format!("`{key}`"))
+}
+
+#[test]
+fn every_summary_key_is_documented() {
+    let mut s = deorbit::scenario::paper_planar().unwrap();
+    s.trace.interval = None;
+    s.duration = 101.0;
+    let v = summary_json(&simulate(&s, |_| {}).unwrap().summary);
+    let text = doc("outputs.md");
+    let missing: Vec<&String> = v
+        .as_object()
+        .unwrap()
+        .keys()
+        .filter(|k| !documented(&text, k))
+        .collect();
+    assert!(missing.is_empty(), "docs/outputs.md lacks {missing:?}");
+}
+
+#[test]
+fn every_trace_column_is_documented_with_its_unit() {
+    let text = doc("outputs.md");
+    for c in TraceSchema::documented() {
+        let row = text
+            .lines()
+            .find(|l| l.starts_with(&format!("| `{}` |", c.name)))
+            .unwrap_or_else(|| panic!("docs/outputs.md has no row for trace column {}", c.name));
+        assert!(
+            row.contains(c.unit),
+            "{}: unit {} not in '{row}'",
+            c.name,
+            c.unit
+        );
+    }
+}
+
+/// `table.key` paths of a TOML document (arrays are leaves).
+fn key_paths(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
+    if let toml::Value::Table(t) = v {
+        for (k, x) in t {
+            let p = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            if x.is_table() {
+                key_paths(&p, x, out);
+            } else {
+                out.push(p);
+            }
+        }
+    }
+}
+
+/// Every key the examples use, and the optional ones they do not, is a documented key path.
+#[test]
+fn every_scenario_key_is_documented() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = doc("scenario.md");
+    let mut paths = Vec::new();
+    for e in std::fs::read_dir(root.join("examples")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let v: toml::Value = toml::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+            key_paths("", &v, &mut paths);
+        }
+    }
+    // The keys no example uses; the parser accepts each (unknown keys are errors).
+    let extra = r#"
+name = "every key"
+[chaser]
+root = "free"
+ee_link = "tool0"
+[chaser.base]
+mass = 500.0
+com = [0.0, 0.0, 0.0]
+inertia = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+[chaser.arm]
+urdf = "../models/example-robot-data/ur5.urdf"
+mount = { xyz = [0.0, 0.0, 0.0], rpy_deg = [0.0, 0.0, 0.0] }
+[chaser.initial]
+q = [0.0]
+u = [0.0]
+[target]
+mass = 1.0
+inertia_diag = [1.0, 1.0, 1.0]
+position = [1.0, 0.0, 0.0]
+attitude = "pd"
+attitude_kp = 1.0
+attitude_kd = 1.0
+[contact]
+l0 = 0.1
+k_e = 1.0
+hunt_crossley = 0.0
+[design]
+zeta_f = 1.0
+omega_nf = 1.0
+k_d = 1.0
+f_d = 1.0
+a = 1e-6
+a2 = 1e-6
+blend_derivatives = "frozen"
+[trajectory]
+duration = 1.0
+order = "cubic"
+impact_velocity = 1e-6
+contact_roll_deg = 0.0
+[controller]
+target_mass_estimate = 1.0
+target_inertia_scale = 1.0
+target_attitude_model = "free"
+mass_scale = 1.0
+inertia_scale = 1.0
+joint_torque_limit = 1.0
+base_force_limit = 1.0
+base_torque_limit = 1.0
+noise = { force = 0.0, attitude = 0.0, angular_velocity = 0.0 }
+force_deadband = 0.0
+posture = { joint_reference = [0.0], joint_stiffness = 1.0, joint_damping = 1.0, base_velocity_damping = 1.0, base_angular_damping = 1.0 }
+[simulation]
+duration = 1.0
+integrator = "rk4"
+dt = 1e-3
+max_steps = 1000000
+max_trace_rows = 1000000
+"#;
+    deorbit::scenario::ScenarioFile::parse(extra, "every key").unwrap();
+    key_paths("", &toml::from_str(extra).unwrap(), &mut paths);
+    paths.sort();
+    paths.dedup();
+    let missing: Vec<&String> = paths.iter().filter(|p| !documented(&text, p)).collect();
+    assert!(missing.is_empty(), "docs/scenario.md lacks {missing:?}");
+}
