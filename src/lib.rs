@@ -13,6 +13,8 @@ pub use deorbit_kinematics as kinematics;
 pub use deorbit_planner as planner;
 pub use deorbit_sim as sim;
 
+pub mod files;
 pub mod output;
 pub mod plot;
 pub mod scenario;
+pub mod tracefile;

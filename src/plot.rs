@@ -10,7 +10,7 @@ use deorbit_sim::Trace;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::output::{OutputError, temp_path};
+use crate::files::{OutputError, temp_path};
 
 static FONT: Once = Once::new();
 
@@ -330,7 +330,7 @@ pub fn plot_run_file(
             let mut end = 0.0f64;
             let mut onset = None;
             let mut ic = None;
-            crate::output::stream_trace_csv(path, |cols, row| {
+            crate::tracefile::stream_trace_csv(path, |cols, row| {
                 let j = *ic.get_or_insert_with(|| cols.iter().position(|c| c == "in_contact"));
                 end = end.max(row[0]);
                 if onset.is_none() && j.is_some_and(|j| row[j] > 0.5) {
@@ -343,7 +343,7 @@ pub fn plot_run_file(
     let ((c0, c1), (a0, a1)) = windows(onset, end);
     let mut decimators: Option<(Decimator, Decimator)> = None;
     let mut columns = Vec::new();
-    crate::output::stream_trace_csv(path, |cols, row| {
+    crate::tracefile::stream_trace_csv(path, |cols, row| {
         let (c, a) = decimators.get_or_insert_with(|| {
             columns = cols.to_vec();
             (

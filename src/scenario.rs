@@ -452,29 +452,42 @@ impl ScenarioFile {
         let c = &self.chaser;
         let root: RootJoint = c.root.parse().map_err(|m| invalid("chaser.root", m))?;
         let model = match (&c.model, &c.urdf, &c.base, &c.arm) {
-            (Some(name), None, None, None) => match name.as_str() {
-                "planar_table1" => catalog::planar_table1_model(root),
-                "ur5_on_base" => catalog::ur5_on_base(root),
-                "kinova_on_base" => catalog::kinova_on_base(root),
-                other => return Err(invalid("chaser.model", format!("unknown built-in model '{other}' (planar_table1, ur5_on_base, kinova_on_base)"))),
+            (Some(name), None, None, None) => {
+                builtin_model(name, root).map_err(|m| invalid("chaser.model", m))?
             }
-            .map_err(|e| invalid("chaser.model", e.to_string()))?,
             (None, Some(urdf), None, None) => {
                 let p = base_dir.join(urdf);
-                ChaserModel::from_urdf_file(&p, root).map_err(|e| invalid("chaser.urdf", e.to_string()))?
+                ChaserModel::from_urdf_file(&p, root)
+                    .map_err(|e| invalid("chaser.urdf", e.to_string()))?
             }
             (None, None, Some(b), Some(arm)) => {
                 let inertia = match (b.inertia_diag, b.inertia) {
                     (Some(d), None) => Matrix3::from_diagonal(&Vector3::from(d)),
                     (None, Some(m)) => Matrix3::from_fn(|r, k| m[r][k]),
-                    _ => return Err(invalid("chaser.base", "give exactly one of inertia_diag, inertia".into())),
+                    _ => {
+                        return Err(invalid(
+                            "chaser.base",
+                            "give exactly one of inertia_diag, inertia".into(),
+                        ));
+                    }
                 };
                 let base = SpacecraftBase::new(b.mass, Vector3::from(b.com), inertia);
-                let arm_builder = builder_from_urdf_file(base_dir.join(&arm.urdf)).map_err(|e| invalid("chaser.arm.urdf", e.to_string()))?;
-                let builder: ChaserBuilder = base.builder().mount_arm(&base.name, arm_builder, arm.mount.isometry()).map_err(|e| invalid("chaser.arm", e.to_string()))?;
-                builder.build(root).map_err(|e| invalid("chaser", e.to_string()))?
+                let arm_builder = builder_from_urdf_file(base_dir.join(&arm.urdf))
+                    .map_err(|e| invalid("chaser.arm.urdf", e.to_string()))?;
+                let builder: ChaserBuilder = base
+                    .builder()
+                    .mount_arm(&base.name, arm_builder, arm.mount.isometry())
+                    .map_err(|e| invalid("chaser.arm", e.to_string()))?;
+                builder
+                    .build(root)
+                    .map_err(|e| invalid("chaser", e.to_string()))?
             }
-            _ => return Err(invalid("chaser", "give exactly one of: model, urdf, or base + arm".into())),
+            _ => {
+                return Err(invalid(
+                    "chaser",
+                    "give exactly one of: model, urdf, or base + arm".into(),
+                ));
+            }
         };
         let ee = model
             .end_effector(&c.ee_link, c.ee_offset.isometry())
@@ -777,6 +790,25 @@ impl ScenarioFile {
         deorbit_sim::controller_for(&scenario).map_err(sim_error)?;
         Ok(scenario)
     }
+}
+
+/// The built-in chasers, by name.
+pub const BUILTIN_MODELS: [&str; 3] = ["planar_table1", "ur5_on_base", "kinova_on_base"];
+
+/// The built-in chaser `name` with root joint `root` (an unknown name lists the known ones).
+pub fn builtin_model(name: &str, root: RootJoint) -> Result<ChaserModel, String> {
+    match name {
+        "planar_table1" => catalog::planar_table1_model(root),
+        "ur5_on_base" => catalog::ur5_on_base(root),
+        "kinova_on_base" => catalog::kinova_on_base(root),
+        other => {
+            return Err(format!(
+                "unknown built-in model '{other}' (one of {})",
+                BUILTIN_MODELS.join(", ")
+            ));
+        }
+    }
+    .map_err(|e| e.to_string())
 }
 
 /// A value error: the key and what is wrong.

@@ -2,9 +2,11 @@
 
 use clap::{Parser, Subcommand};
 
+mod check;
 mod design;
 mod inspect;
 mod plan;
+mod plot;
 mod simulate;
 
 /// Contact-based de-orbiting of satellites by a free-floating space robot.
@@ -19,7 +21,7 @@ struct Cli {
 enum Command {
     /// Print a chaser model's summary, or its kinematics and dynamics at a state, as JSON.
     #[command(
-        after_help = "Examples:\n  deorbit inspect --urdf models/planar_table1.urdf --root planar --ee end_effector\n  deorbit inspect --urdf models/planar_table1.urdf --root planar --ee end_effector --state state.json\n\nSTATE.json holds {\"q\": [...], \"u\": [...], \"tau\": [...] (optional), \"base_wrench\": [...] (optional)}."
+        after_help = "Examples:\n  deorbit inspect --urdf models/planar_table1.urdf --root planar --ee end_effector\n  deorbit inspect --model ur5_on_base --root free\n  deorbit inspect --scenario examples/ur5_spatial.toml --state state.json\n  deorbit inspect --urdf models/planar_table1.urdf --root planar --ee end_effector --state state.json\n\nSTATE.json holds {\"q\": [...], \"u\": [...], \"tau\": [...] (optional), \"base_wrench\": [...] (optional)}."
     )]
     Inspect(inspect::InspectArgs),
     /// Design the impedance gains from a desired free-space response; print the contact-phase figures.
@@ -39,10 +41,10 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Re-draw the plots of a run from its traces.csv.
     #[command(after_help = "Example:\n  deorbit plot out/traces.csv --out out/replot")]
-    Plot(plan::PlotArgs),
+    Plot(plot::PlotArgs),
     /// Validate a scenario file without running it.
     #[command(after_help = "Example:\n  deorbit check examples/paper_planar.toml")]
-    Check(plan::CheckArgs),
+    Check(check::CheckArgs),
 }
 
 /// Parses the command line and runs the verb.
@@ -53,7 +55,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Design(args) => design::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Plan(args) => plan::plan(&args),
-        Command::Plot(args) => plan::plot(&args),
-        Command::Check(args) => plan::check(&args),
+        Command::Plot(args) => plot::run(&args),
+        Command::Check(args) => check::run(&args),
     }
 }

@@ -1,11 +1,11 @@
-//! `deorbit plan`, `deorbit plot` and `deorbit check`: the approach trajectory, re-drawing plots
-//! from a trace file, and validating a scenario without running it.
+//! `deorbit plan`: the approach trajectory's coefficients and profile (eq. 28), `plan.csv` and a
+//! plot.
 
 use std::path::PathBuf;
 
 use deorbit::kinematics::TaskSpace;
-use deorbit::output::{ensure_dir, read_trace_csv, write_atomic};
-use deorbit::plot::{plot_plan, plot_run};
+use deorbit::output::{ensure_dir, write_atomic};
+use deorbit::plot::plot_plan;
 
 fn load(path: &Option<PathBuf>) -> anyhow::Result<deorbit::sim::Scenario> {
     Ok(match path {
@@ -90,68 +90,6 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
         "wrote plan.csv and {} plot files to {}",
         files.len(),
         args.out.display()
-    );
-    Ok(())
-}
-
-/// Arguments of `deorbit plot`.
-#[derive(clap::Args)]
-pub struct PlotArgs {
-    /// A traces.csv written by `deorbit simulate`.
-    traces: PathBuf,
-    /// Output folder (default: the trace's folder).
-    #[arg(long)]
-    out: Option<PathBuf>,
-}
-
-/// Runs `plot`.
-pub fn plot(args: &PlotArgs) -> anyhow::Result<()> {
-    let trace = read_trace_csv(&args.traces)?;
-    if trace.rows() == 0 {
-        anyhow::bail!("{}: the trace has no rows", args.traces.display());
-    }
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| args.traces.parent().map(PathBuf::from).unwrap_or_default());
-    let dir = if dir.as_os_str().is_empty() {
-        PathBuf::from(".")
-    } else {
-        dir
-    };
-    ensure_dir(&dir)?;
-    let files = plot_run(&dir, &trace, None)?;
-    println!(
-        "drew {} plot files from {} rows into {}",
-        files.len(),
-        trace.rows(),
-        dir.display()
-    );
-    Ok(())
-}
-
-/// Arguments of `deorbit check`.
-#[derive(clap::Args)]
-pub struct CheckArgs {
-    /// Scenario file (TOML).
-    scenario: PathBuf,
-}
-
-/// Runs `check`.
-pub fn check(args: &CheckArgs) -> anyhow::Result<()> {
-    let s = deorbit::scenario::load(&args.scenario)?;
-    let d = deorbit::control::ImpedanceDesign::new(s.design)?;
-    println!(
-        "ok: {} ({}): {} root, {} joints, nv = {}, target {} kg; v_d = {:.4e} m/s, T = {} s, run to {} s",
-        args.scenario.display(),
-        s.name,
-        s.chaser.root().name(),
-        s.chaser.num_joints(),
-        s.chaser.nv(),
-        s.target.mass,
-        d.v_d,
-        s.trajectory.duration,
-        s.duration
     );
     Ok(())
 }

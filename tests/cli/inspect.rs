@@ -171,3 +171,57 @@ fn error_paths_print_one_line_and_fail() {
         "tau has 1 entries",
     );
 }
+
+#[test]
+fn built_in_and_scenario_chasers_can_be_inspected() {
+    // A built-in model agrees with the same chaser loaded from its URDF.
+    let builtin: Value = serde_json::from_slice(
+        &deorbit_ok(&["inspect", "--model", "planar_table1", "--root", "planar"]).stdout,
+    )
+    .unwrap();
+    let urdf: Value = serde_json::from_slice(
+        &deorbit_ok(&["inspect", "--urdf", TABLE1, "--root", "planar"]).stdout,
+    )
+    .unwrap();
+    assert_eq!(builtin["total_mass"], urdf["total_mass"]);
+    assert_eq!(builtin["nv"], urdf["nv"]);
+    // A scenario's composed chaser (a UR5 mounted on a spacecraft base): 12 velocities, and its
+    // end-effector frame (with the tool offset) at a state.
+    let v: Value = serde_json::from_slice(
+        &deorbit_ok(&["inspect", "--scenario", "examples/ur5_spatial.toml"]).stdout,
+    )
+    .unwrap();
+    assert_eq!(
+        (v["root"].as_str(), v["nv"].as_u64()),
+        (Some("free"), Some(12))
+    );
+    let dir = scratch("inspect_scenario");
+    let state = dir.join("state.json");
+    let q = "[0,0,0,1,0,0,0,0,-1.5,1.5,0,0,0]";
+    std::fs::write(
+        &state,
+        format!(r#"{{"q": {q}, "u": [0,0,0,0,0,0,0,0,0,0,0,0]}}"#),
+    )
+    .unwrap();
+    let s: Value = serde_json::from_slice(
+        &deorbit_ok(&[
+            "inspect",
+            "--scenario",
+            "examples/ur5_spatial.toml",
+            "--state",
+            state.to_str().unwrap(),
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert_eq!(
+        s["J_v"].as_array().unwrap()[0].as_array().unwrap().len(),
+        12
+    );
+    // Errors name the flag.
+    assert_one_line_error(
+        &deorbit(&["inspect", "--model", "nope", "--root", "free"]),
+        "--model: unknown built-in model 'nope'",
+    );
+    assert_one_line_error(&deorbit(&["inspect", "--model", "ur5_on_base"]), "--root");
+}

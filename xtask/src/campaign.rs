@@ -14,7 +14,6 @@
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::bail;
 use deorbit::control::ImpedanceDesign;
 use deorbit::kinematics::RigidInertia;
 use deorbit::output::{ensure_dir, write_atomic};
@@ -23,10 +22,72 @@ use deorbit::sim::{NoiseOptions, RunLimits, Scenario, Summary, TraceOptions, sim
 use rayon::prelude::*;
 use serde_json::json;
 
-use crate::sweep::draw_case;
+use deorbit::sim::{DesignSpace, SplitMix64};
 
-/// The campaigns.
-pub const CAMPAIGNS: [&str; 6] = ["delay", "mass", "model", "noise", "saturation", "velocity"];
+/// A robustness campaign: one disturbance applied at increasing levels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Campaign {
+    /// Measurement delay at 1 and 10 ms control periods.
+    Delay,
+    /// The controller's target-mass estimate.
+    Mass,
+    /// Errors of the controller's chaser masses and inertias.
+    Model,
+    /// Sensor noise.
+    Noise,
+    /// Actuator limits.
+    Saturation,
+    /// Impact velocity.
+    Velocity,
+}
+
+impl Campaign {
+    /// Every campaign, in order.
+    pub const ALL: [Campaign; 6] = [
+        Campaign::Delay,
+        Campaign::Mass,
+        Campaign::Model,
+        Campaign::Noise,
+        Campaign::Saturation,
+        Campaign::Velocity,
+    ];
+
+    /// Its name on the command line and in file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            Campaign::Delay => "delay",
+            Campaign::Mass => "mass",
+            Campaign::Model => "model",
+            Campaign::Noise => "noise",
+            Campaign::Saturation => "saturation",
+            Campaign::Velocity => "velocity",
+        }
+    }
+
+    /// The campaigns `name` selects (`all`: every one).
+    pub fn parse_list(name: &str) -> anyhow::Result<Vec<Campaign>> {
+        if name == "all" {
+            return Ok(Self::ALL.to_vec());
+        }
+        Self::ALL
+            .iter()
+            .find(|c| c.name() == name)
+            .map(|c| vec![*c])
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::ALL.iter().map(|c| c.name()).collect();
+                anyhow::anyhow!(
+                    "unknown campaign '{name}' (one of {}, or all)",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+impl std::fmt::Display for Campaign {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
 
 struct Series {
     label: String,
@@ -36,9 +97,9 @@ struct Series {
     nominal: usize,
 }
 
-fn series(name: &str) -> Vec<Series> {
+fn series(name: Campaign) -> Vec<Series> {
     match name {
-        "delay" => vec![
+        Campaign::Delay => vec![
             Series {
                 label: "delay at 1 ms period".into(),
                 unit: "s",
@@ -52,43 +113,42 @@ fn series(name: &str) -> Vec<Series> {
                 nominal: 0,
             },
         ],
-        "mass" => vec![Series {
+        Campaign::Mass => vec![Series {
             label: "m_t_hat / m_t".into(),
             unit: "",
             levels: vec![0.5, 0.67, 0.8, 0.9, 1.0, 1.1, 1.25, 1.5, 2.0],
             nominal: 4,
         }],
-        "model" => vec![Series {
+        Campaign::Model => vec![Series {
             label: "model error".into(),
             unit: "fraction",
             levels: vec![0.0, 0.05, 0.1, 0.15, 0.2],
             nominal: 0,
         }],
-        "noise" => vec![Series {
+        Campaign::Noise => vec![Series {
             label: "noise level".into(),
             unit: "x (F_d, e_ss, v_d)",
             levels: vec![0.0, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3],
             nominal: 0,
         }],
-        "saturation" => vec![Series {
+        Campaign::Saturation => vec![Series {
             label: "limit / unlimited peak".into(),
             unit: "",
             levels: vec![0.25, 0.5, 0.75, 0.9, 1.0, 1.5],
             nominal: 5,
         }],
-        "velocity" => vec![Series {
+        Campaign::Velocity => vec![Series {
             label: "v0 / v_d".into(),
             unit: "",
             levels: vec![0.1, 0.3, 1.0, 3.0, 5.0, 10.0, 14.0, 15.5, 20.0, 30.0],
             nominal: 2,
         }],
-        _ => Vec::new(),
     }
 }
 
 /// Applies level `x` of series `k` of campaign `name` to `s`; `peaks` are the unlimited run's.
 fn apply(
-    name: &str,
+    name: Campaign,
     k: usize,
     x: f64,
     s: &mut Scenario,
@@ -98,20 +158,16 @@ fn apply(
 ) -> anyhow::Result<()> {
     let d = ImpedanceDesign::new(s.design)?;
     match name {
-        "delay" => {
+        Campaign::Delay => {
             let tc = if k == 0 { 1e-3 } else { 1e-2 };
             s.controller.period = Some(tc);
             s.controller.delay_periods = (x / tc).round() as usize;
         }
-        "mass" => s.controller.target_mass_estimate = Some(x * s.target.mass),
-        "model" => {
-            let mut state = seed ^ id.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xA5A5;
-            let mut sign = move || {
-                state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                if state >> 63 == 1 { 1.0 } else { -1.0 }
-            };
+        Campaign::Mass => s.controller.target_mass_estimate = Some(x * s.target.mass),
+        Campaign::Model => {
+            // Each body's mass and inertia errors take their signs from the case's own stream.
+            let mut g = SplitMix64::keyed(seed ^ 0xA5A5, id);
+            let mut sign = move || g.sign();
             let model = s.chaser.with_inertias(|_, b| {
                 RigidInertia::new(
                     b.mass * (1.0 + x * sign()),
@@ -121,7 +177,7 @@ fn apply(
             })?;
             s.controller.model = Some(model);
         }
-        "noise" => {
+        Campaign::Noise => {
             s.controller.period = Some(1e-3);
             s.controller.noise = NoiseOptions {
                 force: x * s.design.f_d,
@@ -131,7 +187,7 @@ fn apply(
                 ..NoiseOptions::default()
             };
         }
-        "saturation" => {
+        Campaign::Saturation => {
             let p = peaks.expect("saturation needs the unlimited peaks");
             let tau = p.peak_joint_torques.iter().copied().fold(0.0, f64::max);
             let f = p.peak_base_force.iter().copied().fold(0.0, f64::max);
@@ -140,8 +196,7 @@ fn apply(
             s.controller.limits.base_force = Some(x * f);
             s.controller.limits.base_torque = Some(x * n);
         }
-        "velocity" => s.trajectory.impact_velocity = Some(x * d.v_d),
-        other => bail!("unknown campaign '{other}'"),
+        Campaign::Velocity => s.trajectory.impact_velocity = Some(x * d.v_d),
     }
     Ok(())
 }
@@ -151,7 +206,7 @@ fn kept(r: &anyhow::Result<Summary>) -> bool {
 }
 
 fn run_one(
-    name: &str,
+    name: Campaign,
     k: usize,
     x: f64,
     base: &Scenario,
@@ -165,7 +220,7 @@ fn run_one(
         max_steps: Some(300_000),
         max_trace_rows: None,
     };
-    let peaks = if name == "saturation" {
+    let peaks = if name == Campaign::Saturation {
         Some(simulate(&s, |_| {})?.summary)
     } else {
         None
@@ -175,18 +230,12 @@ fn run_one(
 }
 
 /// Runs campaign `name` with `cases` random designs per level; writes `out/<name>/`.
-pub fn run(name: &str, cases: u64, seed: u64, out: &Path) -> anyhow::Result<bool> {
+pub fn run(name: Campaign, cases: u64, seed: u64, out: &Path) -> anyhow::Result<bool> {
     let all = series(name);
-    if all.is_empty() {
-        bail!(
-            "unknown campaign '{name}' (one of {})",
-            CAMPAIGNS.join(", ")
-        );
-    }
     let start = Instant::now();
     let paper = deorbit::scenario::paper_planar()?;
     let random: Vec<(u64, Scenario)> = (0..)
-        .map(|i| draw_case(seed, i))
+        .map(|i| DesignSpace::draw(seed, i))
         .filter(|c| c.on_design)
         .take(cases as usize)
         .map(|c| Ok((c.id, c.case.scenario()?)))
@@ -221,7 +270,7 @@ pub fn run(name: &str, cases: u64, seed: u64, out: &Path) -> anyhow::Result<bool
             )
         })
         .collect();
-    let dir = out.join(name);
+    let dir = out.join(name.name());
     ensure_dir(&dir)?;
     let mut levels_json = Vec::new();
     let mut plot_series = Vec::new();
@@ -288,7 +337,7 @@ pub fn run(name: &str, cases: u64, seed: u64, out: &Path) -> anyhow::Result<bool
     }
     let json = json!({
         "schema_version": 1,
-        "campaign": name,
+        "campaign": name.name(),
         "seed": seed,
         "random_designs_per_level": random.len(),
         "largest_tolerated": largest,
@@ -338,7 +387,7 @@ mod tests {
 
     #[test]
     fn every_campaign_has_levels_with_a_nominal_one() {
-        for name in CAMPAIGNS {
+        for name in Campaign::ALL {
             let s = series(name);
             assert!(!s.is_empty(), "{name}");
             for ser in &s {
@@ -349,34 +398,36 @@ mod tests {
                 );
             }
         }
-        assert!(series("nope").is_empty());
+        assert!(Campaign::parse_list("nope").is_err());
+        assert_eq!(Campaign::parse_list("all").unwrap().len(), 6);
+        assert_eq!(Campaign::parse_list("mass").unwrap(), vec![Campaign::Mass]);
     }
 
     #[test]
     fn disturbances_reach_the_scenario() {
         let paper = deorbit::scenario::paper_planar().unwrap();
         let mut s = paper.clone();
-        apply("delay", 1, 0.05, &mut s, 0, 1, None).unwrap();
+        apply(Campaign::Delay, 1, 0.05, &mut s, 0, 1, None).unwrap();
         assert_eq!(
             (s.controller.period, s.controller.delay_periods),
             (Some(1e-2), 5)
         );
         let mut s = paper.clone();
-        apply("mass", 0, 2.0, &mut s, 0, 1, None).unwrap();
+        apply(Campaign::Mass, 0, 2.0, &mut s, 0, 1, None).unwrap();
         assert_eq!(s.controller.target_mass_estimate, Some(200.0));
         let mut s = paper.clone();
-        apply("model", 0, 0.2, &mut s, 3, 1, None).unwrap();
+        apply(Campaign::Model, 0, 0.2, &mut s, 3, 1, None).unwrap();
         let m = s.controller.model.as_ref().unwrap();
         for (a, b) in m.bodies().iter().zip(paper.chaser.bodies()) {
             let r = a.inertia.mass / b.inertia.mass;
             assert!((r - 1.2).abs() < 1e-12 || (r - 0.8).abs() < 1e-12, "{r}");
         }
         let mut s = paper.clone();
-        apply("velocity", 0, 3.0, &mut s, 0, 1, None).unwrap();
+        apply(Campaign::Velocity, 0, 3.0, &mut s, 0, 1, None).unwrap();
         let d = ImpedanceDesign::new(paper.design).unwrap();
         assert!((s.trajectory.impact_velocity.unwrap() - 3.0 * d.v_d).abs() < 1e-18);
         // The velocity campaign's edges on the paper example: 14 v_d keeps contact, 15.5 v_d loses it.
-        assert!(kept(&run_one("velocity", 0, 14.0, &paper, 0, 1)));
-        assert!(!kept(&run_one("velocity", 0, 15.5, &paper, 0, 1)));
+        assert!(kept(&run_one(Campaign::Velocity, 0, 14.0, &paper, 0, 1)));
+        assert!(!kept(&run_one(Campaign::Velocity, 0, 15.5, &paper, 0, 1)));
     }
 }

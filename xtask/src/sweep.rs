@@ -28,87 +28,19 @@ use anyhow::{Context, bail};
 use deorbit::control::{DesignParams, ImpedanceDesign};
 use deorbit::output::{ensure_dir, write_atomic, write_run};
 use deorbit::plot::{MapPoint, plot_envelope_map, plot_histogram};
-use deorbit::sim::{DEFAULT_STEP_TOLERANCE, PlanarCase, Summary, TraceOptions, simulate};
+use deorbit::sim::{
+    DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, Summary, TraceOptions, simulate,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::json;
 
-/// SplitMix64 keyed by (seed, case id): each case's parameters depend on nothing else.
-struct CaseRng(u64);
-
-impl CaseRng {
-    fn new(seed: u64, id: u64) -> Self {
-        Self(
-            seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                ^ id.wrapping_mul(0xD1B5_4A32_D192_ED03)
-                ^ 0x2545_F491_4F6C_DD1D,
-        )
-    }
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-    fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        (lo.ln() + (hi.ln() - lo.ln()) * self.next()).exp()
-    }
-}
-
-/// A case's parameters.
-#[derive(Clone, Copy, Debug)]
-pub struct CaseParams {
-    pub id: u64,
-    pub case: PlanarCase,
-    pub on_design: bool,
-}
+/// A case's parameters (drawn from the shared design space of `deorbit-sim`).
+pub type CaseParams = DrawnCase;
 
 /// Draws case `id` of `seed`.
 pub fn draw_case(seed: u64, id: u64) -> CaseParams {
-    let mut r = CaseRng::new(seed, id);
-    let design = loop {
-        let zeta_f = 1.0 - r.next(); // (0, 1]
-        let omega_nf = r.log_uniform(0.05, 5.0);
-        let k_d = r.log_uniform(1.0, 1e4);
-        let k_e = r.log_uniform(1.0, 1e6);
-        let f_d = r.log_uniform(1e-3, 100.0);
-        let e_ss = f_d / (k_d + k_e);
-        if zeta_f * omega_nf >= 0.05 && (1e-7..=1e-2).contains(&e_ss) {
-            break DesignParams {
-                zeta_f,
-                omega_nf,
-                k_d,
-                k_e,
-                f_d,
-            };
-        }
-    };
-    let target_mass = r.log_uniform(10.0, 1000.0);
-    let normal_angle = r.uniform(-20.0, 20.0).to_radians();
-    let target_offset = [r.uniform(-0.2, 0.2), r.uniform(-0.2, 0.2)];
-    let on_design = id % 4 != 3;
-    let impact_ratio = if on_design {
-        1.0
-    } else {
-        r.log_uniform(0.1, 30.0)
-    };
-    CaseParams {
-        id,
-        case: PlanarCase {
-            design,
-            target_mass,
-            normal_angle,
-            target_offset,
-            impact_ratio,
-            ..PlanarCase::paper()
-        },
-        on_design,
-    }
+    DesignSpace::draw(seed, id)
 }
 
 /// One row of cases.csv.
@@ -121,6 +53,7 @@ pub struct CaseRow {
     pub error: String,
 }
 
+/// The columns of `cases.csv` (then `error`).
 pub const COLUMNS: [&str; 28] = [
     "case_id",
     "on_design",
@@ -517,14 +450,11 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
 
 pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
     if let Some(name) = &a.campaign {
-        if name == "all" {
-            let mut ok = true;
-            for n in crate::campaign::CAMPAIGNS {
-                ok &= crate::campaign::run(n, a.cases, a.seed, &a.out)?;
-            }
-            return Ok(ok);
+        let mut ok = true;
+        for c in crate::campaign::Campaign::parse_list(name)? {
+            ok &= crate::campaign::run(c, a.cases, a.seed, &a.out)?;
         }
-        return crate::campaign::run(name, a.cases, a.seed, &a.out);
+        return Ok(ok);
     }
     if let Some(id) = a.replay {
         let mut p = draw_case(a.seed, id);

@@ -158,3 +158,102 @@ impl PlanarCase {
         })
     }
 }
+
+/// The design space of the property sweeps, the robustness campaigns and the property tests,
+/// defined once (the reasons for each bound are in `xtask/src/sweep.rs`). Intervals are
+/// `(lo, hi)`; the log-uniform ones are drawn uniformly in `ln`.
+#[derive(Clone, Copy, Debug)]
+pub struct DesignSpace;
+
+impl DesignSpace {
+    /// `zeta_f` in `(0, 1]`.
+    pub const ZETA_F: (f64, f64) = (0.0, 1.0);
+    /// `omega_nf` (rad/s), log-uniform.
+    pub const OMEGA_NF: (f64, f64) = (0.05, 5.0);
+    /// `k_d` (N/m), log-uniform.
+    pub const K_D: (f64, f64) = (1.0, 1e4);
+    /// `k_e` (N/m), log-uniform.
+    pub const K_E: (f64, f64) = (1.0, 1e6);
+    /// `F_d` (N), log-uniform.
+    pub const F_D: (f64, f64) = (1e-3, 100.0);
+    /// Smallest `zeta_f omega_nf` (1/s): the free-space response settles within the approach.
+    pub const MIN_DECAY_RATE: f64 = 0.05;
+    /// `e_ss = F_d / (k_d + k_e)` (m).
+    pub const E_SS: (f64, f64) = (1e-7, 1e-2);
+    /// Target mass (kg), log-uniform.
+    pub const TARGET_MASS: (f64, f64) = (10.0, 1000.0);
+    /// Contact normal's angle from +x (deg).
+    pub const NORMAL_ANGLE_DEG: (f64, f64) = (-20.0, 20.0);
+    /// Target offset per axis (m).
+    pub const TARGET_OFFSET: (f64, f64) = (-0.2, 0.2);
+    /// Impact velocity of the off-design cases, as a multiple of v_d, log-uniform.
+    pub const OFF_DESIGN_IMPACT_RATIO: (f64, f64) = (0.1, 30.0);
+
+    /// Whether a design is in the space.
+    pub fn admits(d: &DesignParams) -> bool {
+        let e_ss = d.f_d / (d.k_d + d.k_e);
+        d.zeta_f * d.omega_nf >= Self::MIN_DECAY_RATE
+            && (Self::E_SS.0..=Self::E_SS.1).contains(&e_ss)
+    }
+
+    /// Case `id` of `seed`: a design drawn (by rejection) from the space, a target and
+    /// geometry; three cases in four are on design (`v0 = v_d`), the fourth off design.
+    pub fn draw(seed: u64, id: u64) -> DrawnCase {
+        let mut r = crate::SplitMix64::keyed(seed, id);
+        let design = loop {
+            let zeta_f = Self::ZETA_F.1 - r.next_f64(); // (0, 1]
+            let omega_nf = r.log_uniform(Self::OMEGA_NF.0, Self::OMEGA_NF.1);
+            let k_d = r.log_uniform(Self::K_D.0, Self::K_D.1);
+            let k_e = r.log_uniform(Self::K_E.0, Self::K_E.1);
+            let f_d = r.log_uniform(Self::F_D.0, Self::F_D.1);
+            let d = DesignParams {
+                zeta_f,
+                omega_nf,
+                k_d,
+                k_e,
+                f_d,
+            };
+            if Self::admits(&d) {
+                break d;
+            }
+        };
+        let target_mass = r.log_uniform(Self::TARGET_MASS.0, Self::TARGET_MASS.1);
+        let normal_angle = r
+            .uniform(Self::NORMAL_ANGLE_DEG.0, Self::NORMAL_ANGLE_DEG.1)
+            .to_radians();
+        let (o0, o1) = Self::TARGET_OFFSET;
+        let target_offset = [r.uniform(o0, o1), r.uniform(o0, o1)];
+        let on_design = id % 4 != 3;
+        let impact_ratio = if on_design {
+            1.0
+        } else {
+            r.log_uniform(
+                Self::OFF_DESIGN_IMPACT_RATIO.0,
+                Self::OFF_DESIGN_IMPACT_RATIO.1,
+            )
+        };
+        DrawnCase {
+            id,
+            case: PlanarCase {
+                design,
+                target_mass,
+                normal_angle,
+                target_offset,
+                impact_ratio,
+                ..PlanarCase::paper()
+            },
+            on_design,
+        }
+    }
+}
+
+/// A case drawn from the [`DesignSpace`].
+#[derive(Clone, Copy, Debug)]
+pub struct DrawnCase {
+    /// Case id.
+    pub id: u64,
+    /// The case.
+    pub case: PlanarCase,
+    /// Whether it is on design (`v0 = v_d`).
+    pub on_design: bool,
+}

@@ -25,13 +25,14 @@ pub mod events;
 mod integrator;
 mod observers;
 mod plant;
+pub mod random;
 mod run;
 mod scenario;
 pub mod sensing;
 mod simulation;
 mod trace;
 
-pub use cases::{DEFAULT_STEP_TOLERANCE, PlanarCase};
+pub use cases::{DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
 pub use controller::{
     ControlReport, Controller, controller_for, expected_contact_frame, target_model,
 };
@@ -41,6 +42,7 @@ pub use observers::{
     Undershoot, continuous_measurement,
 };
 pub use plant::{ContactState, Plant, PlantState, TangentLayout};
+pub use random::SplitMix64;
 pub use run::{
     DEFAULT_MAX_STEPS_CEILING, DEFAULT_MAX_STEPS_FLOOR, DEFAULT_MAX_TRACE_ROWS, MAX_DELAY_PERIODS,
     RunBudget, RunResult, Summary, simulate, validate,

@@ -11,6 +11,7 @@ use deorbit_kinematics::TaskSpace;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
 
 use crate::plant::ContactState;
+use crate::random::SplitMix64;
 use crate::scenario::NoiseOptions;
 
 /// What the sensors read at one sample instant.
@@ -78,10 +79,10 @@ impl NoiseModel for Noiseless {
     fn perturb(&mut self, _sample: &mut Sample, _space: TaskSpace) {}
 }
 
-/// SplitMix64 + Box-Muller: seeded Gaussian numbers without extra dependencies.
+/// Box-Muller on the project's [`SplitMix64`]: seeded Gaussian numbers.
 #[derive(Clone, Debug)]
 pub struct GaussianSource {
-    state: u64,
+    source: SplitMix64,
     spare: Option<f64>,
 }
 
@@ -89,19 +90,14 @@ impl GaussianSource {
     /// A generator from `seed`.
     pub fn new(seed: u64) -> Self {
         Self {
-            state: seed ^ 0x5DEE_CE66_D1CE_4E5B,
+            source: SplitMix64::new(seed ^ 0x5DEE_CE66_D1CE_4E5B),
             spare: None,
         }
     }
 
     /// Uniform in (0, 1).
     pub fn uniform(&mut self) -> f64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        self.source.open_f64()
     }
 
     /// Standard normal.

@@ -2,20 +2,31 @@
 //! never lost at v_d, the first undershoot matches (57) and the steady state matches (46).
 
 use deorbit_control::DesignParams;
-use deorbit_sim::{PlanarCase, simulate};
+use deorbit_sim::{DesignSpace, PlanarCase, simulate};
 use proptest::prelude::*;
 
-/// The sweeps' parameter space (bounds explained in `xtask/src/sweep.rs`).
+/// The sweeps' parameter space (`DesignSpace`; bounds explained in `xtask/src/sweep.rs`), with
+/// the log-uniform bounds drawn uniformly in log10.
 pub fn case_strategy() -> impl Strategy<Value = PlanarCase> {
+    let lg = |(lo, hi): (f64, f64)| lo.log10()..hi.log10();
+    let (a0, a1) = DesignSpace::NORMAL_ANGLE_DEG;
+    let (o0, o1) = DesignSpace::TARGET_OFFSET;
+    // zeta_f from the smallest value the decay-rate bound admits at the largest omega_nf.
+    let zeta_min = DesignSpace::MIN_DECAY_RATE / DesignSpace::OMEGA_NF.1;
     (
         (
-            0.05f64..=1.0,
-            -1.301f64..0.699,
-            0.0f64..4.0,
-            0.0f64..6.0,
-            -3.0f64..2.0,
+            zeta_min..=DesignSpace::ZETA_F.1,
+            lg(DesignSpace::OMEGA_NF),
+            lg(DesignSpace::K_D),
+            lg(DesignSpace::K_E),
+            lg(DesignSpace::F_D),
         ),
-        (1.0f64..3.0, -0.35f64..0.35, -0.2f64..0.2, -0.2f64..0.2),
+        (
+            lg(DesignSpace::TARGET_MASS),
+            a0.to_radians()..a1.to_radians(),
+            o0..o1,
+            o0..o1,
+        ),
     )
         .prop_map(
             |((zeta_f, lw, lkd, lke, lfd), (lm, angle, dx, dy))| PlanarCase {
@@ -33,9 +44,7 @@ pub fn case_strategy() -> impl Strategy<Value = PlanarCase> {
             },
         )
         .prop_filter("settles within 100 s and e_ss in [1e-7, 1e-2] m", |c| {
-            let d = c.design;
-            let e_ss = d.f_d / (d.k_d + d.k_e);
-            d.zeta_f * d.omega_nf >= 0.05 && (1e-7..=1e-2).contains(&e_ss)
+            DesignSpace::admits(&c.design)
         })
 }
 

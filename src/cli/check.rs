@@ -1,0 +1,30 @@
+//! `deorbit check`: validate a scenario file without running it (every check `simulate` runs
+//! before it steps).
+
+use std::path::PathBuf;
+
+/// Arguments of `deorbit check`.
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    /// Scenario file (TOML).
+    scenario: PathBuf,
+}
+
+/// Runs `check`.
+pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
+    let s = deorbit::scenario::load(&args.scenario)?;
+    let d = deorbit::control::ImpedanceDesign::new(s.design)?;
+    println!(
+        "ok: {} ({}): {} root, {} joints, nv = {}, target {} kg; v_d = {:.4e} m/s, T = {} s, run to {} s",
+        args.scenario.display(),
+        s.name,
+        s.chaser.root().name(),
+        s.chaser.num_joints(),
+        s.chaser.nv(),
+        s.target.mass,
+        d.v_d,
+        s.trajectory.duration,
+        s.duration
+    );
+    Ok(())
+}
