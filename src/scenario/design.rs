@@ -1,0 +1,124 @@
+//! `[design]` and `[trajectory]`: the gain design inputs with the blends, and the approach.
+
+use deorbit_control::{BlendDerivatives, BlendParams, DesignParams, ImpedanceDesign};
+use deorbit_planner::PolynomialOrder;
+use deorbit_sim::TrajectoryOptions;
+use serde::{Deserialize, Serialize};
+
+use super::{Keys, ScenarioError};
+
+/// `design.blend_derivatives`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BlendDerivativesFile {
+    /// The weights held frozen over the derivative (default).
+    Frozen,
+    /// The weight-rate terms from the measured force rate.
+    ForceRate,
+}
+
+/// `trajectory.order`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OrderFile {
+    /// Quintic polynomials (default).
+    Quintic,
+    /// Cubic polynomials.
+    Cubic,
+}
+
+/// Gain design and blending.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignFile {
+    /// zeta_f.
+    pub zeta_f: f64,
+    /// omega_n,f (rad/s).
+    pub omega_nf: f64,
+    /// k_d (N/m).
+    pub k_d: f64,
+    /// F_d (N).
+    pub f_d: f64,
+    /// `a` of eq. (45) (N); default 1e-6 of the steady contact force.
+    #[serde(default)]
+    pub a: Option<f64>,
+    /// `a2` of eq. (44) (N), `a1 = 1/a2`; default 1e-6 of the steady contact force.
+    #[serde(default)]
+    pub a2: Option<f64>,
+    /// `frozen` (default) or `force_rate`.
+    #[serde(default)]
+    pub blend_derivatives: Option<BlendDerivativesFile>,
+}
+
+/// The approach trajectory.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryFile {
+    /// T (s).
+    pub duration: f64,
+    /// `quintic` (default) or `cubic`.
+    #[serde(default)]
+    pub order: Option<OrderFile>,
+    /// Impact velocity override (m/s); default v_d.
+    #[serde(default)]
+    pub impact_velocity: Option<f64>,
+    /// End-effector attitude at contact (deg, world at t = 0); its x-axis is the contact normal.
+    /// Absent: built from `target.normal` and `contact_roll_deg`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_rpy_deg: Option<[f64; 3]>,
+    /// With the normal alone: the contact attitude's roll about the normal (deg, default 0) from
+    /// the frame whose z-axis is the world z-axis made perpendicular to n.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_roll_deg: Option<f64>,
+}
+
+/// What the design table gives the controller.
+pub(crate) struct BuiltDesign {
+    pub design: DesignParams,
+    pub blend: Option<BlendParams>,
+    pub derivatives: BlendDerivatives,
+}
+
+impl DesignFile {
+    /// The design inputs (with the contact stiffness `k_e`) and the blends.
+    pub(crate) fn build(&self, k_e: f64, k: &Keys) -> Result<BuiltDesign, ScenarioError> {
+        let d = self;
+        let design = DesignParams {
+            zeta_f: d.zeta_f,
+            omega_nf: d.omega_nf,
+            k_d: d.k_d,
+            k_e,
+            f_d: d.f_d,
+        };
+        let defaults = BlendParams::for_design(
+            &ImpedanceDesign::new(design).map_err(|e| k.invalid("design", e.to_string()))?,
+        );
+        let blend = (d.a.is_some() || d.a2.is_some()).then(|| BlendParams {
+            a: d.a.unwrap_or(defaults.a),
+            a2: d.a2.unwrap_or(defaults.a2),
+        });
+        let derivatives = match d.blend_derivatives {
+            None | Some(BlendDerivativesFile::Frozen) => BlendDerivatives::Frozen,
+            Some(BlendDerivativesFile::ForceRate) => BlendDerivatives::WithForceRate,
+        };
+        Ok(BuiltDesign {
+            design,
+            blend,
+            derivatives,
+        })
+    }
+}
+
+impl TrajectoryFile {
+    /// The approach options.
+    pub(crate) fn options(&self) -> TrajectoryOptions {
+        TrajectoryOptions {
+            duration: self.duration,
+            order: match self.order {
+                None | Some(OrderFile::Quintic) => PolynomialOrder::Quintic,
+                Some(OrderFile::Cubic) => PolynomialOrder::Cubic,
+            },
+            impact_velocity: self.impact_velocity,
+        }
+    }
+}

@@ -1,0 +1,270 @@
+//! The TOML scenario schema: everything the simulator takes, in a file a user can write, one
+//! module per table (`chaser`, `target` with `contact`, `design` with `trajectory`,
+//! `controller`, `simulation`). Units are SI except where the key says otherwise (`*_deg`).
+//! Unknown keys and unknown enum values are errors naming the key, the line and the allowed
+//! values; every value error names its key path (`docs/scenario.md`). URDF paths are relative to
+//! the scenario file.
+//!
+//! The paper's example is [`PAPER_PLANAR_TOML`] (`examples/paper_planar.toml`), the embedded
+//! default of `deorbit simulate`.
+
+mod chaser;
+mod controller;
+mod design;
+mod simulation;
+mod target;
+
+use std::path::Path;
+
+use deorbit_kinematics::{ChaserModel, RootJoint, catalog};
+use deorbit_sim::Scenario;
+use nalgebra::UnitQuaternion;
+use serde::{Deserialize, Serialize};
+
+pub use chaser::{ArmFile, BaseFile, ChaserFile, InitialFile, PoseFile, RootFile};
+pub use controller::{ControllerFile, NoiseFile, PostureFile, TargetAttitudeModelFile};
+pub use design::{BlendDerivativesFile, DesignFile, OrderFile, TrajectoryFile};
+pub use simulation::{IntegratorFile, SimulationFile};
+pub use target::{AttitudeFile, CONTACT_AXIS_TOLERANCE_RAD, ContactFile, TargetFile};
+
+/// The paper's planar example as a scenario file (`examples/paper_planar.toml`).
+pub const PAPER_PLANAR_TOML: &str = include_str!("../../examples/paper_planar.toml");
+
+/// Errors loading a scenario.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// TOML syntax, an unknown or missing key, or a wrong type.
+    #[error("{path}: line {line}: {message}")]
+    Toml {
+        /// The file.
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// The parser's message (names the key).
+        message: String,
+    },
+    /// A value is out of range or inconsistent.
+    #[error("{path}: {key}: {message}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// The key.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The key path (`table.key`) written on 1-based `line` of a TOML text, if the line holds one.
+fn key_at_line(text: &str, line: usize) -> Option<String> {
+    let mut table = String::new();
+    for (i, l) in text.lines().enumerate() {
+        let l = l.trim();
+        if i + 1 == line {
+            let (key, _) = l.split_once('=')?;
+            let key = key.trim().trim_matches('"');
+            return Some(if table.is_empty() {
+                key.to_string()
+            } else {
+                format!("{table}.{key}")
+            });
+        }
+        if l.starts_with('[') && !l.starts_with("[[") {
+            table = l
+                .trim_start_matches('[')
+                .split(']')
+                .next()?
+                .trim()
+                .to_string();
+        }
+    }
+    None
+}
+
+/// Makes value errors of one file: `path: key: message`.
+pub(crate) struct Keys<'a> {
+    path: &'a str,
+}
+
+impl Keys<'_> {
+    /// An invalid value at `key`.
+    pub(crate) fn invalid(&self, key: &str, message: String) -> ScenarioError {
+        ScenarioError::Invalid {
+            path: self.path.to_string(),
+            key: key.to_string(),
+            message,
+        }
+    }
+}
+
+/// Roll, pitch, yaw in degrees as a rotation.
+pub(crate) fn rpy_deg(r: &[f64; 3]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_euler_angles(r[0].to_radians(), r[1].to_radians(), r[2].to_radians())
+}
+
+/// A scenario file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Name.
+    pub name: String,
+    /// Chaser.
+    pub chaser: ChaserFile,
+    /// Target.
+    pub target: TargetFile,
+    /// Contact.
+    pub contact: ContactFile,
+    /// Design.
+    pub design: DesignFile,
+    /// Trajectory.
+    pub trajectory: TrajectoryFile,
+    /// Controller.
+    #[serde(default)]
+    pub controller: ControllerFile,
+    /// Simulation.
+    pub simulation: SimulationFile,
+}
+
+impl ScenarioFile {
+    /// Parses TOML text; `path` names the file in messages.
+    pub fn parse(text: &str, path: &str) -> Result<Self, ScenarioError> {
+        toml::from_str(text).map_err(|e| {
+            let start = e.span().map(|s| s.start.min(text.len())).unwrap_or(0);
+            let mut line = text[..start].matches('\n').count() + 1;
+            let message = e.message().replace('\n', " ").trim().to_string();
+            // serde reports an unknown key at its table; point at the key's own line.
+            if let Some(key) = message
+                .strip_prefix("unknown field `")
+                .and_then(|m| m.split('`').next())
+            {
+                for (offset, l) in (line..).zip(text[start..].lines()) {
+                    let l = l.trim_start();
+                    if l.strip_prefix(key)
+                        .is_some_and(|rest| rest.trim_start().starts_with('='))
+                    {
+                        line = offset;
+                        break;
+                    }
+                }
+            }
+            // Name the key (table and key of the line) unless the message does already.
+            let message = match key_at_line(text, line) {
+                Some(key)
+                    if !message
+                        .contains(&format!("`{}`", key.rsplit('.').next().unwrap_or(&key))) =>
+                {
+                    format!("{key}: {message}")
+                }
+                _ => message,
+            };
+            ScenarioError::Toml {
+                path: path.to_string(),
+                line,
+                message,
+            }
+        })
+    }
+
+    /// The scenario as TOML text.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a scenario file serialises")
+    }
+
+    /// Builds the simulator's scenario; relative paths resolve against `base_dir`. Runs every
+    /// check the simulator runs before it steps, each error under its key.
+    pub fn build(&self, base_dir: &Path, path: &str) -> Result<Scenario, ScenarioError> {
+        let k = Keys { path };
+        let chaser = self.chaser.build(base_dir, &k)?;
+        let (target, target_state) = self.target.build(&k)?;
+        let contact = self.contact.build(&k)?;
+        let design = self.design.build(self.contact.k_e, &k)?;
+        let (normal, contact_attitude) =
+            target::contact_geometry(self.target.normal, &self.trajectory, &target_state.attitude)
+                .map_err(|(key, m)| k.invalid(key, m))?;
+        let controller = self.controller.build(&chaser.model, &target, &design, &k)?;
+        let (integrator, trace) = self.simulation.integrator_and_trace(&k)?;
+        let scenario = Scenario {
+            name: self.name.clone(),
+            chaser: chaser.model,
+            ee: chaser.ee,
+            q0: chaser.q0,
+            u0: chaser.u0,
+            space: chaser.space,
+            target,
+            target_state,
+            normal_body: normal,
+            contact,
+            design: design.design,
+            trajectory: self.trajectory.options(),
+            contact_attitude,
+            controller,
+            integrator,
+            duration: self.simulation.duration,
+            trace,
+            steady_state: None,
+            limits: self.simulation.limits(),
+            error_scales: None,
+        };
+        let invalid = |key: &str, m: String| k.invalid(key, m);
+        // Everything the simulator checks before it steps, each error under its key.
+        let sim_error = |e: deorbit_sim::SimError| match e {
+            deorbit_sim::SimError::Invalid { key, message } => invalid(&key, message),
+            e @ deorbit_sim::SimError::TooLarge { what: "steps", .. } => {
+                invalid("simulation.max_steps", e.to_string())
+            }
+            e @ deorbit_sim::SimError::TooLarge { .. } => {
+                invalid("simulation.max_trace_rows", e.to_string())
+            }
+            other => invalid("scenario", other.to_string()),
+        };
+        deorbit_sim::validate(&scenario).map_err(sim_error)?;
+        deorbit_sim::RunBudget::of(&scenario).map_err(sim_error)?;
+        deorbit_sim::controller_for(&scenario).map_err(sim_error)?;
+        Ok(scenario)
+    }
+}
+
+/// The built-in chasers, by name.
+pub const BUILTIN_MODELS: [&str; 3] = ["planar_table1", "ur5_on_base", "kinova_on_base"];
+
+/// The built-in chaser `name` with root joint `root` (an unknown name lists the known ones).
+pub fn builtin_model(name: &str, root: RootJoint) -> Result<ChaserModel, String> {
+    match name {
+        "planar_table1" => catalog::planar_table1_model(root),
+        "ur5_on_base" => catalog::ur5_on_base(root),
+        "kinova_on_base" => catalog::kinova_on_base(root),
+        other => {
+            return Err(format!(
+                "unknown built-in model '{other}' (one of {})",
+                BUILTIN_MODELS.join(", ")
+            ));
+        }
+    }
+    .map_err(|e| e.to_string())
+}
+
+/// Loads and builds a scenario file.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+        path: name.clone(),
+        message: e.to_string(),
+    })?;
+    let file = ScenarioFile::parse(&text, &name)?;
+    file.build(path.parent().unwrap_or(Path::new(".")), &name)
+}
+
+/// The embedded paper example.
+pub fn paper_planar() -> Result<Scenario, ScenarioError> {
+    ScenarioFile::parse(PAPER_PLANAR_TOML, "examples/paper_planar.toml")?
+        .build(Path::new("."), "examples/paper_planar.toml")
+}

@@ -1,0 +1,98 @@
+//! `[simulation]`: the integrator, the end time, the trace and the run budgets.
+
+use deorbit_sim::{IntegratorKind, TraceOptions};
+use serde::{Deserialize, Serialize};
+
+use super::{Keys, ScenarioError};
+
+/// `simulation.integrator`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorFile {
+    /// Dormand-Prince 5(4), adaptive (default).
+    Dopri5,
+    /// Classical RK4, fixed step.
+    Rk4,
+}
+
+/// Integration and output.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationFile {
+    /// End time (s).
+    pub duration: f64,
+    /// `dopri5` (default) or `rk4`.
+    #[serde(default)]
+    pub integrator: Option<IntegratorFile>,
+    /// Relative tolerance (dopri5).
+    #[serde(default)]
+    pub rtol: Option<f64>,
+    /// Absolute tolerance (dopri5).
+    #[serde(default)]
+    pub atol: Option<f64>,
+    /// Largest step (dopri5) (s).
+    #[serde(default)]
+    pub max_step: Option<f64>,
+    /// Step (rk4) (s).
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// Trace interval (s); 0 disables the trace.
+    #[serde(default)]
+    pub trace_interval: Option<f64>,
+    /// Step budget (accepted steps); default: ten times the fewest steps the run can take, at
+    /// least 1e6, at most 1e8.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_steps: Option<usize>,
+    /// Trace-row budget; default 1e7.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_trace_rows: Option<usize>,
+}
+
+impl SimulationFile {
+    /// The integrator and the trace options.
+    pub(crate) fn integrator_and_trace(
+        &self,
+        k: &Keys,
+    ) -> Result<(IntegratorKind, TraceOptions), ScenarioError> {
+        let s = self;
+        let integrator = match s.integrator {
+            None | Some(IntegratorFile::Dopri5) => {
+                let IntegratorKind::Dopri5 {
+                    rtol,
+                    atol,
+                    max_step,
+                } = IntegratorKind::default()
+                else {
+                    unreachable!()
+                };
+                IntegratorKind::Dopri5 {
+                    rtol: s.rtol.unwrap_or(rtol),
+                    atol: s.atol.unwrap_or(atol),
+                    max_step: s.max_step.unwrap_or(max_step),
+                }
+            }
+            Some(IntegratorFile::Rk4) => IntegratorKind::Rk4 {
+                dt: s.dt.ok_or_else(|| {
+                    k.invalid("simulation.dt", "required with integrator = \"rk4\"".into())
+                })?,
+            },
+        };
+        let trace = TraceOptions {
+            interval: match s.trace_interval {
+                Some(0.0) => None,
+                Some(x) => Some(x),
+                None => Some(0.01),
+            },
+        };
+        Ok((integrator, trace))
+    }
+
+    /// The run budgets.
+    pub(crate) fn limits(&self) -> deorbit_sim::RunLimits {
+        deorbit_sim::RunLimits {
+            max_steps: self.max_steps,
+            max_trace_rows: self.max_trace_rows,
+            ..deorbit_sim::RunLimits::default()
+        }
+    }
+}

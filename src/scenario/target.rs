@@ -1,0 +1,223 @@
+//! `[target]` and `[contact]`: the target body, its initial state, the contact geometry
+//! (normal and contact attitude, given once) and the wrist's contact law.
+
+use deorbit_contact::{AttitudeMode, ContactLaw, TargetBody, TargetState};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use super::design::TrajectoryFile;
+use super::{Keys, ScenarioError, rpy_deg};
+
+/// `target.attitude`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AttitudeFile {
+    /// Ideal attitude control: the attitude does not change.
+    #[default]
+    Held,
+    /// No attitude control.
+    Free,
+    /// A PD attitude controller (`attitude_kp`, `attitude_kd`).
+    Pd,
+}
+
+/// The target.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetFile {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Principal inertia (kg m^2).
+    pub inertia_diag: [f64; 3],
+    /// CoM position (m).
+    pub position: [f64; 3],
+    /// Attitude (deg).
+    #[serde(default)]
+    pub rpy_deg: [f64; 3],
+    /// CoM velocity (m/s).
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Angular velocity, world (rad/s).
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    /// `held` (ideal attitude control), `free`, or `pd` with `attitude_kp`, `attitude_kd`.
+    #[serde(default)]
+    pub attitude: AttitudeFile,
+    /// PD gain (N m/rad).
+    #[serde(default)]
+    pub attitude_kp: Option<f64>,
+    /// PD gain (N m s/rad).
+    #[serde(default)]
+    pub attitude_kd: Option<f64>,
+    /// Contact point relative to the CoM, body frame (m).
+    #[serde(default)]
+    pub contact_point: [f64; 3],
+    /// Contact normal, body frame (the chaser pushes along it); or give the contact attitude
+    /// (`trajectory.contact_rpy_deg`) alone, or both if they agree within 1e-4 rad.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<[f64; 3]>,
+}
+
+/// The wrist's contact law.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactFile {
+    /// Natural length l0 (m).
+    pub l0: f64,
+    /// Stiffness k_e (N/m).
+    pub k_e: f64,
+    /// Hunt-Crossley damping (N s/m^2).
+    #[serde(default)]
+    pub hunt_crossley: f64,
+}
+
+impl TargetFile {
+    /// The target body and its initial state.
+    pub(crate) fn build(&self, k: &Keys) -> Result<(TargetBody, TargetState), ScenarioError> {
+        let t = self;
+        let mut target = TargetBody::new(
+            t.mass,
+            Matrix3::from_diagonal(&Vector3::from(t.inertia_diag)),
+        )
+        .map_err(|e| k.invalid("target", e.to_string()))?;
+        target.contact_point = Vector3::from(t.contact_point);
+        target.attitude_mode = match t.attitude {
+            AttitudeFile::Held => AttitudeMode::Held,
+            AttitudeFile::Free => AttitudeMode::Free,
+            AttitudeFile::Pd => AttitudeMode::Pd {
+                kp: t.attitude_kp.ok_or_else(|| {
+                    k.invalid(
+                        "target.attitude_kp",
+                        "required with attitude = \"pd\"".into(),
+                    )
+                })?,
+                kd: t.attitude_kd.ok_or_else(|| {
+                    k.invalid(
+                        "target.attitude_kd",
+                        "required with attitude = \"pd\"".into(),
+                    )
+                })?,
+            },
+        };
+        target
+            .validate()
+            .map_err(|e| k.invalid("target", e.to_string()))?;
+        let target_state = TargetState {
+            position: Vector3::from(t.position),
+            attitude: rpy_deg(&t.rpy_deg),
+            velocity: Vector3::from(t.velocity),
+            angular_velocity: Vector3::from(t.angular_velocity),
+        };
+        Ok((target, target_state))
+    }
+}
+
+impl ContactFile {
+    /// The contact law.
+    pub(crate) fn build(&self, k: &Keys) -> Result<ContactLaw, ScenarioError> {
+        let contact = ContactLaw {
+            stiffness: self.k_e,
+            natural_length: self.l0,
+            hunt_crossley: self.hunt_crossley,
+        };
+        contact
+            .validate()
+            .map_err(|e| k.invalid("contact", e.to_string()))?;
+        Ok(contact)
+    }
+}
+
+/// A value error: the key and what is wrong.
+type KeyError = (&'static str, String);
+
+/// Largest angle between a given contact normal and the x-axis of a given contact attitude.
+pub const CONTACT_AXIS_TOLERANCE_RAD: f64 = 1e-4;
+
+/// The contact normal (target body frame) and the contact attitude (world, t = 0), from the
+/// normal alone (the frame whose z-axis is the world z made perpendicular to n, turned by
+/// `contact_roll_deg` about n), the attitude alone, or both when they agree within
+/// [`CONTACT_AXIS_TOLERANCE_RAD`]; then the attitude is turned so that its x-axis is the
+/// normal (its y-axis made perpendicular to n, Gram-Schmidt; only when they differ by more than
+/// round-off, 1e-12 rad). Errors name the key.
+pub(crate) fn contact_geometry(
+    normal: Option<[f64; 3]>,
+    tr: &TrajectoryFile,
+    target_attitude: &UnitQuaternion<f64>,
+) -> Result<(Vector3<f64>, Matrix3<f64>), KeyError> {
+    let normal = match normal {
+        Some(n) => {
+            let v = Vector3::from(n);
+            if v.iter().any(|x| !x.is_finite()) || v.norm() <= 1e-9 {
+                return Err(("target.normal", "must be a non-zero finite vector".into()));
+            }
+            Some(v)
+        }
+        None => None,
+    };
+    if let Some(r) = tr.contact_rpy_deg
+        && r.iter().any(|x| !x.is_finite())
+    {
+        return Err(("trajectory.contact_rpy_deg", format!("{r:?} is not finite")));
+    }
+    match (normal, tr.contact_rpy_deg, tr.contact_roll_deg) {
+        (None, None, _) => Err((
+            "target.normal",
+            "give the contact normal, or the contact attitude (trajectory.contact_rpy_deg)".into(),
+        )),
+        (_, Some(_), Some(_)) => Err((
+            "trajectory.contact_roll_deg",
+            "give either the contact attitude or the roll about the normal, not both".into(),
+        )),
+        (Some(n), None, roll) => {
+            let roll = roll.unwrap_or(0.0);
+            if !roll.is_finite() {
+                return Err((
+                    "trajectory.contact_roll_deg",
+                    format!("{roll} is not finite"),
+                ));
+            }
+            let nw = target_attitude * n.normalize();
+            let mut y = Vector3::z().cross(&nw);
+            if y.norm() < 1e-9 {
+                // n along world z: the world x-axis made perpendicular to n gives y.
+                y = nw.cross(&Vector3::x());
+            }
+            let y = y.normalize();
+            let frame = Matrix3::from_columns(&[nw, y, nw.cross(&y)]);
+            let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), roll.to_radians());
+            Ok((n, frame * turn.matrix()))
+        }
+        (None, Some(r), None) => {
+            let att = *rpy_deg(&r).to_rotation_matrix().matrix();
+            let n = target_attitude.inverse() * Vector3::from(att.column(0));
+            Ok((n, att))
+        }
+        (Some(n), Some(r), None) => {
+            let att = *rpy_deg(&r).to_rotation_matrix().matrix();
+            let nw = target_attitude * n.normalize();
+            let x = Vector3::from(att.column(0));
+            let angle = x.dot(&nw).clamp(-1.0, 1.0).acos();
+            if angle > CONTACT_AXIS_TOLERANCE_RAD {
+                return Err((
+                    "trajectory.contact_rpy_deg",
+                    format!(
+                        "the attitude's x-axis {:?} is {angle:.3e} rad from the contact normal \
+                         {:?} (target.normal, in the world); they must agree within \
+                         {CONTACT_AXIS_TOLERANCE_RAD:e} rad, or give only one",
+                        x.as_slice(),
+                        nw.as_slice()
+                    ),
+                ));
+            }
+            let att = if angle > 1e-12 {
+                // Gram-Schmidt from the normal: x = n, y the attitude's y made perpendicular.
+                let y0 = Vector3::from(att.column(1));
+                let y = (y0 - nw * nw.dot(&y0)).normalize();
+                Matrix3::from_columns(&[nw, y, nw.cross(&y)])
+            } else {
+                att
+            };
+            Ok((n, att))
+        }
+    }
+}
