@@ -10,7 +10,7 @@ use deorbit_kinematics::{
 use nalgebra::{Isometry3, Matrix3, Translation3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::{Keys, ScenarioError, builtin_model, rpy_deg};
+use super::common::{Keys, ScenarioError, builtin_model, rpy_deg};
 
 /// `chaser.root`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -7,8 +7,8 @@ use deorbit_kinematics::{ChaserModel, RigidInertia};
 use deorbit_sim::{ControllerOptions, NoiseOptions};
 use serde::{Deserialize, Serialize};
 
+use super::common::{Keys, ScenarioError};
 use super::design::BuiltDesign;
-use super::{Keys, ScenarioError};
 
 /// `controller.target_attitude_model`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

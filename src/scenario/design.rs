@@ -5,7 +5,7 @@ use deorbit_planner::PolynomialOrder;
 use deorbit_sim::TrajectoryOptions;
 use serde::{Deserialize, Serialize};
 
-use super::{Keys, ScenarioError};
+use super::common::{Keys, ScenarioError};
 
 /// `design.blend_derivatives`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -3,7 +3,7 @@
 use deorbit_sim::{IntegratorKind, TraceOptions};
 use serde::{Deserialize, Serialize};
 
-use super::{Keys, ScenarioError};
+use super::common::{Keys, ScenarioError};
 
 /// `simulation.integrator`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -5,8 +5,8 @@ use deorbit_contact::{AttitudeMode, ContactLaw, TargetBody, TargetState};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
+use super::common::{Keys, ScenarioError, rpy_deg};
 use super::design::TrajectoryFile;
-use super::{Keys, ScenarioError, rpy_deg};
 
 /// `target.attitude`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

@@ -14,11 +14,13 @@
 //!
 //! Modules: `integrator` (the [`Integrator`] trait, RK4, Dormand-Prince), `events` (event
 //! location), `sensing` (samples, delay line, noise models), `controller`, `observers`,
-//! `trace` (the trace schema and sinks), `plant`, `simulation`, `run` (the summary, budgets,
-//! validation), `scenario`, `cases`.
+//! `trace` (the trace schema and sinks), `plant`, `simulation`, `summary`, `budget` (validation
+//! and the run budgets), `scales` (error scales), `run` (`simulate`), `scenario`, `cases` (the
+//! parameterised cases and the design space), `random` (the one seeded generator).
 //!
 //! It uses every layer below and never reads or writes files (the root package does).
 
+mod budget;
 mod cases;
 mod controller;
 pub mod events;
@@ -27,11 +29,17 @@ mod observers;
 mod plant;
 pub mod random;
 mod run;
+mod scales;
 mod scenario;
 pub mod sensing;
 mod simulation;
+mod summary;
 mod trace;
 
+pub use budget::{
+    DEFAULT_MAX_STEPS_CEILING, DEFAULT_MAX_STEPS_FLOOR, DEFAULT_MAX_TRACE_ROWS, MAX_DELAY_PERIODS,
+    RunBudget, validate,
+};
 pub use cases::{DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
 pub use controller::{
     ControlReport, Controller, controller_for, expected_contact_frame, target_model,
@@ -43,15 +51,13 @@ pub use observers::{
 };
 pub use plant::{ContactState, Plant, PlantState, TangentLayout};
 pub use random::SplitMix64;
-pub use run::{
-    DEFAULT_MAX_STEPS_CEILING, DEFAULT_MAX_STEPS_FLOOR, DEFAULT_MAX_TRACE_ROWS, MAX_DELAY_PERIODS,
-    RunBudget, RunResult, Summary, simulate, validate,
-};
+pub use run::{RunResult, simulate};
 pub use scenario::{
     ControllerOptions, ErrorScales, NoiseOptions, RunLimits, Scenario, SteadyStateOptions,
     TraceOptions, TrajectoryOptions, paper_initial_configuration,
 };
 pub use simulation::{RunUntil, Simulation, Step, StepInfo};
+pub use summary::Summary;
 pub use trace::{
     Column, TRACE_SCHEMA_VERSION, Trace, TraceSchema, TraceSink, TraceSinkError, trace_columns,
 };

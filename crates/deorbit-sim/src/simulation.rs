@@ -11,6 +11,7 @@ use std::time::Instant;
 use deorbit_control::ImpedanceDesign;
 use deorbit_kinematics::TaskSpace;
 
+use crate::budget::RunBudget;
 use crate::controller::{ControlReport, Controller, controller_for};
 use crate::events::{self, golden_minimum};
 use crate::integrator::{Integrator, Trial};
@@ -19,8 +20,9 @@ use crate::observers::{
     Undershoot, continuous_measurement,
 };
 use crate::plant::{ContactState, Plant, PlantState};
-use crate::run::{RunBudget, Summary, fill_physical_scale, fill_scale, summary_of};
+use crate::scales::{fill_physical_scale, fill_scale};
 use crate::sensing::{DelayLine, NoiseModel, SampleClock, WhiteNoise};
+use crate::summary::{Summary, total_momentum};
 use crate::trace::{TraceSchema, TraceSink};
 use crate::{Scenario, SimError};
 
@@ -241,7 +243,7 @@ impl<'s> Simulation<'s> {
         controller: Box<dyn Controller + 's>,
     ) -> Result<Self, SimError> {
         let started = Instant::now();
-        crate::run::validate(scenario)?;
+        crate::budget::validate(scenario)?;
         let budget = RunBudget::of(scenario)?;
         let design = ImpedanceDesign::new(scenario.design)?;
         let planned_impact_velocity = scenario.trajectory.impact_velocity.unwrap_or(design.v_d);
@@ -710,5 +712,58 @@ impl<'s> Simulation<'s> {
         }
         self.finished = stopped || self.t >= self.t_end * (1.0 - 1e-15);
         Ok(())
+    }
+}
+
+/// The summary of a run so far.
+fn summary_of(sim: &mut Simulation<'_>) -> Summary {
+    let design: ImpedanceDesign = *sim.design();
+    let end_state = sim.state().clone();
+    let m_end = total_momentum(&mut sim.plant, &end_state);
+    let m_start = total_momentum(&mut sim.plant, &sim.init);
+    let mut momentum_change = [0.0; 6];
+    for k in 0..6 {
+        momentum_change[k] = m_end[k] - m_start[k];
+    }
+    let imp = end_state.impulse;
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let diff: Vec<f64> = (0..6).map(|k| momentum_change[k] - imp[k]).collect();
+    let scale = norm(&imp)
+        .max(norm(&momentum_change))
+        .max(f64::MIN_POSITIVE);
+    let momentum_bookkeeping_error = norm(&diff) / scale;
+    let v = end_state.target.velocity;
+    let steady = sim.steady.means();
+    let p = &sim.peaks;
+    Summary {
+        design,
+        v_max: design.envelope_max(),
+        planned_impact_velocity: sim.planned_impact_velocity(),
+        contact_made: sim.onset.is_some(),
+        contact_onset_time: sim.onset.map(|o| o.0),
+        impact_velocity: sim.onset.map(|o| o.1),
+        first_undershoot: sim.undershoot.first,
+        min_contact_error: sim.undershoot.min_error,
+        contact_lost: !sim.losses.is_empty(),
+        contact_losses: sim.losses.len(),
+        loss_times: sim.losses.clone(),
+        steady_state_error: steady.map(|s| s.0),
+        steady_state_force: steady.map(|s| s.1),
+        peak_joint_torques: p.joint_torques.clone(),
+        peak_base_force: p.base_force,
+        peak_base_torque: p.base_torque,
+        target_final_velocity: [v.x, v.y, v.z],
+        max_free_space_tracking_error: p.free_space_tracking_error,
+        max_w_condition: p.w_condition,
+        target_attitude_disturbance: sim.disturbance.max,
+        saturated: p.saturated,
+        momentum_change,
+        actuator_impulse: imp,
+        momentum_bookkeeping_error,
+        steps: sim.steps,
+        rejected_steps: sim.rejected,
+        rhs_evaluations: sim.rhs_count(),
+        end_time: sim.time(),
+        wall_time_s: sim.started.elapsed().as_secs_f64(),
     }
 }

@@ -1,0 +1,182 @@
+//! What is checked before a run steps: its numbers ([`validate`], errors naming the scenario
+//! key) and its step and trace-row budgets ([`RunBudget`]).
+
+use deorbit_kinematics::{RootJoint, TaskSpace};
+
+use crate::{Scenario, SimError};
+
+/// The step and trace-row budgets of a run (`[simulation] max_steps`, `max_trace_rows`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunBudget {
+    /// Largest number of accepted steps.
+    pub max_steps: usize,
+    /// Largest number of trace rows.
+    pub max_trace_rows: usize,
+}
+
+/// Default step budget: ten times the fewest steps the run can take, at least a million, at
+/// most a hundred million (about half an hour of a planar run on this project's machines).
+pub const DEFAULT_MAX_STEPS_FLOOR: usize = 1_000_000;
+/// Ceiling of the default step budget.
+pub const DEFAULT_MAX_STEPS_CEILING: usize = 100_000_000;
+/// Default trace-row budget (a streamed CSV of about 5 GB; 3 GB in memory).
+pub const DEFAULT_MAX_TRACE_ROWS: usize = 10_000_000;
+
+impl RunBudget {
+    /// The fewest steps `scenario` can take: its duration over the largest step, and over the
+    /// control period when control is sampled (every sample ends a step).
+    pub fn min_steps(scenario: &Scenario) -> f64 {
+        let mut n = scenario.duration / scenario.integrator.largest_step();
+        if let Some(p) = scenario.controller.period {
+            n = n.max(scenario.duration / p);
+        }
+        n.ceil()
+    }
+
+    /// The trace rows `scenario` records.
+    pub fn trace_rows(scenario: &Scenario) -> f64 {
+        scenario
+            .trace
+            .interval
+            .map_or(0.0, |dt| (scenario.duration / dt).floor() + 1.0)
+    }
+
+    /// The budgets of `scenario` (its own or the defaults), refused when the run cannot fit
+    /// them.
+    pub fn of(scenario: &Scenario) -> Result<Self, SimError> {
+        let min_steps = Self::min_steps(scenario);
+        let max_steps = match scenario.limits.max_steps {
+            Some(m) => m,
+            None => {
+                let scaled = 10.0 * min_steps;
+                (scaled.min(DEFAULT_MAX_STEPS_CEILING as f64) as usize)
+                    .clamp(DEFAULT_MAX_STEPS_FLOOR, DEFAULT_MAX_STEPS_CEILING)
+            }
+        };
+        let max_trace_rows = scenario
+            .limits
+            .max_trace_rows
+            .unwrap_or(DEFAULT_MAX_TRACE_ROWS);
+        if min_steps > max_steps as f64 {
+            return Err(SimError::TooLarge {
+                what: "steps",
+                needed: min_steps,
+                cap: max_steps,
+                keys: "simulation.duration, simulation.max_step (or dt), controller.period; \
+                       the cap is simulation.max_steps",
+            });
+        }
+        let rows = Self::trace_rows(scenario);
+        if rows > max_trace_rows as f64 {
+            return Err(SimError::TooLarge {
+                what: "trace rows",
+                needed: rows,
+                cap: max_trace_rows,
+                keys: "simulation.duration, simulation.trace_interval; the cap is \
+                       simulation.max_trace_rows",
+            });
+        }
+        Ok(Self {
+            max_steps,
+            max_trace_rows,
+        })
+    }
+}
+
+/// Checks a scenario's numbers before running it.
+pub fn validate(s: &Scenario) -> Result<(), SimError> {
+    let positive = |key: &'static str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(SimError::invalid(
+                key,
+                format!("{v} is invalid: it must be finite and positive"),
+            ))
+        }
+    };
+    positive("simulation.duration", s.duration)?;
+    for (key, v) in s.integrator.settings() {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(SimError::Invalid {
+                key: format!("simulation.{key}"),
+                message: format!("{v} is invalid: it must be finite and positive"),
+            });
+        }
+    }
+    let c = &s.controller;
+    if let Some(p) = c.period {
+        positive("controller.period", p)?;
+    }
+    if c.period.is_none() && c.delay_periods > 0 {
+        return Err(SimError::invalid(
+            "controller.delay_periods",
+            "a measurement delay needs a control period (controller.period)".into(),
+        ));
+    }
+    if c.period.is_none() && c.noise.any() {
+        return Err(SimError::invalid(
+            "controller.noise",
+            "measurement noise needs a control period (controller.period)".into(),
+        ));
+    }
+    if c.delay_periods > MAX_DELAY_PERIODS {
+        return Err(SimError::invalid(
+            "controller.delay_periods",
+            format!(
+                "{} is more than {MAX_DELAY_PERIODS} (the delay line holds one sample per period)",
+                c.delay_periods
+            ),
+        ));
+    }
+    if let Some(dt) = s.trace.interval {
+        positive("simulation.trace_interval", dt)?;
+    }
+    s.contact
+        .validate()
+        .map_err(|e| SimError::invalid("contact", e.to_string()))?;
+    s.target
+        .validate()
+        .map_err(|e| SimError::invalid("target", e.to_string()))?;
+    if s.space == TaskSpace::Planar && s.chaser.root() != RootJoint::Planar {
+        return Err(SimError::invalid(
+            "chaser.root",
+            "a planar task space needs a planar root".into(),
+        ));
+    }
+    if s.space == TaskSpace::Planar {
+        validate_planar_target(s)?;
+    }
+    Ok(())
+}
+
+/// The longest measurement delay, in control periods (the delay line holds one sample each).
+pub const MAX_DELAY_PERIODS: usize = 100_000;
+
+/// The planar task sees the x-y plane only: the target must stay in it.
+fn validate_planar_target(s: &Scenario) -> Result<(), SimError> {
+    let t = &s.target_state;
+    let n = t.attitude * s.normal_body;
+    for (key, what, v) in [
+        ("target.velocity", "z component", t.velocity.z),
+        (
+            "target.angular_velocity",
+            "x component",
+            t.angular_velocity.x,
+        ),
+        (
+            "target.angular_velocity",
+            "y component",
+            t.angular_velocity.y,
+        ),
+        ("target.normal", "z component in the world", n.z),
+    ] {
+        if v.abs() > 1e-12 {
+            return Err(SimError::invalid(
+                key,
+                format!("{what} = {v:e}: a planar scenario keeps the target in the x-y plane"),
+            ));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,85 @@
+//! The run's [`Summary`] and the figures computed from the end state.
+
+use deorbit_control::ImpedanceDesign;
+
+use crate::plant::{Plant, PlantState};
+
+/// What a run measured (the summary.json keys, and more).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// The design the controller used.
+    pub design: ImpedanceDesign,
+    /// Upper end of the contact-retention envelope (`None`: unbounded).
+    pub v_max: Option<f64>,
+    /// The impact velocity the approach was planned for.
+    pub planned_impact_velocity: f64,
+    /// Whether contact was made.
+    pub contact_made: bool,
+    /// First contact onset time.
+    pub contact_onset_time: Option<f64>,
+    /// Relative velocity along n at onset.
+    pub impact_velocity: Option<f64>,
+    /// e at its first local minimum after onset, and when.
+    pub first_undershoot: Option<(f64, f64)>,
+    /// Smallest e after the first maximum following onset, until contact is first lost (the
+    /// depth of the deepest undershoot; the onset itself, where e = 0, is excluded).
+    pub min_contact_error: Option<f64>,
+    /// Whether contact was lost after onset.
+    pub contact_lost: bool,
+    /// Number of losses.
+    pub contact_losses: usize,
+    /// Times of losses.
+    pub loss_times: Vec<f64>,
+    /// Mean e over whole contact periods from onset + 5/(zeta_c omega_nc) to the end.
+    pub steady_state_error: Option<f64>,
+    /// Mean F_ext over the same window.
+    pub steady_state_force: Option<f64>,
+    /// Peak |tau_i|.
+    pub peak_joint_torques: Vec<f64>,
+    /// Peak |base force| per world axis.
+    pub peak_base_force: [f64; 3],
+    /// Peak |base torque| per world axis.
+    pub peak_base_torque: [f64; 3],
+    /// Target CoM velocity at the end.
+    pub target_final_velocity: [f64; 3],
+    /// Largest norm of the position part of the task error before contact.
+    pub max_free_space_tracking_error: f64,
+    /// Largest rotation of the target away from the attitude it would have without contact (its
+    /// own held, PD or free motion from the initial state), in rad, at step ends. For a target at
+    /// rest this is the rotation from its initial attitude.
+    pub target_attitude_disturbance: f64,
+    /// Largest condition estimate of Lambda^-1 seen.
+    pub max_w_condition: f64,
+    /// Whether an actuator limit clipped the command.
+    pub saturated: bool,
+    /// Change of the total (chaser + target) momentum over the run: linear (3) and angular about
+    /// the world origin (3).
+    pub momentum_change: [f64; 6],
+    /// Impulse of the actuators' external wrench (thrusters, wheel torque) over the run.
+    pub actuator_impulse: [f64; 6],
+    /// `|momentum_change - actuator_impulse| / max(|actuator_impulse|, |momentum_change|)`: zero
+    /// up to integration error, since contact forces are internal to chaser + target.
+    pub momentum_bookkeeping_error: f64,
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: usize,
+    /// End time reached.
+    pub end_time: f64,
+    /// Wall time (s).
+    pub wall_time_s: f64,
+}
+
+/// Total momentum of chaser + target: linear and angular about the world origin.
+pub(crate) fn total_momentum(plant: &mut Plant, state: &PlantState) -> [f64; 6] {
+    plant
+        .dynamics
+        .update_unchecked(&plant.model, &state.q, &state.u);
+    let m = plant.dynamics.momentum(&plant.model);
+    let (pt, lt) = plant.target.momentum(&state.target);
+    let p = m.linear + pt;
+    let l = m.angular + m.com.cross(&m.linear) + lt;
+    [p.x, p.y, p.z, l.x, l.y, l.z]
+}

@@ -1,0 +1,80 @@
+//! What every table's module shares: the scenario error, the keyed value errors, the angle
+//! convention and the built-in chasers. It imports none of its sibling modules.
+
+use deorbit_kinematics::{ChaserModel, RootJoint, catalog};
+use nalgebra::UnitQuaternion;
+
+/// Errors loading a scenario.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// TOML syntax, an unknown or missing key, or a wrong type.
+    #[error("{path}: line {line}: {message}")]
+    Toml {
+        /// The file.
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// The parser's message (names the key).
+        message: String,
+    },
+    /// A value is out of range or inconsistent.
+    #[error("{path}: {key}: {message}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// The key.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Makes value errors of one file: `path: key: message`.
+pub(crate) struct Keys<'a> {
+    /// The file, as messages name it.
+    pub(crate) path: &'a str,
+}
+
+impl Keys<'_> {
+    /// An invalid value at `key`.
+    pub(crate) fn invalid(&self, key: &str, message: String) -> ScenarioError {
+        ScenarioError::Invalid {
+            path: self.path.to_string(),
+            key: key.to_string(),
+            message,
+        }
+    }
+}
+
+/// Roll, pitch, yaw in degrees as a rotation.
+pub(crate) fn rpy_deg(r: &[f64; 3]) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_euler_angles(r[0].to_radians(), r[1].to_radians(), r[2].to_radians())
+}
+
+/// The built-in chasers, by name.
+pub const BUILTIN_MODELS: [&str; 3] = ["planar_table1", "ur5_on_base", "kinova_on_base"];
+
+/// The built-in chaser `name` with root joint `root` (an unknown name lists the known ones).
+pub fn builtin_model(name: &str, root: RootJoint) -> Result<ChaserModel, String> {
+    match name {
+        "planar_table1" => catalog::planar_table1_model(root),
+        "ur5_on_base" => catalog::ur5_on_base(root),
+        "kinova_on_base" => catalog::kinova_on_base(root),
+        other => {
+            return Err(format!(
+                "unknown built-in model '{other}' (one of {})",
+                BUILTIN_MODELS.join(", ")
+            ));
+        }
+    }
+    .map_err(|e| e.to_string())
+}
