@@ -321,6 +321,18 @@ impl<'s> Simulation<'s> {
         Ok(())
     }
 
+    /// Replaces the sensors' noise model (sampled control only; the scenario's white noise by
+    /// default). Returns false, changing nothing, under continuous control.
+    pub fn set_noise_model(&mut self, model: Box<dyn NoiseModel>) -> bool {
+        match &mut self.sensors {
+            Some(s) => {
+                s.noise = model;
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Attaches an observer of every accepted step.
     pub fn add_observer(&mut self, observer: Box<dyn Observer + 's>) {
         self.observers.push(observer);

@@ -187,3 +187,86 @@ fn a_force_deadband_is_the_remedy_for_sensor_noise() {
     assert!(without.contact_lost);
     assert!(!with.contact_lost && with.contact_made);
 }
+
+/// A sensor model of one's own: a constant force bias, counted per sample.
+struct Biased {
+    samples: std::rc::Rc<std::cell::Cell<usize>>,
+}
+
+impl deorbit_sim::sensing::NoiseModel for Biased {
+    fn perturb(
+        &mut self,
+        s: &mut deorbit_sim::sensing::Sample,
+        _space: deorbit_kinematics::TaskSpace,
+    ) {
+        self.samples.set(self.samples.get() + 1);
+        s.contact.force += 1e-3;
+    }
+}
+
+#[test]
+fn a_users_sensor_model_sees_every_sample() {
+    let mut s = deorbit_sim::Scenario::paper_planar().unwrap();
+    s.trace.interval = None;
+    s.controller.period = Some(0.01);
+    s.duration = 2.0;
+    let samples = std::rc::Rc::new(std::cell::Cell::new(0));
+    let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
+    assert!(sim.set_noise_model(Box::new(Biased {
+        samples: samples.clone()
+    })));
+    sim.run_until(1e9).unwrap();
+    // One sample every period from t = 0 to the last one before 2 s.
+    assert_eq!(samples.get(), 200);
+    // Under continuous control there are no samples to perturb.
+    let mut c = deorbit_sim::Scenario::paper_planar().unwrap();
+    c.trace.interval = None;
+    let mut sim = deorbit_sim::Simulation::new(&c).unwrap();
+    assert!(!sim.set_noise_model(Box::new(deorbit_sim::sensing::Noiseless)));
+}
+
+/// An observer of one's own: the largest contact force at step ends and the step count.
+struct PeakForce {
+    steps: std::rc::Rc<std::cell::Cell<usize>>,
+    peak: std::rc::Rc<std::cell::Cell<f64>>,
+}
+
+impl deorbit_sim::Observer for PeakForce {
+    fn on_step(&mut self, s: &mut deorbit_sim::StepView<'_>) -> Result<(), deorbit_sim::SimError> {
+        self.steps.set(self.steps.get() + 1);
+        // The dense output is there too: the force half-way through the step.
+        let mid = s.dense.contact_at(0.5 * (s.t0 + s.t1)).force;
+        self.peak
+            .set(self.peak.get().max(s.end_contact.force).max(mid));
+        Ok(())
+    }
+}
+
+#[test]
+fn a_users_observer_sees_every_accepted_step() {
+    let mut s = deorbit_sim::Scenario::paper_planar().unwrap();
+    s.trace.interval = None;
+    let (steps, peak) = (
+        std::rc::Rc::new(std::cell::Cell::new(0)),
+        std::rc::Rc::new(std::cell::Cell::new(0.0)),
+    );
+    let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
+    sim.add_observer(Box::new(PeakForce {
+        steps: steps.clone(),
+        peak: peak.clone(),
+    }));
+    sim.run_until(1e9).unwrap();
+    let summary = sim.summary();
+    assert_eq!(steps.get(), summary.steps);
+    // The first force peak of the contact oscillation, closed form from (51) at v0 = v_d:
+    // k_e e_ss (1 + exp(-zeta_c pi / sqrt(1 - zeta_c^2))).
+    let d = summary.design;
+    let z = d.zeta_c;
+    let expected =
+        d.params.k_e * d.e_ss * (1.0 + (-z * std::f64::consts::PI / (1.0 - z * z).sqrt()).exp());
+    assert!(
+        (peak.get() - expected).abs() < 5e-3 * expected,
+        "{} vs {expected}",
+        peak.get()
+    );
+}
