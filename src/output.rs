@@ -65,6 +65,15 @@ pub fn summary_json(s: &Summary) -> Value {
     })
 }
 
+/// Writes `summary.json` into `dir` (created if needed).
+pub fn write_summary(dir: &Path, summary: &Summary) -> Result<PathBuf, OutputError> {
+    ensure_dir(dir)?;
+    let json = serde_json::to_string_pretty(&summary_json(summary)).expect("JSON of plain numbers");
+    let p = dir.join("summary.json");
+    write_atomic(&p, json.as_bytes())?;
+    Ok(p)
+}
+
 /// Writes `summary.json`, `traces.csv` (if the trace has rows) and the plots into `dir`.
 /// Returns the files written.
 pub fn write_run(
@@ -72,12 +81,7 @@ pub fn write_run(
     summary: &Summary,
     trace: &Trace,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    ensure_dir(dir)?;
-    let mut files = Vec::new();
-    let json = serde_json::to_string_pretty(&summary_json(summary)).expect("JSON of plain numbers");
-    let p = dir.join("summary.json");
-    write_atomic(&p, json.as_bytes())?;
-    files.push(p);
+    let mut files = vec![write_summary(dir, summary)?];
     if trace.rows() > 0 {
         let p = dir.join("traces.csv");
         write_atomic(&p, &trace_csv(trace)?)?;
@@ -98,12 +102,7 @@ pub fn write_streamed_run(
     summary: &Summary,
     trace: Option<TraceFile>,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    ensure_dir(dir)?;
-    let mut files = Vec::new();
-    let json = serde_json::to_string_pretty(&summary_json(summary)).expect("JSON of plain numbers");
-    let p = dir.join("summary.json");
-    write_atomic(&p, json.as_bytes())?;
-    files.push(p);
+    let mut files = vec![write_summary(dir, summary)?];
     if let Some(t) = trace
         && t.rows() > 0
     {

@@ -159,43 +159,20 @@ pub fn stream_trace_csv(
 
 /// Reads a trace CSV written by [`trace_csv`].
 pub fn read_trace_csv(path: &Path) -> Result<Trace, OutputError> {
-    let bad = |message: String| OutputError::Trace {
-        path: path.display().to_string(),
-        message,
-    };
-    let mut r = csv::Reader::from_path(path).map_err(|e| io_err(path, e))?;
-    let columns: Vec<String> = r
-        .headers()
-        .map_err(|e| bad(e.to_string()))?
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let mut trace = Trace::default();
+    stream_trace_csv(path, |columns, row| {
+        if trace.columns.is_empty() {
+            trace.columns = columns.to_vec();
+        }
+        trace.data.extend_from_slice(row);
+    })?;
     for required in ["t", "contact_error", "f_ext"] {
-        if !columns.iter().any(|c| c == required) {
-            return Err(bad(format!("missing column '{required}'")));
+        if !trace.columns.iter().any(|c| c == required) {
+            return Err(OutputError::Trace {
+                path: path.display().to_string(),
+                message: format!("missing column '{required}'"),
+            });
         }
     }
-    let mut data = Vec::new();
-    for (i, rec) in r.records().enumerate() {
-        let rec = rec.map_err(|e| bad(e.to_string()))?;
-        if rec.len() != columns.len() {
-            return Err(bad(format!(
-                "line {}: {} fields, header has {}",
-                i + 2,
-                rec.len(),
-                columns.len()
-            )));
-        }
-        for (j, f) in rec.iter().enumerate() {
-            let v: f64 = f.trim().parse().map_err(|_| {
-                bad(format!(
-                    "line {}: column '{}' is not a number: '{f}'",
-                    i + 2,
-                    columns[j]
-                ))
-            })?;
-            data.push(v);
-        }
-    }
-    Ok(Trace { columns, data })
+    Ok(trace)
 }

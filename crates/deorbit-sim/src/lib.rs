@@ -44,7 +44,9 @@ pub use cases::{DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
 pub use controller::{
     ControlReport, Controller, controller_for, expected_contact_frame, target_model,
 };
-pub use integrator::{Dopri5, Integrator, IntegratorKind, IntegratorMethod, RateFn, Rk4, Trial};
+pub use integrator::{
+    Dopri5, Integrator, IntegratorKind, IntegratorMethod, RateFn, Rk4, Trial, hermite_offset,
+};
 pub use observers::{
     AttitudeDisturbance, ContactEvent, Dense, Observer, Peaks, SteadyState, StepView, TraceRows,
     Undershoot, continuous_measurement,

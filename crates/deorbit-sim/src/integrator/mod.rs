@@ -145,6 +145,25 @@ impl IntegratorKind {
     }
 }
 
+/// The cubic Hermite offset at fraction `theta` of a step of size `h` from offset 0 with slope
+/// `start_rate` to offset `end` with slope `end_rate` (the dense output of RK4-like methods).
+pub fn hermite_offset(
+    theta: f64,
+    h: f64,
+    start_rate: &[f64],
+    end: &[f64],
+    end_rate: &[f64],
+    out: &mut [f64],
+) {
+    let (t2, t3) = (theta * theta, theta * theta * theta);
+    let h10 = t3 - 2.0 * t2 + theta;
+    let h01 = -2.0 * t3 + 3.0 * t2;
+    let h11 = t3 - t2;
+    for i in 0..out.len() {
+        out[i] = h10 * h * start_rate[i] + h01 * end[i] + h11 * h * end_rate[i];
+    }
+}
+
 /// What an attempted step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Trial {

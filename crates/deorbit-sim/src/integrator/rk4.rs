@@ -103,14 +103,14 @@ impl Integrator for Rk4 {
     }
 
     fn dense_offset(&self, theta: f64, out: &mut [f64]) {
-        let h = self.dense_h;
-        let (t2, t3) = (theta * theta, theta * theta * theta);
-        let h10 = t3 - 2.0 * t2 + theta;
-        let h01 = -2.0 * t3 + 3.0 * t2;
-        let h11 = t3 - t2;
-        for i in 0..self.n {
-            out[i] = h10 * h * self.k[0][i] + h01 * self.end[i] + h11 * h * self.end_rate[i];
-        }
+        super::hermite_offset(
+            theta,
+            self.dense_h,
+            &self.k[0],
+            &self.end,
+            &self.end_rate,
+            out,
+        );
     }
 
     fn accept(&mut self, _h: f64, event: bool, end_rate: &[f64]) {

@@ -92,12 +92,7 @@ impl Integrator for Heun {
         Ok(())
     }
     fn dense_offset(&self, theta: f64, out: &mut [f64]) {
-        let (t2, t3) = (theta * theta, theta * theta * theta);
-        let (h10, h01, h11) = (t3 - 2.0 * t2 + theta, -2.0 * t3 + 3.0 * t2, t3 - t2);
-        for i in 0..out.len() {
-            out[i] =
-                h10 * self.h * self.k1[i] + h01 * self.end[i] + h11 * self.h * self.end_rate[i];
-        }
+        deorbit_sim::hermite_offset(theta, self.h, &self.k1, &self.end, &self.end_rate, out);
     }
     fn accept(&mut self, _h: f64, _event: bool, _end_rate: &[f64]) {}
     fn restart(&mut self) {}
