@@ -14,7 +14,7 @@ pub struct CheckArgs {
 pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
     let s = deorbit::scenario::load(&args.scenario)?;
     let d = deorbit::control::ImpedanceDesign::new(s.design)?;
-    println!(
+    say!(
         "ok: {} ({}): {} root, {} joints, nv = {}, target {} kg; v_d = {:.4e} m/s, T = {} s, run to {} s",
         args.scenario.display(),
         s.name,

@@ -50,36 +50,40 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             "undershoot": undershoot.map(|u| u.0),
             "v_max": v_max,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        say!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
     let opt = |v: Option<f64>, unit: &str| {
         v.map(|x| format!("{x:.4e} {unit}"))
             .unwrap_or_else(|| "none (zeta_c >= 1)".into())
     };
-    println!(
+    say!(
         "impedance design (zeta_f = {}, omega_nf = {} rad/s, k_d = {} N/m, k_e = {} N/m, F_d = {} N)",
-        d.params.zeta_f, d.params.omega_nf, d.params.k_d, d.params.k_e, d.params.f_d
+        d.params.zeta_f,
+        d.params.omega_nf,
+        d.params.k_d,
+        d.params.k_e,
+        d.params.f_d
     );
-    println!("  m_d       {:>14.4} kg        eq. (29)", d.m_d);
-    println!("  b_d       {:>14.4} N s/m     eq. (30)", d.b_d);
-    println!("  k_d       {:>14.4} N/m", d.params.k_d);
-    println!("  zeta_c    {:>14.4}           eq. (49)", d.zeta_c);
-    println!("  omega_nc  {:>14.4} rad/s     eq. (50)", d.omega_nc);
-    println!("  e_ss      {:>14.4e} m         eq. (46)", d.e_ss);
-    println!("  v_d       {:>14.4e} m/s       eq. (55)", d.v_d);
-    println!(
+    say!("  m_d       {:>14.4} kg        eq. (29)", d.m_d);
+    say!("  b_d       {:>14.4} N s/m     eq. (30)", d.b_d);
+    say!("  k_d       {:>14.4} N/m", d.params.k_d);
+    say!("  zeta_c    {:>14.4}           eq. (49)", d.zeta_c);
+    say!("  omega_nc  {:>14.4} rad/s     eq. (50)", d.omega_nc);
+    say!("  e_ss      {:>14.4e} m         eq. (46)", d.e_ss);
+    say!("  v_d       {:>14.4e} m/s       eq. (55)", d.v_d);
+    say!(
         "  A_c,min   {:>14.4e} m         eq. (56)",
         d.amplitude_min()
     );
-    println!(
+    say!(
         "  e_u,c     {:>24}   eq. (57){}",
         opt(undershoot.map(|u| u.0), "m"),
         undershoot
             .map(|u| format!(" at t_u = {:.4} s", u.1))
             .unwrap_or_default()
     );
-    println!(
+    say!(
         "  v_max     {:>24}   contact kept for impact velocities in (0, v_max]{}",
         opt(v_max, "m/s"),
         v_max

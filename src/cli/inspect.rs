@@ -96,7 +96,7 @@ pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
             "nq": model.nq(),
             "nv": model.nv(),
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        say!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     };
     let Some(ee) = ee else {
@@ -164,6 +164,6 @@ pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
         "kinetic_energy": momentum.kinetic_energy,
         "u_dot": u_dot,
     });
-    println!("{}", serde_json::to_string_pretty(&out)?);
+    say!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
 }

@@ -2,6 +2,28 @@
 
 use clap::{Parser, Subcommand};
 
+/// `println!` that returns an error instead of panicking when standard output is closed or full
+/// (`deorbit design > /dev/full`, `deorbit simulate | head -1`).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout(), $($arg)*).map_err(crate::cli::stdout_error)?
+    }};
+}
+
+/// `print!`, likewise.
+macro_rules! say_raw {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout(), $($arg)*).map_err(crate::cli::stdout_error)?
+    }};
+}
+
+/// The error of a failed write to standard output.
+pub(crate) fn stdout_error(e: std::io::Error) -> anyhow::Error {
+    anyhow::anyhow!("writing to standard output: {e}")
+}
+
 mod check;
 mod design;
 mod inspect;
@@ -50,12 +72,15 @@ enum Command {
 /// Parses the command line and runs the verb.
 pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
-    match cli.command {
+    let result = match cli.command {
         Command::Inspect(args) => inspect::run(&args),
         Command::Design(args) => design::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Plan(args) => plan::plan(&args),
         Command::Plot(args) => plot::run(&args),
         Command::Check(args) => check::run(&args),
-    }
+    };
+    result?;
+    use std::io::Write as _;
+    std::io::stdout().flush().map_err(stdout_error)
 }

@@ -39,22 +39,37 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
             "yaw (rad)",
         ],
     };
-    println!(
+    say!(
         "approach plan of {}: {:?} polynomial, T = {} s, impact velocity {:.4e} m/s along n",
-        scenario.name, plan.order, plan.duration, plan.impact_velocity
+        scenario.name,
+        plan.order,
+        plan.duration,
+        plan.impact_velocity
     );
-    println!(
+    say!(
         "components are the end-effector pose relative to the contact pose, in the contact frame {{n}} (fixed to the target: it moves and turns with it); p(t) = sum c_k t^k"
     );
-    println!(
+    say!(
         "  {:<12} {:>13} {:>13} {:>13} {:>13} {:>13} {:>13}",
-        "component", "c0", "c1", "c2", "c3", "c4", "c5"
+        "component",
+        "c0",
+        "c1",
+        "c2",
+        "c3",
+        "c4",
+        "c5"
     );
     for (l, c) in labels.iter().zip(&plan.components) {
         let k = c.coefficients;
-        println!(
+        say!(
             "  {:<12} {:>13.5e} {:>13.5e} {:>13.5e} {:>13.5e} {:>13.5e} {:>13.5e}",
-            l, k[0], k[1], k[2], k[3], k[4], k[5]
+            l,
+            k[0],
+            k[1],
+            k[2],
+            k[3],
+            k[4],
+            k[5]
         );
     }
     let n = 501;
@@ -86,7 +101,7 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
     ensure_dir(&args.out)?;
     write_atomic(&args.out.join("plan.csv"), csv.as_bytes())?;
     let files = plot_plan(&args.out, &t, labels, &values, &rates)?;
-    println!(
+    say!(
         "wrote plan.csv and {} plot files to {}",
         files.len(),
         args.out.display()

@@ -33,7 +33,7 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<()> {
     };
     ensure_dir(&dir)?;
     let files = plot_run_file(&dir, &args.traces, None)?;
-    println!(
+    say!(
         "drew {} plot files from {rows} rows into {}",
         files.len(),
         dir.display()

@@ -59,7 +59,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     outcome.with_context(|| format!("simulating {name}"))?;
     let summary = sim.summary();
     drop(sim);
-    println!(
+    // The files first: a closed standard output must not lose the run.
+    let files = write_streamed_run(&args.out, &summary, trace)?;
+    say!(
         "{name}: {}",
         if summary.contact_lost {
             "CONTACT LOST"
@@ -69,8 +71,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             "no contact"
         }
     );
-    print!("{}", summary_table(&summary));
-    let files = write_streamed_run(&args.out, &summary, trace)?;
-    println!("wrote {} files to {}", files.len(), args.out.display());
+    say_raw!("{}", summary_table(&summary));
+    say!("wrote {} files to {}", files.len(), args.out.display());
     Ok(())
 }

@@ -56,3 +56,38 @@ fn bad_parameters_fail_with_one_line() {
     assert_one_line_error(&deorbit(&["design", "--zeta-f", "-1"]), "invalid zeta_f");
     assert_one_line_error(&deorbit(&["design", "--f-d", "nan"]), "invalid F_d");
 }
+
+#[test]
+fn a_full_or_closed_standard_output_is_an_error_not_a_panic() {
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_deorbit"))
+        .args(["design", "--json"])
+        .stdout(full)
+        .output()
+        .unwrap();
+    assert_one_line_error(&out, "writing to standard output");
+    // A reader that closes the pipe at once: no panic, and the run's files are written first.
+    let dir = crate::scratch("closed_stdout");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_deorbit"))
+        .args(["simulate", "--out", dir.to_str().unwrap()])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(dir.join("summary.json").exists() && dir.join("traces.csv").exists());
+}
+
+#[test]
+fn a_design_whose_figures_underflow_is_refused_at_once() {
+    // (It used to hang: the envelope search could not grow its bracket from v_d = 0.)
+    let out = deorbit(&["design", "--omega-nf", "1e-200"]);
+    assert_one_line_error(&out, "m_d");
+}

@@ -87,6 +87,26 @@ impl ImpedanceDesign {
         let omega_nc = omega_nf * (k / k_d).sqrt();
         let e_ss = f_d / k;
         let v_d = f_d * zeta_c / (m_d * omega_nc);
+        // Inputs each finite and positive can still give derived figures that overflow or
+        // underflow (omega_nf = 1e-200 makes m_d infinite and v_d zero): such a design has no
+        // impact velocity to plan for.
+        for (name, value) in [
+            ("m_d", m_d),
+            ("b_d", b_d),
+            ("zeta_c", zeta_c),
+            ("omega_nc", omega_nc),
+            ("e_ss", e_ss),
+            ("v_d", v_d),
+        ] {
+            if !value.is_normal() || value < 0.0 {
+                return Err(ControlError::InvalidParameter {
+                    name,
+                    value,
+                    reason: "the design's derived figure overflows or underflows: the inputs \
+                             (zeta_f, omega_nf, k_d, k_e, F_d) are too far apart in scale",
+                });
+            }
+        }
         Ok(Self {
             params,
             m_d,
@@ -198,10 +218,13 @@ impl ImpedanceDesign {
                 .unwrap_or(f64::INFINITY)
         };
         let (mut lo, mut hi) = (self.v_d, 2.0 * self.v_d);
+        // At most the doublings that reach the largest f64 from the smallest normal one.
+        let mut doublings = 0;
         while e_min(hi) > 0.0 {
             lo = hi;
             hi *= 2.0;
-            if !hi.is_finite() {
+            doublings += 1;
+            if !hi.is_finite() || doublings > 2100 {
                 return None;
             }
         }

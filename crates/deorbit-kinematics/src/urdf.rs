@@ -8,9 +8,50 @@ use crate::model::{ChaserBuilder, JointKind, JointSpec, LinkSpec, pose_from_xyz_
 use crate::spatial::RigidInertia;
 use crate::{ChaserModel, KinematicsError, RootJoint};
 
+/// The deepest element nesting a URDF may have.
+pub const MAX_URDF_DEPTH: usize = 64;
+
+/// The deepest nesting of XML elements in `text` (a scan of tags: `<a>` opens, `</a>` closes,
+/// `<a/>`, `<?...?>`, `<!...>` and comments do neither). Malformed text is left to the parser.
+fn element_depth(text: &str) -> usize {
+    let b = text.as_bytes();
+    let (mut depth, mut max, mut i) = (0usize, 0usize, 0usize);
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &text[i..];
+        if rest.starts_with("<!--") {
+            i += rest.find("-->").map_or(b.len(), |k| k + 3);
+            continue;
+        }
+        let end = rest.find('>').map_or(b.len() - i, |k| k + 1);
+        let tag = &rest[..end];
+        if tag.starts_with("</") {
+            depth = depth.saturating_sub(1);
+        } else if !(tag.starts_with("<?") || tag.starts_with("<!") || tag.ends_with("/>")) {
+            depth += 1;
+            max = max.max(depth);
+        }
+        i += end;
+    }
+    max
+}
+
 /// Parses URDF text into a link/joint description. Geometry, `<transmission>`, `<gazebo>` and
 /// `<mimic>` are ignored (`docs/conventions.md`); every movable joint is an independent degree of freedom.
 pub fn builder_from_urdf_str(text: &str) -> Result<ChaserBuilder, KinematicsError> {
+    // The XML parser recurses per nested element: a hostile file nested thousands deep would
+    // overflow the stack. Real URDFs nest a handful of levels.
+    let depth = element_depth(text);
+    if depth > MAX_URDF_DEPTH {
+        return Err(KinematicsError::UrdfParse {
+            message: format!(
+                "elements nested {depth} deep (more than {MAX_URDF_DEPTH}); a URDF nests a few levels"
+            ),
+        });
+    }
     let robot = urdf_rs::read_from_string(text).map_err(|e| KinematicsError::UrdfParse {
         message: e.to_string(),
     })?;
@@ -102,5 +143,35 @@ impl ChaserModel {
         root: RootJoint,
     ) -> Result<ChaserModel, KinematicsError> {
         builder_from_urdf_file(path)?.build(root)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn element_depth_counts_nesting() {
+        assert_eq!(element_depth("<robot><link name=\"a\"/></robot>"), 1);
+        assert_eq!(
+            element_depth("<?xml version=\"1.0\"?><!-- <x><y> --><a><b><c></c></b></a>"),
+            3
+        );
+    }
+
+    #[test]
+    fn a_urdf_nested_thousands_deep_is_refused_without_overflowing_the_stack() {
+        let n = 20_000;
+        let text = format!(
+            "<robot name=\"r\">{}{}</robot>",
+            "<link>".repeat(n),
+            "</link>".repeat(n)
+        );
+        match builder_from_urdf_str(&text) {
+            Err(KinematicsError::UrdfParse { message }) => {
+                assert!(message.contains("nested"), "{message}")
+            }
+            other => panic!("expected a parse error, got {:?}", other.map(|_| ())),
+        }
     }
 }

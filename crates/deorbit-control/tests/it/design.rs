@@ -201,3 +201,29 @@ fn saturation_clips_each_actuator_class() {
     let mut q = [0.1; 6];
     assert!(!saturate(&model, &limits, &mut q));
 }
+
+#[test]
+fn designs_whose_figures_overflow_or_underflow_are_refused() {
+    // omega_nf = 1e-200: m_d = k_d / omega_nf^2 overflows and v_d underflows to zero (the
+    // envelope search could not grow its bracket from v_d = 0 and never returned).
+    for (omega_nf, k_d, f_d) in [
+        (1e-200, 100.0, 0.1),
+        (1e200, 100.0, 0.1),
+        (0.6, 100.0, 1e-320),
+    ] {
+        let p = DesignParams {
+            omega_nf,
+            k_d,
+            f_d,
+            ..DesignParams::default()
+        };
+        match ImpedanceDesign::new(p) {
+            Err(ControlError::InvalidParameter { name, value, .. }) => {
+                println!("omega_nf {omega_nf:e}, F_d {f_d:e}: {name} = {value:e} refused")
+            }
+            other => panic!("omega_nf {omega_nf:e}: expected a refusal, got {other:?}"),
+        }
+    }
+    // The paper's design is untouched.
+    assert!(ImpedanceDesign::new(DesignParams::default()).is_ok());
+}
