@@ -132,6 +132,11 @@ pub fn validate(s: &Scenario) -> Result<(), SimError> {
     if let Some(dt) = s.trace.interval {
         positive("simulation.trace_interval", dt)?;
     }
+    validate_controller_options(s)?;
+    if let Some(v) = s.trajectory.impact_velocity {
+        positive("trajectory.impact_velocity", v)?;
+    }
+    positive("trajectory.duration", s.trajectory.duration)?;
     s.contact
         .validate()
         .map_err(|e| SimError::invalid("contact", e.to_string()))?;
@@ -146,6 +151,98 @@ pub fn validate(s: &Scenario) -> Result<(), SimError> {
     }
     if s.space == TaskSpace::Planar {
         validate_planar_target(s)?;
+    }
+    Ok(())
+}
+
+/// The controller's numbers: noise levels and deadband finite and non-negative (NaN would
+/// silently mean "off"), limits and estimates finite and positive, a period within the run,
+/// a posture reference of the right length.
+fn validate_controller_options(s: &Scenario) -> Result<(), SimError> {
+    let c = &s.controller;
+    let non_negative = |key: &'static str, v: f64| {
+        if v.is_finite() && v >= 0.0 {
+            Ok(())
+        } else {
+            Err(SimError::invalid(
+                key,
+                format!("{v} is invalid: it must be finite and non-negative"),
+            ))
+        }
+    };
+    let positive = |key: &'static str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(SimError::invalid(
+                key,
+                format!("{v} is invalid: it must be finite and positive"),
+            ))
+        }
+    };
+    let n = &c.noise;
+    for (key, v) in [
+        ("controller.noise.force", n.force),
+        ("controller.noise.position", n.position),
+        ("controller.noise.attitude", n.attitude),
+        ("controller.noise.velocity", n.velocity),
+        ("controller.noise.angular_velocity", n.angular_velocity),
+        ("controller.force_deadband", c.force_deadband),
+    ] {
+        non_negative(key, v)?;
+    }
+    for (key, v) in [
+        ("controller.joint_torque_limit", c.limits.joint_torque),
+        ("controller.base_force_limit", c.limits.base_force),
+        ("controller.base_torque_limit", c.limits.base_torque),
+        ("controller.target_mass_estimate", c.target_mass_estimate),
+    ] {
+        if let Some(v) = v {
+            positive(key, v)?;
+        }
+    }
+    if let Some(p) = c.period
+        && p > s.duration
+    {
+        return Err(SimError::invalid(
+            "controller.period",
+            format!(
+                "{p} s is longer than the run (simulation.duration = {} s)",
+                s.duration
+            ),
+        ));
+    }
+    if let Some(p) = &c.posture {
+        for (key, v) in [
+            ("controller.posture.joint_stiffness", p.joint_stiffness),
+            ("controller.posture.joint_damping", p.joint_damping),
+            (
+                "controller.posture.base_velocity_damping",
+                p.base_velocity_damping,
+            ),
+            (
+                "controller.posture.base_angular_damping",
+                p.base_angular_damping,
+            ),
+        ] {
+            non_negative(key, v)?;
+        }
+        let nj = s.chaser.num_joints();
+        if !p.joint_reference.is_empty() && p.joint_reference.len() != nj {
+            return Err(SimError::invalid(
+                "controller.posture.joint_reference",
+                format!(
+                    "{} entries, the chaser has {nj} joints",
+                    p.joint_reference.len()
+                ),
+            ));
+        }
+        if p.joint_reference.iter().any(|v| !v.is_finite()) {
+            return Err(SimError::invalid(
+                "controller.posture.joint_reference",
+                "every entry must be finite".into(),
+            ));
+        }
     }
     Ok(())
 }

@@ -235,6 +235,32 @@ fn bad_scenarios_are_typed_errors_naming_the_key() {
     let mut s = paper();
     s.target_state.velocity.z = 1e-3;
     assert_eq!(key_of(&s), "target.velocity");
+    // NaN used to mean "off" for noise and limits; now each is refused by its key.
+    let mut s = paper();
+    s.controller.period = Some(1e-3);
+    s.controller.noise.force = f64::NAN;
+    assert_eq!(key_of(&s), "controller.noise.force");
+    let mut s = paper();
+    s.controller.limits.joint_torque = Some(-1.0);
+    assert_eq!(key_of(&s), "controller.joint_torque_limit");
+    let mut s = paper();
+    s.controller.limits.base_force = Some(f64::NAN);
+    assert_eq!(key_of(&s), "controller.base_force_limit");
+    let mut s = paper();
+    s.controller.period = Some(200.0);
+    assert_eq!(key_of(&s), "controller.period");
+    let mut s = paper();
+    s.trajectory.impact_velocity = Some(-1e-6);
+    assert_eq!(key_of(&s), "trajectory.impact_velocity");
+    let mut s = paper();
+    s.controller.posture = Some(deorbit_control::PostureControl {
+        joint_reference: vec![0.0; 2],
+        joint_stiffness: 1.0,
+        joint_damping: 1.0,
+        base_velocity_damping: 0.0,
+        base_angular_damping: 0.0,
+    });
+    assert_eq!(key_of(&s), "controller.posture.joint_reference");
 }
 
 #[test]
