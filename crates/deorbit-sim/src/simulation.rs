@@ -196,6 +196,42 @@ pub struct Simulation<'s> {
     pub(crate) started: Instant,
 }
 
+/// The fastest speed a state may reach (m/s) before the run counts as diverged.
+pub const MAX_SPEED: f64 = 1e6;
+/// The fastest angular or joint rate (rad/s, m/s for prismatic joints) likewise.
+pub const MAX_RATE: f64 = 1e4;
+
+/// A state that is not finite, or moves faster than [`MAX_SPEED`] / [`MAX_RATE`], is a
+/// divergence: an unstable integration (a step too large for the dynamics) blows the state up
+/// long before it overflows.
+fn check_physical(s: &PlantState, translations: usize, t: f64) -> Result<(), SimError> {
+    if s.q.iter().chain(s.u.iter()).any(|v| !v.is_finite()) {
+        return Err(SimError::NonFinite {
+            time: t,
+            what: "plant state",
+        });
+    }
+    let speed = s.u[..translations]
+        .iter()
+        .map(|v| v * v)
+        .sum::<f64>()
+        .sqrt()
+        .max(s.target.velocity.norm());
+    let rate = s.u[translations..]
+        .iter()
+        .fold(s.target.angular_velocity.amax(), |m, v| m.max(v.abs()));
+    if speed > MAX_SPEED || rate > MAX_RATE {
+        return Err(SimError::Diverged {
+            time: t,
+            what: format!(
+                "the state blew up (speed {speed:.3e} m/s, rate {rate:.3e} rad/s): the \
+                 integration is unstable; reduce simulation.dt or simulation.max_step"
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// The plant of `scenario` at its initial state.
 fn plant_of(scenario: &Scenario) -> (Plant, PlantState) {
     let init = PlantState {
@@ -708,13 +744,7 @@ impl<'s> Simulation<'s> {
         self.prev_rate = end.error_rate;
         self.prev_error = end.error;
         self.end_contact = end;
-        let s = &plant.start;
-        if s.q.iter().chain(s.u.iter()).any(|v| !v.is_finite()) {
-            return Err(SimError::NonFinite {
-                time: self.t,
-                what: "plant state",
-            });
-        }
+        check_physical(&plant.start, plant.model.root().base_translations(), self.t)?;
         let stopped = self.stop_at_first_loss && !self.losses.is_empty();
         if !stopped && self.steps >= self.budget.max_steps {
             return Err(SimError::StepBudget {

@@ -271,7 +271,9 @@ fn a_diverging_run_stops_with_the_time() {
     s.integrator = IntegratorKind::Rk4 { dt: 0.5 };
     s.trace = TraceOptions { interval: None };
     match simulate(&s, |_| {}) {
-        Err(e @ (SimError::NonFinite { .. } | SimError::AtTime { .. })) => {
+        Err(
+            e @ (SimError::NonFinite { .. } | SimError::AtTime { .. } | SimError::Diverged { .. }),
+        ) => {
             let time = e.time().unwrap();
             println!(
                 "diverged at {time} s: {e} ({:?})",
@@ -418,4 +420,24 @@ fn hunt_crossley_force_rate_matches_a_finite_difference() {
     println!("without the error's acceleration: {without_accel:e}");
     assert!((spring_only - fd).abs() > 1e-3 * fd.abs());
     assert!((without_accel - fd).abs() > 1e-3 * fd.abs());
+}
+
+#[test]
+fn a_step_far_too_large_is_a_divergence_not_a_result() {
+    // RK4 with dt = 200 s on the paper example used to report "contact kept" with a
+    // steady-state error of 1e52 m.
+    let mut s = paper();
+    s.integrator = IntegratorKind::Rk4 { dt: 200.0 };
+    s.trace = TraceOptions { interval: None };
+    match simulate(&s, |_| {}) {
+        Err(
+            e @ (SimError::Diverged { .. } | SimError::NonFinite { .. } | SimError::AtTime { .. }),
+        ) => {
+            println!("{e}: {:?}", std::error::Error::source(&e));
+        }
+        other => panic!(
+            "expected a divergence, got {:?}",
+            other.map(|r| r.summary.steady_state_error)
+        ),
+    }
 }
