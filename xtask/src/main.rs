@@ -6,10 +6,13 @@
 //!   fails. Without a case, all three.
 //! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR...] [--replay ID]
 //!   [--step-tolerance T]`: the full-simulation property sweep (see `sweep.rs`).
+//! - `fuzz [--seconds N] [--seed S] [--out DIR]`: mutated example scenarios through `check` and
+//!   `simulate`, each outcome classified (see `fuzz.rs`).
 //! - `golden [--write] [--no-sweep]`: compares every example's summary and the default sweep's
 //!   with `tests/golden/` bit for bit (see `golden.rs`).
 
 mod campaign;
+mod fuzz;
 mod golden;
 mod sweep;
 
@@ -325,14 +328,15 @@ fn main() -> ExitCode {
             )),
         },
         Some("golden") => golden::run(&args[1..]),
+        Some("fuzz") => fuzz::fuzz(&args[1..]),
         Some("sweep") => {
             sweep::parse(&args[1..], target_dir().join("sweep")).and_then(|a| sweep::run(&a))
         }
         Some(other) => Err(anyhow::anyhow!(
-            "unknown task '{other}'; tasks: validate, sweep, golden"
+            "unknown task '{other}'; tasks: validate, sweep, golden, fuzz"
         )),
         None => Err(anyhow::anyhow!(
-            "usage: cargo xtask validate [planar|spatial|moving|all] | cargo xtask sweep [--cases N ...] | cargo xtask golden [--write] [--no-sweep]"
+            "usage: cargo xtask validate [planar|spatial|moving|all] | cargo xtask sweep [--cases N ...] | cargo xtask golden [--write] [--no-sweep] | cargo xtask fuzz [--seconds N] [--seed S]"
         )),
     };
     match result {

@@ -1,0 +1,360 @@
+//! `cargo xtask fuzz [--seconds N] [--mutants N] [--seed S] [--out DIR]`: mutates the example scenarios key by
+//! key (zero, negative, tiny, huge, NaN, infinity, wrong type, missing, an extra array element)
+//! and runs `deorbit check` and `deorbit simulate` on each mutant as a separate process, with a
+//! time limit, classifying every outcome:
+//!
+//! - `refused`: a non-zero exit with one line on stderr (a clean refusal);
+//! - `finite`: a run that finished with a summary whose numbers are all finite (or `null`);
+//! - `panic`, `abort` (killed by a signal), `timeout`, `non_finite` (a summary with NaN or
+//!   infinity), `check_then_setup` (`check` accepted what `simulate` then refused at set-up),
+//!   `multi_line` (an error of more than one line): the failures.
+//!
+//! Mutants are drawn at random (seeded) until `--seconds` are up or `--mutants` are done (a
+//! fixed count gives the same mutants on every machine; default 60 s). It writes `report.md`,
+//! `summary.json` and every failing mutant (`failures/`) into DIR (default `target/fuzz/`), and
+//! exits non-zero if anything failed.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use deorbit::sim::SplitMix64;
+use serde_json::json;
+use toml::Value;
+
+/// One way to change a value.
+const MUTATIONS: [&str; 9] = [
+    "zero",
+    "negative",
+    "tiny",
+    "huge",
+    "nan",
+    "infinity",
+    "wrong_type",
+    "missing",
+    "extra",
+];
+
+/// Leaf key paths of a TOML table (arrays are leaves).
+fn leaves(prefix: &[String], v: &Value, out: &mut Vec<Vec<String>>) {
+    if let Value::Table(t) = v {
+        for (k, x) in t {
+            let mut p = prefix.to_vec();
+            p.push(k.clone());
+            if x.is_table() {
+                leaves(&p, x, out);
+            } else {
+                out.push(p);
+            }
+        }
+    }
+}
+
+fn mutate_number(v: &Value, how: &str) -> Option<Value> {
+    let f = match v {
+        Value::Float(f) => *f,
+        Value::Integer(i) => *i as f64,
+        _ => return None,
+    };
+    Some(match how {
+        "zero" => Value::Float(0.0),
+        "negative" => Value::Float(-(f.abs().max(1.0))),
+        "tiny" => Value::Float(1e-300),
+        "huge" => Value::Float(1e300),
+        "nan" => Value::Float(f64::NAN),
+        "infinity" => Value::Float(f64::INFINITY),
+        _ => return None,
+    })
+}
+
+/// The mutated value, or `None` for removal; `Err` when the mutation does not apply.
+fn mutate(v: &Value, how: &str) -> Result<Option<Value>, ()> {
+    match (how, v) {
+        ("missing", _) => Ok(None),
+        ("wrong_type", Value::String(_)) => Ok(Some(Value::Float(1.0))),
+        ("wrong_type", _) => Ok(Some(Value::String("x".into()))),
+        ("extra", Value::Array(a)) => {
+            let mut a = a.clone();
+            a.push(a.first().cloned().unwrap_or(Value::Float(0.0)));
+            Ok(Some(Value::Array(a)))
+        }
+        ("extra", _) => Err(()),
+        (_, Value::Array(a)) if !a.is_empty() => {
+            // One element of the array.
+            let mut a = a.clone();
+            let m = mutate_number(&a[0], how).ok_or(())?;
+            a[0] = m;
+            Ok(Some(Value::Array(a)))
+        }
+        _ => mutate_number(v, how).map(Some).ok_or(()),
+    }
+}
+
+fn set(root: &mut Value, path: &[String], value: Option<Value>) {
+    let mut t = root;
+    for k in &path[..path.len() - 1] {
+        t = t.get_mut(k).expect("path exists");
+    }
+    let table = t.as_table_mut().expect("a table");
+    match value {
+        Some(v) => {
+            table.insert(path[path.len() - 1].clone(), v);
+        }
+        None => {
+            table.remove(&path[path.len() - 1]);
+        }
+    }
+}
+
+/// What a process did.
+struct Ran {
+    code: Option<i32>,
+    stderr: String,
+    timed_out: bool,
+}
+
+fn run(bin: &Path, args: &[&str], limit: Duration) -> anyhow::Result<Ran> {
+    let mut child = Command::new(bin)
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .with_context(|| format!("cannot run {}", bin.display()))?;
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait()? {
+            let mut stderr = String::new();
+            if let Some(mut e) = child.stderr.take() {
+                use std::io::Read;
+                let _ = e.read_to_string(&mut stderr);
+            }
+            return Ok(Ran {
+                code: status.code(),
+                stderr,
+                timed_out: false,
+            });
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Ok(Ran {
+                code: None,
+                stderr: String::new(),
+                timed_out: true,
+            });
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn classify(r: &Ran) -> &'static str {
+    if r.timed_out {
+        "timeout"
+    } else if r.stderr.contains("panicked") {
+        "panic"
+    } else if r.code.is_none() {
+        "abort"
+    } else if r.code == Some(0) {
+        "finite"
+    } else if r.stderr.trim_end().lines().count() != 1 {
+        "multi_line"
+    } else {
+        "refused"
+    }
+}
+
+/// Whether a summary.json holds only finite numbers (null allowed).
+fn summary_is_finite(path: &Path) -> bool {
+    // serde_json writes NaN and infinity as null; look for literal overflow markers instead.
+    std::fs::read_to_string(path).is_ok_and(|t| !t.contains("NaN") && !t.contains("inf"))
+}
+
+/// `cargo xtask fuzz`.
+pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
+    let mut seconds = f64::INFINITY;
+    let mut mutants = usize::MAX;
+    let mut seed = 1u64;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .to_path_buf();
+    let mut out = crate::target_dir().join("fuzz");
+    let mut i = 0;
+    while i < args.len() {
+        let value = args.get(i + 1).context("an option needs a value")?;
+        match args[i].as_str() {
+            "--seconds" => seconds = value.parse().context("--seconds takes a number")?,
+            "--mutants" => mutants = value.parse().context("--mutants takes a whole number")?,
+            "--seed" => seed = value.parse().context("--seed takes a whole number")?,
+            "--out" => out = PathBuf::from(value),
+            other => {
+                bail!("unknown fuzz option '{other}' (--seconds N --mutants N --seed S --out DIR)")
+            }
+        }
+        i += 2;
+    }
+    let bin = crate::target_dir().join("release").join("deorbit");
+    if !bin.exists() {
+        bail!(
+            "{} is missing: run `cargo build --release` first",
+            bin.display()
+        );
+    }
+    // Mutants live in OUT/work/examples so the examples' relative URDF paths resolve.
+    let work = out.join("work");
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(work.join("examples"))?;
+    std::fs::create_dir_all(out.join("failures"))?;
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(root.join("models"), work.join("models"))?;
+    let mut bases = Vec::new();
+    for e in std::fs::read_dir(root.join("examples"))? {
+        let p = e?.path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let v: Value = toml::from_str(&std::fs::read_to_string(&p)?)?;
+            let mut paths = Vec::new();
+            leaves(&[], &v, &mut paths);
+            bases.push((
+                p.file_stem().unwrap().to_string_lossy().to_string(),
+                v,
+                paths,
+            ));
+        }
+    }
+    bases.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut g = SplitMix64::new(seed);
+    let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut failures = Vec::new();
+    let limit = Duration::from_secs(60);
+    let start = Instant::now();
+    let mut n = 0usize;
+    if seconds.is_infinite() && mutants == usize::MAX {
+        seconds = 60.0;
+    }
+    while start.elapsed().as_secs_f64() < seconds && n < mutants {
+        let (name, base, paths) = &bases[(g.next_u64() % bases.len() as u64) as usize];
+        let path = &paths[(g.next_u64() % paths.len() as u64) as usize];
+        let how = MUTATIONS[(g.next_u64() % MUTATIONS.len() as u64) as usize];
+        let leaf = path
+            .iter()
+            .try_fold(base, |v, k| v.get(k))
+            .expect("leaf exists");
+        let Ok(value) = mutate(leaf, how) else {
+            continue;
+        };
+        let mut v = base.clone();
+        set(&mut v, path, value);
+        let text = toml::to_string(&v)?;
+        let file = work.join("examples").join(format!("m{n}.toml"));
+        std::fs::write(&file, &text)?;
+        let label = format!("{name}: {} {how}", path.join("."));
+        let check = run(&bin, &["check", file.to_str().unwrap()], limit)?;
+        let mut class = classify(&check);
+        if class == "finite" {
+            let dir = work.join(format!("run{n}"));
+            let sim = run(
+                &bin,
+                &[
+                    "simulate",
+                    file.to_str().unwrap(),
+                    "--out",
+                    dir.to_str().unwrap(),
+                ],
+                limit,
+            )?;
+            class = classify(&sim);
+            if class == "refused" && sim.stderr.contains("setting up") {
+                class = "check_then_setup";
+            }
+            if class == "finite" && !summary_is_finite(&dir.join("summary.json")) {
+                class = "non_finite";
+            }
+            let _ = std::fs::remove_dir_all(&dir);
+            if !matches!(class, "finite" | "refused") {
+                failures.push((label.clone(), class, sim.stderr.trim().to_string()));
+            }
+        } else if !matches!(class, "refused") {
+            failures.push((label.clone(), class, check.stderr.trim().to_string()));
+        }
+        if !matches!(class, "finite" | "refused") {
+            std::fs::copy(&file, out.join("failures").join(format!("m{n}.toml")))?;
+        }
+        let _ = std::fs::remove_file(&file);
+        *counts.entry(class).or_default() += 1;
+        n += 1;
+    }
+    let ok = failures.is_empty();
+    let wall = start.elapsed().as_secs_f64();
+    let mut md = format!("# Scenario fuzz (seed {seed}, {n} mutants, {wall:.0} s)\n\n");
+    for (k, c) in &counts {
+        md += &format!("- {k}: {c}\n");
+    }
+    md += "\n## Failures\n\n";
+    for (label, class, err) in &failures {
+        md += &format!("- {class}: {label}: {}\n", err.replace('\n', " "));
+    }
+    std::fs::write(out.join("report.md"), &md)?;
+    std::fs::write(
+        out.join("summary.json"),
+        serde_json::to_string_pretty(&json!({
+            "schema_version": 1,
+            "seed": seed,
+            "mutants": n,
+            "counts": counts,
+            "failures": failures.iter().map(|f| json!({"input": f.0, "class": f.1, "stderr": f.2})).collect::<Vec<_>>(),
+        }))?,
+    )?;
+    print!("{md}");
+    Ok(ok)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mutations_change_what_they_say() {
+        let v = Value::Float(2.5);
+        assert_eq!(mutate(&v, "negative").unwrap(), Some(Value::Float(-2.5)));
+        assert!(matches!(mutate(&v, "nan").unwrap(), Some(Value::Float(f)) if f.is_nan()));
+        assert_eq!(mutate(&v, "missing").unwrap(), None);
+        assert_eq!(
+            mutate(&v, "wrong_type").unwrap(),
+            Some(Value::String("x".into()))
+        );
+        assert!(mutate(&v, "extra").is_err());
+        let a = Value::Array(vec![Value::Float(1.0), Value::Float(2.0)]);
+        let Some(Value::Array(b)) = mutate(&a, "extra").unwrap() else {
+            panic!("an array")
+        };
+        assert_eq!(b.len(), 3);
+        let Some(Value::Array(c)) = mutate(&a, "huge").unwrap() else {
+            panic!("an array")
+        };
+        assert_eq!(c[0], Value::Float(1e300));
+        assert!(mutate(&Value::Boolean(true), "zero").is_err());
+    }
+
+    #[test]
+    fn outcomes_are_classified() {
+        let ran = |code: Option<i32>, stderr: &str, timed_out: bool| Ran {
+            code,
+            stderr: stderr.into(),
+            timed_out,
+        };
+        assert_eq!(classify(&ran(Some(0), "", false)), "finite");
+        assert_eq!(
+            classify(&ran(Some(1), "error: x.toml: k: bad\n", false)),
+            "refused"
+        );
+        assert_eq!(classify(&ran(Some(1), "a\nb\n", false)), "multi_line");
+        assert_eq!(
+            classify(&ran(Some(101), "thread 'main' panicked at", false)),
+            "panic"
+        );
+        assert_eq!(classify(&ran(None, "", false)), "abort");
+        assert_eq!(classify(&ran(None, "", true)), "timeout");
+    }
+}
