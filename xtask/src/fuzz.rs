@@ -171,44 +171,45 @@ fn summary_is_finite(path: &Path) -> bool {
     std::fs::read_to_string(path).is_ok_and(|t| !t.contains("NaN") && !t.contains("inf"))
 }
 
-/// `cargo xtask fuzz`.
-pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
-    let mut seconds = f64::INFINITY;
-    let mut mutants = usize::MAX;
-    let mut seed = 1u64;
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("workspace root")
-        .to_path_buf();
-    let mut out = crate::target_dir().join("fuzz");
+/// The fuzz options.
+struct FuzzArgs {
+    seconds: f64,
+    mutants: usize,
+    seed: u64,
+    out: PathBuf,
+}
+
+fn parse_args(args: &[String]) -> anyhow::Result<FuzzArgs> {
+    let mut a = FuzzArgs {
+        seconds: f64::INFINITY,
+        mutants: usize::MAX,
+        seed: 1,
+        out: crate::target_dir().join("fuzz"),
+    };
     let mut i = 0;
     while i < args.len() {
         let value = args.get(i + 1).context("an option needs a value")?;
         match args[i].as_str() {
-            "--seconds" => seconds = value.parse().context("--seconds takes a number")?,
-            "--mutants" => mutants = value.parse().context("--mutants takes a whole number")?,
-            "--seed" => seed = value.parse().context("--seed takes a whole number")?,
-            "--out" => out = PathBuf::from(value),
+            "--seconds" => a.seconds = value.parse().context("--seconds takes a number")?,
+            "--mutants" => a.mutants = value.parse().context("--mutants takes a whole number")?,
+            "--seed" => a.seed = value.parse().context("--seed takes a whole number")?,
+            "--out" => a.out = PathBuf::from(value),
             other => {
                 bail!("unknown fuzz option '{other}' (--seconds N --mutants N --seed S --out DIR)")
             }
         }
         i += 2;
     }
-    let bin = crate::target_dir().join("release").join("deorbit");
-    if !bin.exists() {
-        bail!(
-            "{} is missing: run `cargo build --release` first",
-            bin.display()
-        );
+    if a.seconds.is_infinite() && a.mutants == usize::MAX {
+        a.seconds = 60.0;
     }
-    // Mutants live in OUT/work/examples so the examples' relative URDF paths resolve.
-    let work = out.join("work");
-    let _ = std::fs::remove_dir_all(&out);
-    std::fs::create_dir_all(work.join("examples"))?;
-    std::fs::create_dir_all(out.join("failures"))?;
-    #[cfg(unix)]
-    std::os::unix::fs::symlink(root.join("models"), work.join("models"))?;
+    Ok(a)
+}
+
+/// An example: its name, its TOML and its leaf key paths.
+type Base = (String, Value, Vec<Vec<String>>);
+
+fn load_examples(root: &Path) -> anyhow::Result<Vec<Base>> {
     let mut bases = Vec::new();
     for e in std::fs::read_dir(root.join("examples"))? {
         let p = e?.path();
@@ -224,16 +225,72 @@ pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
         }
     }
     bases.sort_by(|a, b| a.0.cmp(&b.0));
-    let mut g = SplitMix64::new(seed);
+    Ok(bases)
+}
+
+/// `check`, then (if accepted) `simulate`, on one mutant file: its class and the stderr that
+/// explains it.
+fn run_mutant(
+    bin: &Path,
+    file: &Path,
+    run_dir: &Path,
+    limit: Duration,
+) -> anyhow::Result<(&'static str, String)> {
+    let check = run(bin, &["check", file.to_str().unwrap()], limit)?;
+    let class = classify(&check);
+    if class != "finite" {
+        return Ok((class, check.stderr.trim().to_string()));
+    }
+    let sim = run(
+        bin,
+        &[
+            "simulate",
+            file.to_str().unwrap(),
+            "--out",
+            run_dir.to_str().unwrap(),
+        ],
+        limit,
+    )?;
+    let mut class = classify(&sim);
+    if class == "refused" && sim.stderr.contains("setting up") {
+        class = "check_then_setup";
+    }
+    if class == "finite" && !summary_is_finite(&run_dir.join("summary.json")) {
+        class = "non_finite";
+    }
+    let _ = std::fs::remove_dir_all(run_dir);
+    Ok((class, sim.stderr.trim().to_string()))
+}
+
+/// `cargo xtask fuzz`.
+pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
+    let a = parse_args(args)?;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .to_path_buf();
+    let bin = crate::target_dir().join("release").join("deorbit");
+    if !bin.exists() {
+        bail!(
+            "{} is missing: run `cargo build --release` first",
+            bin.display()
+        );
+    }
+    // Mutants live in OUT/work/examples so the examples' relative URDF paths resolve.
+    let (out, work) = (&a.out, a.out.join("work"));
+    let _ = std::fs::remove_dir_all(out);
+    std::fs::create_dir_all(work.join("examples"))?;
+    std::fs::create_dir_all(out.join("failures"))?;
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(root.join("models"), work.join("models"))?;
+    let bases = load_examples(&root)?;
+    let mut g = SplitMix64::new(a.seed);
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     let mut failures = Vec::new();
     let limit = Duration::from_secs(60);
     let start = Instant::now();
     let mut n = 0usize;
-    if seconds.is_infinite() && mutants == usize::MAX {
-        seconds = 60.0;
-    }
-    while start.elapsed().as_secs_f64() < seconds && n < mutants {
+    while start.elapsed().as_secs_f64() < a.seconds && n < a.mutants {
         let (name, base, paths) = &bases[(g.next_u64() % bases.len() as u64) as usize];
         let path = &paths[(g.next_u64() % paths.len() as u64) as usize];
         let how = MUTATIONS[(g.next_u64() % MUTATIONS.len() as u64) as usize];
@@ -246,53 +303,43 @@ pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
         };
         let mut v = base.clone();
         set(&mut v, path, value);
-        let text = toml::to_string(&v)?;
         let file = work.join("examples").join(format!("m{n}.toml"));
-        std::fs::write(&file, &text)?;
-        let label = format!("{name}: {} {how}", path.join("."));
-        let check = run(&bin, &["check", file.to_str().unwrap()], limit)?;
-        let mut class = classify(&check);
-        if class == "finite" {
-            let dir = work.join(format!("run{n}"));
-            let sim = run(
-                &bin,
-                &[
-                    "simulate",
-                    file.to_str().unwrap(),
-                    "--out",
-                    dir.to_str().unwrap(),
-                ],
-                limit,
-            )?;
-            class = classify(&sim);
-            if class == "refused" && sim.stderr.contains("setting up") {
-                class = "check_then_setup";
-            }
-            if class == "finite" && !summary_is_finite(&dir.join("summary.json")) {
-                class = "non_finite";
-            }
-            let _ = std::fs::remove_dir_all(&dir);
-            if !matches!(class, "finite" | "refused") {
-                failures.push((label.clone(), class, sim.stderr.trim().to_string()));
-            }
-        } else if !matches!(class, "refused") {
-            failures.push((label.clone(), class, check.stderr.trim().to_string()));
-        }
+        std::fs::write(&file, toml::to_string(&v)?)?;
+        let (class, stderr) = run_mutant(&bin, &file, &work.join(format!("run{n}")), limit)?;
         if !matches!(class, "finite" | "refused") {
+            failures.push((format!("{name}: {} {how}", path.join(".")), class, stderr));
             std::fs::copy(&file, out.join("failures").join(format!("m{n}.toml")))?;
         }
         let _ = std::fs::remove_file(&file);
         *counts.entry(class).or_default() += 1;
         n += 1;
     }
-    let ok = failures.is_empty();
-    let wall = start.elapsed().as_secs_f64();
+    write_report(
+        out,
+        a.seed,
+        n,
+        start.elapsed().as_secs_f64(),
+        &counts,
+        &failures,
+    )?;
+    Ok(failures.is_empty())
+}
+
+/// `report.md` and `summary.json`; prints the report.
+fn write_report(
+    out: &Path,
+    seed: u64,
+    n: usize,
+    wall: f64,
+    counts: &BTreeMap<&str, usize>,
+    failures: &[(String, &str, String)],
+) -> anyhow::Result<()> {
     let mut md = format!("# Scenario fuzz (seed {seed}, {n} mutants, {wall:.0} s)\n\n");
-    for (k, c) in &counts {
+    for (k, c) in counts {
         md += &format!("- {k}: {c}\n");
     }
     md += "\n## Failures\n\n";
-    for (label, class, err) in &failures {
+    for (label, class, err) in failures {
         md += &format!("- {class}: {label}: {}\n", err.replace('\n', " "));
     }
     std::fs::write(out.join("report.md"), &md)?;
@@ -307,7 +354,7 @@ pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
         }))?,
     )?;
     print!("{md}");
-    Ok(ok)
+    Ok(())
 }
 
 #[cfg(test)]

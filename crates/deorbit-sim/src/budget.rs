@@ -83,26 +83,35 @@ impl RunBudget {
     }
 }
 
+/// `v` at `key` must be finite and positive.
+fn positive(key: &str, v: f64) -> Result<(), SimError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::invalid(
+            key,
+            format!("{v} is invalid: it must be finite and positive"),
+        ))
+    }
+}
+
+/// `v` at `key` must be finite and non-negative.
+fn non_negative(key: &str, v: f64) -> Result<(), SimError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::invalid(
+            key,
+            format!("{v} is invalid: it must be finite and non-negative"),
+        ))
+    }
+}
+
 /// Checks a scenario's numbers before running it.
 pub fn validate(s: &Scenario) -> Result<(), SimError> {
-    let positive = |key: &'static str, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(SimError::invalid(
-                key,
-                format!("{v} is invalid: it must be finite and positive"),
-            ))
-        }
-    };
     positive("simulation.duration", s.duration)?;
     for (key, v) in s.integrator.settings() {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(SimError::Invalid {
-                key: format!("simulation.{key}"),
-                message: format!("{v} is invalid: it must be finite and positive"),
-            });
-        }
+        positive(&format!("simulation.{key}"), v)?;
     }
     let c = &s.controller;
     if let Some(p) = c.period {
@@ -160,26 +169,6 @@ pub fn validate(s: &Scenario) -> Result<(), SimError> {
 /// a posture reference of the right length.
 fn validate_controller_options(s: &Scenario) -> Result<(), SimError> {
     let c = &s.controller;
-    let non_negative = |key: &'static str, v: f64| {
-        if v.is_finite() && v >= 0.0 {
-            Ok(())
-        } else {
-            Err(SimError::invalid(
-                key,
-                format!("{v} is invalid: it must be finite and non-negative"),
-            ))
-        }
-    };
-    let positive = |key: &'static str, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(SimError::invalid(
-                key,
-                format!("{v} is invalid: it must be finite and positive"),
-            ))
-        }
-    };
     let n = &c.noise;
     for (key, v) in [
         ("controller.noise.force", n.force),
