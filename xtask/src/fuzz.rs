@@ -165,10 +165,34 @@ fn classify(r: &Ran) -> &'static str {
     }
 }
 
-/// Whether a summary.json holds only finite numbers (null allowed).
-fn summary_is_finite(path: &Path) -> bool {
-    // serde_json writes NaN and infinity as null; look for literal overflow markers instead.
-    std::fs::read_to_string(path).is_ok_and(|t| !t.contains("NaN") && !t.contains("inf"))
+/// The summary keys that are `null` by contract when the figure does not exist
+/// (`docs/outputs.md`); anywhere else `null` is how serde_json writes NaN or infinity.
+const NULLABLE: [&str; 9] = [
+    "v_max",
+    "contact_onset_time",
+    "impact_velocity",
+    "first_undershoot",
+    "steady_state_error",
+    "steady_state_force",
+    "first_undershoot_time",
+    "undershoot_eq57",
+    "min_contact_error",
+];
+
+/// Whether a summary holds only finite numbers (and `null` only where documented).
+fn summary_is_finite(v: &serde_json::Value) -> bool {
+    fn finite(v: &serde_json::Value) -> bool {
+        match v {
+            serde_json::Value::Null => false,
+            serde_json::Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
+            serde_json::Value::Array(a) => a.iter().all(finite),
+            _ => true,
+        }
+    }
+    v.as_object().is_some_and(|o| {
+        o.iter()
+            .all(|(k, x)| finite(x) || (x.is_null() && NULLABLE.contains(&k.as_str())))
+    })
 }
 
 /// The fuzz options.
@@ -255,8 +279,13 @@ fn run_mutant(
     if class == "refused" && sim.stderr.contains("setting up") {
         class = "check_then_setup";
     }
-    if class == "finite" && !summary_is_finite(&run_dir.join("summary.json")) {
-        class = "non_finite";
+    if class == "finite" {
+        let summary = std::fs::read_to_string(run_dir.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok());
+        if !summary.as_ref().is_some_and(summary_is_finite) {
+            class = "non_finite";
+        }
     }
     let _ = std::fs::remove_dir_all(run_dir);
     Ok((class, sim.stderr.trim().to_string()))
@@ -382,6 +411,17 @@ mod tests {
         };
         assert_eq!(c[0], Value::Float(1e300));
         assert!(mutate(&Value::Boolean(true), "zero").is_err());
+    }
+
+    #[test]
+    fn a_summary_with_an_undocumented_null_is_not_finite() {
+        let ok = json!({"v_max": null, "steps": 3, "peak_base_force": [1.0, 0.0, 0.0]});
+        assert!(summary_is_finite(&ok));
+        // NaN is written as null: in a field that is never null it is a non-finite output.
+        let nan = json!({"max_w_condition": null});
+        assert!(!summary_is_finite(&nan));
+        let nan_in_array = json!({"peak_joint_torques": [1.0, null]});
+        assert!(!summary_is_finite(&nan_in_array));
     }
 
     #[test]

@@ -1,8 +1,6 @@
 //! The adaptive integrator's error scales: following the state, or from a scenario's physical
 //! scales.
 
-use deorbit_kinematics::RootJoint;
-
 use crate::plant::PlantState;
 
 /// Error scales of the tangent components: `atol + rtol * magnitude`. Positions and velocities of
@@ -20,11 +18,7 @@ pub(crate) fn fill_scale(
     let nv = model.nv();
     let nb = model.root().base_coords();
     let nbv = model.root().base_dofs();
-    let translational = match model.root() {
-        RootJoint::Free => 3,
-        RootJoint::Planar => 2,
-        RootJoint::Fixed => 0,
-    };
+    let translational = model.root().base_translations();
     for k in 0..nv {
         let (qv, uv) = if k < translational {
             (1.0, 1.0)
@@ -58,11 +52,7 @@ pub(crate) fn fill_physical_scale(
     scale: &mut [f64],
 ) {
     let nv = model.nv();
-    let translational = match model.root() {
-        RootJoint::Free => 3,
-        RootJoint::Planar => 2,
-        RootJoint::Fixed => 0,
-    };
+    let translational = model.root().base_translations();
     let (x, v) = (es.length, es.velocity);
     let (a, w) = (x / es.reach, v / es.reach);
     for k in 0..nv {

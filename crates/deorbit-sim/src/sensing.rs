@@ -54,15 +54,6 @@ impl Sample {
             target: self.target,
         }
     }
-
-    /// Copies `other` without allocating.
-    pub fn copy_from(&mut self, other: &Sample) {
-        self.q.copy_from_slice(&other.q);
-        self.u.copy_from_slice(&other.u);
-        self.contact = other.contact;
-        self.ee_rotation = other.ee_rotation;
-        self.target = other.target;
-    }
 }
 
 /// A sensor error model: perturbs a sample in place.

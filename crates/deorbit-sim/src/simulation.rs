@@ -353,6 +353,24 @@ impl<'s> Simulation<'s> {
         interval: f64,
         sink: Box<dyn TraceSink + 's>,
     ) -> Result<(), SimError> {
+        // The same rules as the scenario's `simulation.trace_interval` (an interval of 0 would
+        // write rows at t = 0 for ever).
+        if !(interval.is_finite() && interval > 0.0) {
+            return Err(SimError::invalid(
+                "simulation.trace_interval",
+                format!("{interval} is invalid: it must be finite and positive"),
+            ));
+        }
+        let rows = (self.t_end / interval).floor() + 1.0;
+        if rows > self.budget.max_trace_rows as f64 {
+            return Err(SimError::TooLarge {
+                what: "trace rows",
+                needed: rows,
+                cap: self.budget.max_trace_rows,
+                keys: "simulation.duration, simulation.trace_interval; the cap is \
+                       simulation.max_trace_rows",
+            });
+        }
         self.trace = Some(TraceRows::new(&self.schema, interval, self.t_end, sink)?);
         Ok(())
     }
@@ -446,10 +464,6 @@ impl<'s> Simulation<'s> {
 
     pub(crate) fn planned_impact_velocity(&self) -> f64 {
         self.planned_impact_velocity
-    }
-
-    pub(crate) fn rhs_count(&self) -> usize {
-        self.rec.evaluations
     }
 
     /// Steps until the first accepted step end at or past `t` (or the end of the run). The steps
@@ -804,7 +818,7 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         momentum_bookkeeping_error,
         steps: sim.steps,
         rejected_steps: sim.rejected,
-        rhs_evaluations: sim.rhs_count(),
+        rhs_evaluations: sim.rhs_evaluations(),
         end_time: sim.time(),
         wall_time_s: sim.started.elapsed().as_secs_f64(),
     }

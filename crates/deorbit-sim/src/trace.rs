@@ -157,7 +157,6 @@ const TAIL: [Column; 18] = [
 /// then the tail. Defined once; the recorder, the CSV writer and the plotter use it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct TraceSchema {
-    num_joints: usize,
     names: Vec<String>,
 }
 
@@ -167,7 +166,7 @@ impl TraceSchema {
         let mut names: Vec<String> = HEAD.iter().map(|c| c.name.to_string()).collect();
         names.extend((1..=num_joints).map(|i| format!("tau_{i}")));
         names.extend(TAIL.iter().map(|c| c.name.to_string()));
-        Self { num_joints, names }
+        Self { names }
     }
 
     /// Column names in order.
@@ -183,18 +182,6 @@ impl TraceSchema {
     /// Whether there are no columns (never: kept for the convention).
     pub fn is_empty(&self) -> bool {
         self.names.is_empty()
-    }
-
-    /// Every column with its unit and meaning (joint torques as one entry per joint).
-    pub fn columns(&self) -> Vec<Column> {
-        let mut c = HEAD.to_vec();
-        c.extend((0..self.num_joints).map(|_| Column {
-            name: "tau_i",
-            unit: "N m (revolute) or N (prismatic)",
-            meaning: "joint actuator effort of joint i",
-        }));
-        c.extend(TAIL);
-        c
     }
 
     /// The documented columns, once each (`tau_i` standing for every joint).
@@ -293,7 +280,6 @@ mod tests {
         assert_eq!(s.names()[8], "tau_1");
         assert_eq!(s.names()[10], "tau_3");
         assert_eq!(s.names()[11], "base_force_x");
-        assert_eq!(s.columns().len(), s.len());
         assert_eq!(TraceSchema::documented().len(), 8 + 1 + 18);
     }
 

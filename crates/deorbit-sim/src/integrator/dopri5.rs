@@ -81,8 +81,8 @@ pub struct Dopri5 {
 
 impl Dopri5 {
     /// Buffers for tangent dimension `n`; steps no longer than `max_step`. The tolerances enter
-    /// through the error scales the run supplies (`atol + rtol |y|`), so they are not kept here.
-    pub fn new(n: usize, _rtol: f64, _atol: f64, max_step: f64) -> Self {
+    /// through the error scales the run supplies (`atol + rtol |y|`).
+    pub fn new(n: usize, max_step: f64) -> Self {
         let v = || vec![0.0; n];
         Self {
             n,
@@ -145,10 +145,6 @@ impl Dopri5 {
 impl Integrator for Dopri5 {
     fn next_step(&self) -> f64 {
         self.h.min(self.max_step)
-    }
-
-    fn is_adaptive(&self) -> bool {
-        true
     }
 
     fn attempt(
@@ -250,8 +246,7 @@ mod tests {
 
     #[test]
     fn fifth_order_and_dense_output_fourth() {
-        let run =
-            |h: f64| super::super::tests::errors(&mut Dopri5::new(2, 1e-8, 1e-8, 1.0), h, 10.0);
+        let run = |h: f64| super::super::tests::errors(&mut Dopri5::new(2, 1.0), h, 10.0);
         let (g1, d1) = run(0.1);
         let (g2, d2) = run(0.05);
         assert!(
@@ -265,7 +260,7 @@ mod tests {
 
     #[test]
     fn rejects_a_step_too_large_and_shrinks_it() {
-        let mut m = Dopri5::new(2, 1e-10, 1e-10, 10.0);
+        let mut m = Dopri5::new(2, 10.0);
         let mut f = super::super::tests::oscillator([0.0, 1.0]);
         let tight = [1e-10, 1e-10];
         assert_eq!(

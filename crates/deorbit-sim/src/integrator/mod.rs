@@ -103,11 +103,7 @@ impl IntegratorKind {
     pub fn build(&self, dim: usize) -> Box<dyn Integrator> {
         match *self {
             IntegratorKind::Rk4 { dt } => Box::new(Rk4::new(dim, dt)),
-            IntegratorKind::Dopri5 {
-                rtol,
-                atol,
-                max_step,
-            } => Box::new(Dopri5::new(dim, rtol, atol, max_step)),
+            IntegratorKind::Dopri5 { max_step, .. } => Box::new(Dopri5::new(dim, max_step)),
             IntegratorKind::Custom(ref m) => m.build(dim),
         }
     }
@@ -181,8 +177,6 @@ pub enum Trial {
 pub trait Integrator {
     /// The step size to try next, before it is cut at the next stop (control sample, end).
     fn next_step(&self) -> f64;
-    /// Whether the error is controlled (then the run supplies per-component error scales).
-    fn is_adaptive(&self) -> bool;
     /// Attempts a step of size `h` from `t`. `scale[i]` is the error scale of component `i`
     /// (`atol + rtol |y_i|`, infinite for components that do not enter the error norm).
     fn attempt(

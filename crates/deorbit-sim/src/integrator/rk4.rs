@@ -59,10 +59,6 @@ impl Integrator for Rk4 {
         self.dt
     }
 
-    fn is_adaptive(&self) -> bool {
-        false
-    }
-
     fn attempt(
         &mut self,
         t: f64,

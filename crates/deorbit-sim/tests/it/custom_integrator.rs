@@ -61,9 +61,6 @@ impl Integrator for Heun {
     fn next_step(&self) -> f64 {
         self.dt
     }
-    fn is_adaptive(&self) -> bool {
-        false
-    }
     fn attempt(
         &mut self,
         t: f64,

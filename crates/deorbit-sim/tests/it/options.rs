@@ -264,9 +264,32 @@ fn a_users_observer_sees_every_accepted_step() {
     let z = d.zeta_c;
     let expected =
         d.params.k_e * d.e_ss * (1.0 + (-z * std::f64::consts::PI / (1.0 - z * z).sqrt()).exp());
+    println!("peak force {:e}, closed form {expected:e}", peak.get());
     assert!(
-        (peak.get() - expected).abs() < 5e-3 * expected,
+        // Measured 1.5e-3 above the closed form (the multibody response, sampled at step ends
+        // and mid-steps).
+        (peak.get() - expected).abs() < 3e-3 * expected,
         "{} vs {expected}",
         peak.get()
     );
+}
+
+#[test]
+fn a_trace_sink_with_a_bad_interval_is_refused() {
+    let mut s = deorbit_sim::Scenario::paper_planar().unwrap();
+    s.trace.interval = None;
+    let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
+    for bad in [0.0, -1.0, f64::NAN] {
+        match sim.set_trace_sink(bad, Box::new(deorbit_sim::Trace::default())) {
+            Err(deorbit_sim::SimError::Invalid { key, .. }) => {
+                assert_eq!(key, "simulation.trace_interval")
+            }
+            other => panic!("{bad}: {other:?}"),
+        }
+    }
+    // 130 s at 1 ns is 1.3e11 rows, over the default budget of 1e7.
+    assert!(matches!(
+        sim.set_trace_sink(1e-9, Box::new(deorbit_sim::Trace::default())),
+        Err(deorbit_sim::SimError::TooLarge { .. })
+    ));
 }
