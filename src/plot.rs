@@ -276,11 +276,15 @@ fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, OutputError> {
     Ok(c)
 }
 
-/// The plotting windows of a run: the contact phase (from a second before onset to the end) and
-/// the approach (to onset); without contact, both are the whole run.
-fn windows(onset: Option<f64>, end: f64) -> ((f64, f64), (f64, f64)) {
+/// The plotting windows of a run: the contact phase (from a second before onset to the end),
+/// the approach (to onset) and the whole run; without contact, all three are the whole run.
+fn windows(onset: Option<f64>, end: f64) -> [(f64, f64); 3] {
     let start = onset.map(|t| (t - 1.0).max(0.0)).unwrap_or(0.0);
-    ((start, end), (0.0, onset.unwrap_or(end)))
+    [(start, end), (0.0, onset.unwrap_or(end)), (0.0, end)]
+}
+
+fn decimators(width: usize, windows: &[(f64, f64); 3]) -> [Decimator; 3] {
+    windows.map(|(t0, t1)| Decimator::new(width, t0, t1, DECIMATION_BUCKETS))
 }
 
 /// Draws the run's figures from a trace held in memory (decimated as a stream would be).
@@ -295,20 +299,13 @@ pub fn plot_run(
         None => first_contact(trace)?,
     };
     let end = t_all.iter().copied().fold(0.0, f64::max);
-    let ((c0, c1), (a0, a1)) = windows(onset, end);
-    let w = trace.columns.len();
-    let mut contact = Decimator::new(w, c0, c1, DECIMATION_BUCKETS);
-    let mut approach = Decimator::new(w, a0, a1, DECIMATION_BUCKETS);
+    let mut decimated = decimators(trace.columns.len(), &windows(onset, end));
     for i in 0..trace.rows() {
-        contact.push(trace.row(i));
-        approach.push(trace.row(i));
+        for d in &mut decimated {
+            d.push(trace.row(i));
+        }
     }
-    plot_windows(
-        dir,
-        &contact.finish(&trace.columns),
-        &approach.finish(&trace.columns),
-        onset.is_some(),
-    )
+    plot_windows(dir, decimated.map(|d| d.finish(&trace.columns)), onset)
 }
 
 fn first_contact(trace: &Trace) -> Result<Option<f64>, OutputError> {
@@ -340,33 +337,25 @@ pub fn plot_run_file(
             (onset, end)
         }
     };
-    let ((c0, c1), (a0, a1)) = windows(onset, end);
-    let mut decimators: Option<(Decimator, Decimator)> = None;
+    let spans = windows(onset, end);
+    let mut decimated: Option<[Decimator; 3]> = None;
     let mut columns = Vec::new();
     crate::tracefile::stream_trace_csv(path, |cols, row| {
-        let (c, a) = decimators.get_or_insert_with(|| {
+        let ds = decimated.get_or_insert_with(|| {
             columns = cols.to_vec();
-            (
-                Decimator::new(cols.len(), c0, c1, DECIMATION_BUCKETS),
-                Decimator::new(cols.len(), a0, a1, DECIMATION_BUCKETS),
-            )
+            decimators(cols.len(), &spans)
         });
-        c.push(row);
-        a.push(row);
+        for d in ds {
+            d.push(row);
+        }
     })?;
-    let Some((c, a)) = decimators else {
+    let Some(ds) = decimated else {
         return Err(OutputError::Trace {
             path: path.display().to_string(),
             message: "no rows to plot".into(),
         });
     };
-    plot_windows(
-        dir,
-        &c.finish(&columns),
-        &a.finish(&columns),
-        onset.is_some(),
-    )
-    .map_err(|e| match e {
+    plot_windows(dir, ds.map(|d| d.finish(&columns)), onset).map_err(|e| match e {
         OutputError::Trace { message, .. } => OutputError::Trace {
             path: path.display().to_string(),
             message,
@@ -375,14 +364,15 @@ pub fn plot_run_file(
     })
 }
 
-/// Draws Fig. 4 (a)-(c) from the contact window's rows and the approach figure from the
-/// approach window's.
+/// Draws Fig. 4 (a)-(c) from the contact window's rows, the approach figure from the approach
+/// window's and the whole run's actuation from the whole run's.
 fn plot_windows(
     dir: &Path,
-    contact: &Trace,
-    approach_rows: &Trace,
-    has_contact: bool,
+    [contact, approach_rows, whole]: [Trace; 3],
+    onset: Option<f64>,
 ) -> Result<Vec<PathBuf>, OutputError> {
+    let contact = &contact;
+    let approach_rows = &approach_rows;
     let t = col(contact, "t")?;
     let pick = |name: &str| col(contact, name);
     let mut files = Vec::new();
@@ -417,17 +407,8 @@ fn plot_windows(
         &a,
         (900, 900),
     )?);
-    let taus: Vec<(String, Vec<f64>)> = contact
-        .columns
-        .iter()
-        .filter(|c| c.starts_with("tau_"))
-        .map(|c| Ok((format!("joint {}", &c[4..]), pick(c)?)))
-        .collect::<Result<_, OutputError>>()?;
-    let b = [Panel {
-        title: "joint torques".into(),
-        y_label: "tau (N m)",
-        series: taus,
-    }];
+    let [tau_panel, force_panel, moment_panel] = actuation_panels(contact)?;
+    let b = [tau_panel];
     files.extend(figure(
         dir,
         "fig4b_joint_torques",
@@ -436,24 +417,7 @@ fn plot_windows(
         &b,
         (900, 450),
     )?);
-    let c = [
-        Panel {
-            title: "base force (thrusters)".into(),
-            y_label: "F_s (N)",
-            series: ["x", "y", "z"]
-                .iter()
-                .map(|a| Ok((format!("F_{a}"), pick(&format!("base_force_{a}"))?)))
-                .collect::<Result<_, OutputError>>()?,
-        },
-        Panel {
-            title: "base moment (reaction wheels)".into(),
-            y_label: "n_s (N m)",
-            series: ["x", "y", "z"]
-                .iter()
-                .map(|a| Ok((format!("n_{a}"), pick(&format!("base_torque_{a}"))?)))
-                .collect::<Result<_, OutputError>>()?,
-        },
-    ];
+    let c = [force_panel, moment_panel];
     files.extend(figure(
         dir,
         "fig4c_base_wrench",
@@ -486,7 +450,6 @@ fn plot_windows(
             series: vec![("e".into(), fpick("contact_error")?)],
         },
     ];
-    let _ = has_contact;
     if ft.len() > 1 {
         files.extend(figure(
             dir,
@@ -497,7 +460,54 @@ fn plot_windows(
             (900, 900),
         )?);
     }
+    let wt = col(&whole, "t")?;
+    let title = match onset {
+        Some(t) => format!("Actuation over the whole run (contact at t = {t:.2} s)"),
+        None => "Actuation over the whole run (no contact)".to_string(),
+    };
+    files.extend(figure(
+        dir,
+        "actuation",
+        &title,
+        &wt,
+        &actuation_panels(&whole)?,
+        (900, 1000),
+    )?);
     Ok(files)
+}
+
+/// Joint torques, base force and base moment from a trace's rows.
+fn actuation_panels(rows: &Trace) -> Result<[Panel<'_>; 3], OutputError> {
+    let pick = |name: &str| col(rows, name);
+    let axes = |prefix: &str, label: &str| -> Result<Vec<(String, Vec<f64>)>, OutputError> {
+        ["x", "y", "z"]
+            .iter()
+            .map(|a| Ok((format!("{label}_{a}"), pick(&format!("{prefix}_{a}"))?)))
+            .collect()
+    };
+    let taus: Vec<(String, Vec<f64>)> = rows
+        .columns
+        .iter()
+        .filter(|c| c.starts_with("tau_"))
+        .map(|c| Ok((format!("joint {}", &c[4..]), pick(c)?)))
+        .collect::<Result<_, OutputError>>()?;
+    Ok([
+        Panel {
+            title: "joint torques".into(),
+            y_label: "tau (N m)",
+            series: taus,
+        },
+        Panel {
+            title: "base force (thrusters)".into(),
+            y_label: "F_s (N)",
+            series: axes("base_force", "F")?,
+        },
+        Panel {
+            title: "base moment (reaction wheels)".into(),
+            y_label: "n_s (N m)",
+            series: axes("base_torque", "n")?,
+        },
+    ])
 }
 
 /// Draws the approach plan: each component's value and rate against time (`plan.svg`, `plan.png`).

@@ -2,8 +2,8 @@
 //! chaser and target models, limits, blends, the null-space posture).
 
 use deorbit_contact::{AttitudeMode, TargetBody};
-use deorbit_control::ActuatorLimits;
-use deorbit_kinematics::{ChaserModel, RigidInertia};
+use deorbit_control::{ActuatorLimits, PostureControl};
+use deorbit_kinematics::{ChaserModel, RigidInertia, TaskSpace};
 use deorbit_sim::{ControllerOptions, NoiseOptions};
 use serde::{Deserialize, Serialize};
 
@@ -91,21 +91,100 @@ pub struct ControllerFile {
     pub posture: Option<PostureFile>,
 }
 
-/// Null-space posture control (`[controller.posture]`).
+/// Null-space posture control (`[controller.posture]`). Absent, it is on for every chaser with
+/// more degrees of freedom than the task (every free-floating one), with gains from the model;
+/// `enabled = false` keeps the paper's law `Q_act = J_v^T F_act`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PostureFile {
+    /// On (default) or off (the paper's law).
+    #[serde(default = "enabled_by_default")]
+    pub enabled: bool,
     /// Joint positions to hold (rad); default the initial joints.
     #[serde(default)]
     pub joint_reference: Option<Vec<f64>>,
-    /// Joint stiffness (N m/rad).
-    pub joint_stiffness: f64,
-    /// Joint damping (N m s/rad).
-    pub joint_damping: f64,
-    /// Base CoM velocity damping toward the target's velocity (N s/m).
-    pub base_velocity_damping: f64,
-    /// Base angular-velocity damping (N m s/rad).
-    pub base_angular_damping: f64,
+    /// Natural frequency of the model-derived joint gains (rad/s); default `design.omega_nf`.
+    #[serde(default)]
+    pub frequency: Option<f64>,
+    /// Damping ratio of the model-derived joint gains; default 1.
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
+    /// Joint stiffness (N m/rad), the same on every joint; default `frequency^2 H_jj` per joint
+    /// (`H_jj`: the joint-space inertia of the controller's model at the initial configuration).
+    #[serde(default)]
+    pub joint_stiffness: Option<f64>,
+    /// Joint damping (N m s/rad), the same on every joint; default
+    /// `2 damping_ratio frequency H_jj` per joint.
+    #[serde(default)]
+    pub joint_damping: Option<f64>,
+    /// Base CoM velocity damping toward the target's velocity (N s/m); default 0.
+    #[serde(default)]
+    pub base_velocity_damping: Option<f64>,
+    /// Base angular-velocity damping (N m s/rad); default 0.
+    #[serde(default)]
+    pub base_angular_damping: Option<f64>,
+}
+
+fn enabled_by_default() -> bool {
+    true
+}
+
+impl Default for PostureFile {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            joint_reference: None,
+            frequency: None,
+            damping_ratio: None,
+            joint_stiffness: None,
+            joint_damping: None,
+            base_velocity_damping: None,
+            base_angular_damping: None,
+        }
+    }
+}
+
+impl PostureFile {
+    /// The posture term for the controller's `model` at the initial configuration `q0`, or
+    /// `None` (off, or absent on a chaser without spare degrees of freedom).
+    fn build(
+        explicit: Option<&Self>,
+        model: &ChaserModel,
+        q0: &[f64],
+        space: TaskSpace,
+        design: &BuiltDesign,
+        k: &Keys,
+    ) -> Result<Option<PostureControl>, ScenarioError> {
+        let p = match explicit {
+            Some(p) if !p.enabled => return Ok(None),
+            Some(p) => p.clone(),
+            None if model.nv() <= space.dim() => return Ok(None),
+            None => Self::default(),
+        };
+        let frequency = p.frequency.unwrap_or(design.design.omega_nf);
+        let ratio = p.damping_ratio.unwrap_or(1.0);
+        for (key, v) in [
+            ("controller.posture.frequency", frequency),
+            ("controller.posture.damping_ratio", ratio),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(k.invalid(key, format!("{v} must be positive and finite")));
+            }
+        }
+        let mut out = PostureControl::from_model(model, q0, frequency, ratio)
+            .map_err(|e| k.invalid("controller.posture.frequency", e.to_string()))?;
+        let nj = model.num_joints();
+        if let Some(v) = p.joint_stiffness {
+            out.joint_stiffness = vec![v; nj];
+        }
+        if let Some(v) = p.joint_damping {
+            out.joint_damping = vec![v; nj];
+        }
+        out.base_velocity_damping = p.base_velocity_damping.unwrap_or(0.0);
+        out.base_angular_damping = p.base_angular_damping.unwrap_or(0.0);
+        out.joint_reference = p.joint_reference.unwrap_or_default();
+        Ok(Some(out))
+    }
 }
 
 impl ControllerFile {
@@ -113,6 +192,7 @@ impl ControllerFile {
     pub(crate) fn build(
         &self,
         model: &ChaserModel,
+        (q0, space): (&[f64], TaskSpace),
         target: &TargetBody,
         design: &BuiltDesign,
         k: &Keys,
@@ -131,6 +211,14 @@ impl ControllerFile {
         } else {
             None
         };
+        let posture = PostureFile::build(
+            cf.posture.as_ref(),
+            ctl_model.as_ref().unwrap_or(model),
+            q0,
+            space,
+            design,
+            k,
+        )?;
         let n = &cf.noise;
         let controller = ControllerOptions {
             period: cf.period,
@@ -167,16 +255,7 @@ impl ControllerFile {
             blend: design.blend,
             derivatives: design.derivatives,
             force_deadband: cf.force_deadband.unwrap_or(0.0),
-            posture: cf
-                .posture
-                .as_ref()
-                .map(|p| deorbit_control::PostureControl {
-                    joint_reference: p.joint_reference.clone().unwrap_or_default(),
-                    joint_stiffness: p.joint_stiffness,
-                    joint_damping: p.joint_damping,
-                    base_velocity_damping: p.base_velocity_damping,
-                    base_angular_damping: p.base_angular_damping,
-                }),
+            posture,
         };
         Ok(controller)
     }

@@ -137,7 +137,13 @@ impl ScenarioFile {
         let (normal, contact_attitude) =
             target::contact_geometry(self.target.normal, &self.trajectory, &target_state.attitude)
                 .map_err(|(key, m)| k.invalid(key, m))?;
-        let controller = self.controller.build(&chaser.model, &target, &design, &k)?;
+        let controller = self.controller.build(
+            &chaser.model,
+            (&chaser.q0, chaser.space),
+            &target,
+            &design,
+            &k,
+        )?;
         let (integrator, trace) = self.simulation.integrator_and_trace(&k)?;
         let scenario = Scenario {
             name: self.name.clone(),

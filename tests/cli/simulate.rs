@@ -51,6 +51,7 @@ fn default_run_writes_the_contract_outputs() {
         "fig4b_joint_torques.png",
         "fig4c_base_wrench.svg",
         "approach.png",
+        "actuation.png",
     ] {
         assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 1000, "{f}");
     }

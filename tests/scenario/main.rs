@@ -4,6 +4,7 @@
 mod alloc;
 mod contact_geometry;
 mod docs;
+mod posture;
 // The counting allocator is the one test-only use of unsafe code (a `GlobalAlloc`).
 #[allow(unsafe_code)]
 #[path = "../../crates/deorbit-dynamics/tests/support/counting_alloc.rs"]

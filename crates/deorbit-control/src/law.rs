@@ -44,7 +44,7 @@ use deorbit_kinematics::{ChaserModel, EndEffector, TaskSpace};
 use deorbit_planner::ApproachPlan;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3, Vector6};
 
-use crate::{ControlError, ImpedanceDesign};
+use crate::{ControlError, ImpedanceDesign, PostureControl};
 
 /// Default blend parameters as a fraction of the steady contact force ([`BlendParams::for_design`]).
 pub const BLEND_FRACTION: f64 = 1e-6;
@@ -118,24 +118,6 @@ pub struct ActuatorLimits {
     pub base_force: Option<f64>,
     /// Largest reaction-wheel torque per axis (N m).
     pub base_torque: Option<f64>,
-}
-
-/// Null-space posture control for long pushes: a generalized force `Q_0` (joint posture PD, base
-/// following the target's velocity, base attitude-rate damping) projected through the dynamically
-/// consistent null space of the task Jacobian, `Q_act += (I - J^T Lambda J H^-1) Q_0`, so the base
-/// follows the target and the arm keeps its posture without changing the task-space impedance.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PostureControl {
-    /// Joint positions to hold (N).
-    pub joint_reference: Vec<f64>,
-    /// Joint stiffness (N m/rad).
-    pub joint_stiffness: f64,
-    /// Joint damping (N m s/rad).
-    pub joint_damping: f64,
-    /// Damping of the base CoM velocity relative to the target's velocity (N s/m).
-    pub base_velocity_damping: f64,
-    /// Damping of the base angular velocity (N m s/rad).
-    pub base_angular_damping: f64,
 }
 
 /// Everything the controller is configured with (its own model is passed to
@@ -274,6 +256,9 @@ impl ImpedanceController {
             });
         }
         config.target.validate()?;
+        if let Some(p) = &config.posture {
+            p.validate(model.num_joints())?;
+        }
         if !(config.force_deadband.is_finite() && config.force_deadband >= 0.0) {
             return Err(ControlError::InvalidParameter {
                 name: "force deadband",
@@ -601,7 +586,8 @@ impl ImpedanceController {
             }
             for j in 0..model.num_joints() {
                 let r = p.joint_reference.get(j).copied().unwrap_or(m.q[nbq + j]);
-                q0[nb + j] = p.joint_stiffness * (r - m.q[nbq + j]) - p.joint_damping * m.u[nb + j];
+                q0[nb + j] =
+                    p.joint_stiffness[j] * (r - m.q[nbq + j]) - p.joint_damping[j] * m.u[nb + j];
             }
             let mut y = Vector6::zeros();
             for a in 0..dim {

@@ -21,12 +21,14 @@
 
 mod design;
 mod law;
+mod posture;
 
 pub use design::{DesignParams, ImpedanceDesign};
 pub use law::{
     ActuatorLimits, BLEND_FRACTION, BlendDerivatives, BlendParams, ControlOutput, ControllerConfig,
-    ImpedanceController, Measurement, PostureControl, saturate,
+    ImpedanceController, Measurement, saturate,
 };
+pub use posture::PostureControl;
 
 use deorbit_dynamics::DynamicsError;
 use deorbit_kinematics::KinematicsError;

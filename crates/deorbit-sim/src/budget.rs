@@ -203,8 +203,6 @@ fn validate_controller_options(s: &Scenario) -> Result<(), SimError> {
     }
     if let Some(p) = &c.posture {
         for (key, v) in [
-            ("controller.posture.joint_stiffness", p.joint_stiffness),
-            ("controller.posture.joint_damping", p.joint_damping),
             (
                 "controller.posture.base_velocity_damping",
                 p.base_velocity_damping,
@@ -217,20 +215,27 @@ fn validate_controller_options(s: &Scenario) -> Result<(), SimError> {
             non_negative(key, v)?;
         }
         let nj = s.chaser.num_joints();
-        if !p.joint_reference.is_empty() && p.joint_reference.len() != nj {
-            return Err(SimError::invalid(
-                "controller.posture.joint_reference",
-                format!(
-                    "{} entries, the chaser has {nj} joints",
-                    p.joint_reference.len()
-                ),
-            ));
-        }
-        if p.joint_reference.iter().any(|v| !v.is_finite()) {
-            return Err(SimError::invalid(
-                "controller.posture.joint_reference",
-                "every entry must be finite".into(),
-            ));
+        for (key, v) in [
+            ("controller.posture.joint_stiffness", &p.joint_stiffness),
+            ("controller.posture.joint_damping", &p.joint_damping),
+            ("controller.posture.joint_reference", &p.joint_reference),
+        ] {
+            let optional = key.ends_with("joint_reference") && v.is_empty();
+            if !optional && v.len() != nj {
+                return Err(SimError::invalid(
+                    key,
+                    format!("{} entries, the chaser has {nj} joints", v.len()),
+                ));
+            }
+            if key.ends_with("joint_reference") {
+                if v.iter().any(|x| !x.is_finite()) {
+                    return Err(SimError::invalid(key, "every entry must be finite".into()));
+                }
+            } else {
+                for &x in v {
+                    non_negative(key, x)?;
+                }
+            }
         }
     }
     Ok(())

@@ -267,6 +267,8 @@ impl<'s> Simulation<'s> {
     /// A run of `scenario` with its impedance controller: validated, bounded (its step and trace
     /// budgets, module `run`), at t = 0. No trace is recorded until a sink is attached.
     pub fn new(scenario: &Scenario) -> Result<Self, SimError> {
+        // Checked before the controller is built, so its errors name the scenario's keys.
+        crate::budget::validate(scenario)?;
         let (ctl, _) = controller_for(scenario)?;
         Self::with_controller(scenario, Box::new(ctl))
     }

@@ -43,8 +43,8 @@ fn the_control_step_does_not_allocate() {
         force_deadband: 1e-6,
         posture: Some(PostureControl {
             joint_reference: vec![0.5, -1.0, 1.0],
-            joint_stiffness: 10.0,
-            joint_damping: 10.0,
+            joint_stiffness: vec![10.0; 3],
+            joint_damping: vec![10.0; 3],
             base_velocity_damping: 10.0,
             base_angular_damping: 10.0,
         }),

@@ -58,8 +58,8 @@ fn check(
         force_deadband: 0.0,
         posture: posture.then(|| deorbit_control::PostureControl {
             joint_reference: joints.iter().map(|j| j + 0.3).collect(),
-            joint_stiffness: 50.0,
-            joint_damping: 20.0,
+            joint_stiffness: vec![50.0; joints.len()],
+            joint_damping: vec![20.0; joints.len()],
             base_velocity_damping: 100.0,
             base_angular_damping: 30.0,
         }),

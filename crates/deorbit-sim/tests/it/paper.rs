@@ -255,10 +255,7 @@ fn bad_scenarios_are_typed_errors_naming_the_key() {
     let mut s = paper();
     s.controller.posture = Some(deorbit_control::PostureControl {
         joint_reference: vec![0.0; 2],
-        joint_stiffness: 1.0,
-        joint_damping: 1.0,
-        base_velocity_damping: 0.0,
-        base_angular_damping: 0.0,
+        ..deorbit_control::PostureControl::uniform(3, 1.0, 1.0, 0.0, 0.0)
     });
     assert_eq!(key_of(&s), "controller.posture.joint_reference");
 }

@@ -9,13 +9,7 @@ pub fn sustained(posture: bool) -> deorbit_sim::Summary {
     s.duration = 700.0;
     s.trace = TraceOptions { interval: None };
     if posture {
-        s.controller.posture = Some(PostureControl {
-            joint_reference: Vec::new(),
-            joint_stiffness: 200.0,
-            joint_damping: 400.0,
-            base_velocity_damping: 400.0,
-            base_angular_damping: 400.0,
-        });
+        s.controller.posture = Some(PostureControl::uniform(3, 200.0, 400.0, 400.0, 400.0));
     }
     simulate(&s, |_| {}).unwrap().summary
 }
