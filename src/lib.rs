@@ -3,7 +3,8 @@
 //! ## This crate
 //!
 //! The facade over the deorbit layers (re-exported below) and the file formats: scenario TOML
-//! ([`scenario`]), summary JSON and trace CSV ([`output`]), plots ([`plot`]). The `deorbit` binary
+//! ([`scenario`]), summary JSON and trace CSV ([`output`]), plots ([`plot`]), the state file of
+//! `inspect` ([`state`]). The `deorbit` binary
 //! is built on it.
 
 pub use deorbit_contact as contact;
@@ -17,4 +18,5 @@ pub mod files;
 pub mod output;
 pub mod plot;
 pub mod scenario;
+pub mod state;
 pub mod tracefile;

@@ -3,12 +3,10 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use deorbit::dynamics::DynamicsWorkspace;
 use deorbit::kinematics::{ChaserModel, EndEffector, RootJoint};
-use faer::Mat;
+use deorbit::state::StateFile;
 use nalgebra::Isometry3;
-use serde::Deserialize;
-use serde_json::{Value, json};
+use serde_json::json;
 
 /// Arguments of `deorbit inspect`.
 #[derive(clap::Args)]
@@ -35,25 +33,6 @@ pub struct InspectArgs {
 
 fn parse_root(s: &str) -> Result<RootJoint, String> {
     s.parse()
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct StateFile {
-    q: Vec<f64>,
-    u: Vec<f64>,
-    #[serde(default)]
-    tau: Option<Vec<f64>>,
-    #[serde(default)]
-    base_wrench: Option<Vec<f64>>,
-}
-
-fn matrix(m: &Mat<f64>) -> Value {
-    Value::Array(
-        (0..m.nrows())
-            .map(|r| Value::Array((0..m.ncols()).map(|c| json!(m[(r, c)])).collect()))
-            .collect(),
-    )
 }
 
 /// The chaser to inspect, and the end-effector frame of a scenario.
@@ -104,66 +83,8 @@ pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
     };
     let text = std::fs::read_to_string(state_path)
         .with_context(|| format!("cannot read {}", state_path.display()))?;
-    let state: StateFile = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a valid state file", state_path.display()))?;
-    let nv = model.nv();
-    let nb = model.root().base_dofs();
-    let mut force = vec![0.0; nv];
-    if let Some(tau) = &state.tau {
-        if tau.len() != nv - nb {
-            bail!(
-                "{}: tau has {} entries, the model has {} joints",
-                state_path.display(),
-                tau.len(),
-                nv - nb
-            );
-        }
-        force[nb..].copy_from_slice(tau);
-    }
-    if let Some(w) = &state.base_wrench {
-        if w.len() != nb {
-            bail!(
-                "{}: base_wrench has {} entries, a {} root takes {nb}",
-                state_path.display(),
-                w.len(),
-                model.root().name()
-            );
-        }
-        force[..nb].copy_from_slice(w);
-    }
-    if let Some(i) = force.iter().position(|v| !v.is_finite()) {
-        bail!(
-            "{}: generalized force entry {i} is not finite",
-            state_path.display()
-        );
-    }
-    let mut dy = DynamicsWorkspace::new(&model);
-    dy.update(&model, &state.q, &state.u)
-        .with_context(|| format!("{}", state_path.display()))?;
-    let mut jv = Mat::<f64>::zeros(6, nv);
-    dy.kin.ee_jacobian(&model, &ee, jv.as_mut());
-    let jdot_u = dy.kin.ee_bias_acceleration(&ee);
-    let pose = dy.kin.ee_pose(&ee);
-    let momentum = dy.momentum(&model);
-    let mut u_dot = vec![0.0; nv];
-    dy.forward_dynamics(&model, &force, &mut u_dot)?;
-    let q = pose.rotation;
-    let out = json!({
-        "schema_version": 1,
-        "nq": model.nq(),
-        "nv": nv,
-        "H": matrix(&dy.h),
-        "c": dy.c,
-        "J_v": matrix(&jv),
-        "J_dot_u": jdot_u.as_slice(),
-        "ee_position": pose.translation.vector.as_slice(),
-        "ee_quaternion_wxyz": [q.w, q.i, q.j, q.k],
-        "com": momentum.com.as_slice(),
-        "linear_momentum": momentum.linear.as_slice(),
-        "angular_momentum": momentum.angular.as_slice(),
-        "kinetic_energy": momentum.kinetic_energy,
-        "u_dot": u_dot,
-    });
+    let name = state_path.display().to_string();
+    let out = StateFile::parse(&text, &name)?.evaluate(&model, &ee, &name)?;
     say!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
 }

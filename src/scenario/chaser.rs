@@ -40,9 +40,11 @@ impl From<RootFile> for RootJoint {
 pub struct PoseFile {
     /// Translation (m).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub xyz: [f64; 3],
     /// Roll, pitch, yaw (deg).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub rpy_deg: [f64; 3],
 }
 
@@ -63,12 +65,15 @@ pub struct BaseFile {
     pub mass: f64,
     /// CoM in the base frame (m).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub com: [f64; 3],
     /// Principal inertia about the CoM (kg m^2), or use `inertia`.
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::option")]
     pub inertia_diag: Option<[f64; 3]>,
     /// Full inertia tensor about the CoM (kg m^2), rows.
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::matrix")]
     pub inertia: Option<[[f64; 3]; 3]>,
 }
 
@@ -95,15 +100,19 @@ pub struct InitialFile {
     pub u: Option<Vec<f64>>,
     /// End-effector position for IK (m).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::option")]
     pub ee_position: Option<[f64; 3]>,
     /// End-effector attitude for IK (deg).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::option")]
     pub ee_rpy_deg: Option<[f64; 3]>,
     /// Base CoM position, held during IK (m).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub base_position: [f64; 3],
     /// Base attitude, held during IK (deg).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub base_rpy_deg: [f64; 3],
     /// Initial guess of the joints for IK (selects the elbow branch).
     #[serde(default)]
@@ -201,6 +210,25 @@ impl ChaserFile {
                         ));
                     }
                 };
+                if !(b.mass.is_finite() && b.mass > 0.0) {
+                    return Err(k.invalid(
+                        "chaser.base.mass",
+                        format!(
+                            "{} kg: a spacecraft base needs a positive, finite mass",
+                            b.mass
+                        ),
+                    ));
+                }
+                let inertia_key = if b.inertia.is_some() {
+                    "chaser.base.inertia"
+                } else {
+                    "chaser.base.inertia_diag"
+                };
+                deorbit_kinematics::check_inertia(
+                    "spacecraft base",
+                    &deorbit_kinematics::RigidInertia::new(b.mass, Vector3::from(b.com), inertia),
+                )
+                .map_err(|e| k.invalid(inertia_key, e.to_string()))?;
                 let base = SpacecraftBase::new(b.mass, Vector3::from(b.com), inertia);
                 let arm_builder = builder_from_urdf_file(base_dir.join(&arm.urdf))
                     .map_err(|e| k.invalid("chaser.arm.urdf", e.to_string()))?;

@@ -78,3 +78,40 @@ pub fn builtin_model(name: &str, root: RootJoint) -> Result<ChaserModel, String>
     }
     .map_err(|e| e.to_string())
 }
+
+/// Fixed-length arrays that refuse extra or missing elements: serde's own `[f64; N]` reads the
+/// first `N` entries of a longer TOML array and drops the rest without a word.
+pub(crate) mod exact {
+    use serde::de::Error;
+    use serde::{Deserialize, Deserializer};
+
+    fn check<E: Error, const N: usize>(v: Vec<f64>) -> Result<[f64; N], E> {
+        let len = v.len();
+        v.try_into()
+            .map_err(|_| E::custom(format!("{len} entries, expected exactly {N}")))
+    }
+
+    /// `[f64; N]`, exactly.
+    pub fn array<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+        check(Vec::<f64>::deserialize(d)?)
+    }
+
+    /// `Option<[f64; N]>`, exactly.
+    pub fn option<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+    ) -> Result<Option<[f64; N]>, D::Error> {
+        Option::<Vec<f64>>::deserialize(d)?.map(check).transpose()
+    }
+
+    /// `Option<[[f64; 3]; 3]>`, exactly 3 rows of 3.
+    pub fn matrix<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[[f64; 3]; 3]>, D::Error> {
+        let Some(rows) = Option::<Vec<Vec<f64>>>::deserialize(d)? else {
+            return Ok(None);
+        };
+        let len = rows.len();
+        let rows: Vec<[f64; 3]> = rows.into_iter().map(check).collect::<Result<_, _>>()?;
+        rows.try_into()
+            .map(Some)
+            .map_err(|_| D::Error::custom(format!("{len} rows, expected exactly 3")))
+    }
+}

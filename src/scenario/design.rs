@@ -1,6 +1,6 @@
 //! `[design]` and `[trajectory]`: the gain design inputs with the blends, and the approach.
 
-use deorbit_control::{BlendDerivatives, BlendParams, DesignParams, ImpedanceDesign};
+use deorbit_control::{BlendDerivatives, BlendParams, ControlError, DesignParams, ImpedanceDesign};
 use deorbit_planner::PolynomialOrder;
 use deorbit_sim::TrajectoryOptions;
 use serde::{Deserialize, Serialize};
@@ -65,6 +65,7 @@ pub struct TrajectoryFile {
     /// End-effector attitude at contact (deg, world at t = 0); its x-axis is the contact normal.
     /// Absent: built from `target.normal` and `contact_roll_deg`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "super::common::exact::option")]
     pub contact_rpy_deg: Option<[f64; 3]>,
     /// With the normal alone: the contact attitude's roll about the normal (deg, default 0) from
     /// the frame whose z-axis is the world z-axis made perpendicular to n.
@@ -90,9 +91,18 @@ impl DesignFile {
             k_e,
             f_d: d.f_d,
         };
-        let defaults = BlendParams::for_design(
-            &ImpedanceDesign::new(design).map_err(|e| k.invalid("design", e.to_string()))?,
-        );
+        let defaults = BlendParams::for_design(&ImpedanceDesign::new(design).map_err(|e| {
+            let key = match &e {
+                ControlError::InvalidParameter { name: "k_e", .. } => "contact.k_e".to_string(),
+                ControlError::InvalidParameter { name, .. }
+                    if ["zeta_f", "omega_nf", "k_d", "f_d"].contains(name) =>
+                {
+                    format!("design.{name}")
+                }
+                _ => "design".to_string(),
+            };
+            k.invalid(&key, e.to_string())
+        })?);
         let blend = (d.a.is_some() || d.a2.is_some()).then(|| BlendParams {
             a: d.a.unwrap_or(defaults.a),
             a2: d.a2.unwrap_or(defaults.a2),

@@ -121,6 +121,32 @@ impl ScenarioFile {
         })
     }
 
+    /// The first NaN or infinite number in the file, by key path (`a.b[2]`): no key takes one
+    /// (NaN would otherwise pass every `x > 0` test by failing it silently, or mean "off").
+    fn first_non_finite(&self) -> Option<(String, f64)> {
+        fn walk(v: &toml::Value, at: &str) -> Option<(String, f64)> {
+            match v {
+                toml::Value::Float(f) if !f.is_finite() => Some((at.to_string(), *f)),
+                toml::Value::Array(a) => a
+                    .iter()
+                    .enumerate()
+                    .find_map(|(i, v)| walk(v, &format!("{at}[{i}]"))),
+                toml::Value::Table(t) => t.iter().find_map(|(k, v)| {
+                    walk(
+                        v,
+                        &if at.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{at}.{k}")
+                        },
+                    )
+                }),
+                _ => None,
+            }
+        }
+        walk(&toml::Value::try_from(self).ok()?, "")
+    }
+
     /// The scenario as TOML text.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a scenario file serialises")
@@ -130,6 +156,12 @@ impl ScenarioFile {
     /// check the simulator runs before it steps, each error under its key.
     pub fn build(&self, base_dir: &Path, path: &str) -> Result<Scenario, ScenarioError> {
         let k = Keys { path };
+        if let Some((key, v)) = self.first_non_finite() {
+            return Err(k.invalid(
+                &key,
+                format!("{v} is not allowed: every number in a scenario must be finite"),
+            ));
+        }
         let chaser = self.chaser.build(base_dir, &k)?;
         let (target, target_state) = self.target.build(&k)?;
         let contact = self.contact.build(&k)?;

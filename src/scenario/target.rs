@@ -28,17 +28,22 @@ pub struct TargetFile {
     /// Mass (kg).
     pub mass: f64,
     /// Principal inertia (kg m^2).
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub inertia_diag: [f64; 3],
     /// CoM position (m).
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub position: [f64; 3],
     /// Attitude (deg).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub rpy_deg: [f64; 3],
     /// CoM velocity (m/s).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub velocity: [f64; 3],
     /// Angular velocity, world (rad/s).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub angular_velocity: [f64; 3],
     /// `held` (ideal attitude control), `free`, or `pd` with `attitude_kp`, `attitude_kd`.
     #[serde(default)]
@@ -51,10 +56,12 @@ pub struct TargetFile {
     pub attitude_kd: Option<f64>,
     /// Contact point relative to the CoM, body frame (m).
     #[serde(default)]
+    #[serde(deserialize_with = "super::common::exact::array")]
     pub contact_point: [f64; 3],
     /// Contact normal, body frame (the chaser pushes along it); or give the contact attitude
     /// (`trajectory.contact_rpy_deg`) alone, or both if they agree within 1e-4 rad.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "super::common::exact::option")]
     pub normal: Option<[f64; 3]>,
 }
 
@@ -71,6 +78,20 @@ pub struct ContactFile {
     pub hunt_crossley: f64,
 }
 
+/// The key of a target-body error.
+fn target_key(e: &deorbit_contact::ContactError) -> &'static str {
+    match e {
+        deorbit_contact::ContactError::InvalidParameter { name, .. } => match *name {
+            "target mass" => "target.mass",
+            "target attitude kp" => "target.attitude_kp",
+            "target attitude kd" => "target.attitude_kd",
+            n if n.starts_with("target inertia") => "target.inertia_diag",
+            _ => "target",
+        },
+        _ => "target",
+    }
+}
+
 impl TargetFile {
     /// The target body and its initial state.
     pub(crate) fn build(&self, k: &Keys) -> Result<(TargetBody, TargetState), ScenarioError> {
@@ -79,7 +100,7 @@ impl TargetFile {
             t.mass,
             Matrix3::from_diagonal(&Vector3::from(t.inertia_diag)),
         )
-        .map_err(|e| k.invalid("target", e.to_string()))?;
+        .map_err(|e| k.invalid(target_key(&e), e.to_string()))?;
         target.contact_point = Vector3::from(t.contact_point);
         target.attitude_mode = match t.attitude {
             AttitudeFile::Held => AttitudeMode::Held,
@@ -101,7 +122,7 @@ impl TargetFile {
         };
         target
             .validate()
-            .map_err(|e| k.invalid("target", e.to_string()))?;
+            .map_err(|e| k.invalid(target_key(&e), e.to_string()))?;
         let target_state = TargetState {
             position: Vector3::from(t.position),
             attitude: rpy_deg(&t.rpy_deg),

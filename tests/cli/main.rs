@@ -3,6 +3,7 @@
 mod design;
 mod inspect;
 mod plan;
+mod regressions;
 mod simulate;
 
 use std::path::{Path, PathBuf};

@@ -91,6 +91,15 @@ pub enum KinematicsError {
         /// Its principal moments.
         moments: [f64; 3],
     },
+    /// A full inertia tensor that is not symmetric (a typing error: the loader would otherwise
+    /// keep only its symmetric part).
+    #[error("link '{link}' inertia is not symmetric (largest |I - I^T| entry {asymmetry:e})")]
+    InertiaAsymmetric {
+        /// The link.
+        link: String,
+        /// The largest entry of `I - I^T`.
+        asymmetry: f64,
+    },
     /// A movable joint's axis is zero or not finite.
     #[error("joint '{joint}' has a zero or non-finite axis")]
     ZeroAxis {

@@ -42,7 +42,7 @@ pub use kinematics::{
 };
 pub use model::{
     Body, BodyJoint, ChaserBuilder, ChaserModel, EndEffector, Frame, JointKind, JointSpec,
-    LinkSpec, RootJoint, pose_from_xyz_rpy,
+    LinkSpec, RootJoint, check_inertia, pose_from_xyz_rpy,
 };
 pub use spatial::{Force, Motion, RigidInertia, WorldInertia};
 pub use task::{Form, TaskSpace, TaskState};

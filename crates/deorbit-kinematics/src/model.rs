@@ -476,7 +476,7 @@ fn finite_iso(iso: &Isometry3<f64>) -> bool {
 
 /// Checks one link's mass properties: finite, non-negative mass, PSD inertia obeying the triangle
 /// inequality.
-pub(crate) fn check_inertia(link: &str, inertia: &RigidInertia) -> Result<(), KinematicsError> {
+pub fn check_inertia(link: &str, inertia: &RigidInertia) -> Result<(), KinematicsError> {
     if !inertia.mass.is_finite()
         || !inertia.com.iter().all(|v| v.is_finite())
         || !inertia.inertia.iter().all(|v| v.is_finite())
@@ -496,6 +496,13 @@ pub(crate) fn check_inertia(link: &str, inertia: &RigidInertia) -> Result<(), Ki
     moments.as_mut_slice().sort_by(f64::total_cmp);
     let scale = moments.iter().map(|m| m.abs()).fold(0.0, f64::max);
     let tol = 1e-9 * scale + f64::MIN_POSITIVE;
+    let asymmetry = (inertia.inertia - inertia.inertia.transpose()).amax();
+    if asymmetry > tol {
+        return Err(KinematicsError::InertiaAsymmetric {
+            link: link.to_string(),
+            asymmetry,
+        });
+    }
     if moments[0] < -tol {
         return Err(KinematicsError::InertiaNotPositive {
             link: link.to_string(),

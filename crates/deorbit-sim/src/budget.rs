@@ -23,12 +23,26 @@ pub const DEFAULT_MAX_STEPS_CEILING: usize = 100_000_000;
 pub const DEFAULT_MAX_TRACE_ROWS: usize = 10_000_000;
 
 impl RunBudget {
-    /// The fewest steps `scenario` can take: its duration over the largest step, and over the
-    /// control period when control is sampled (every sample ends a step).
+    /// The fewest steps `scenario` can take by its settings: its duration over the largest
+    /// step, and over the control period when control is sampled (every sample ends a step).
+    /// The default step budget scales with it.
     pub fn min_steps(scenario: &Scenario) -> f64 {
         let mut n = scenario.duration / scenario.integrator.largest_step();
         if let Some(p) = scenario.controller.period {
             n = n.max(scenario.duration / p);
+        }
+        n.ceil()
+    }
+
+    /// The fewest steps the physics allows: [`RunBudget::min_steps`] and, for an adaptive
+    /// integrator, the contact phase (the run's end past the approach) at no more than `pi`
+    /// radians of the wrist spring's oscillation per step, at its lowest frequency
+    /// `sqrt(k_e / m_target)`: no explicit method is stable beyond about that (Dormand-Prince
+    /// 5(4): 3.3, RK4: 2.8), so no run can take fewer.
+    pub fn min_steps_in_contact(scenario: &Scenario) -> f64 {
+        let mut n = Self::min_steps(scenario);
+        if scenario.integrator.tolerances().is_some() {
+            n = n.max(contact_time(scenario) * contact_frequency(scenario) / std::f64::consts::PI);
         }
         n.ceil()
     }
@@ -57,13 +71,16 @@ impl RunBudget {
             .limits
             .max_trace_rows
             .unwrap_or(DEFAULT_MAX_TRACE_ROWS);
-        if min_steps > max_steps as f64 {
+        let needed = Self::min_steps_in_contact(scenario);
+        if needed > max_steps as f64 {
             return Err(SimError::TooLarge {
                 what: "steps",
-                needed: min_steps,
+                needed,
                 cap: max_steps,
-                keys: "simulation.duration, simulation.max_step (or dt), controller.period; \
-                       the cap is simulation.max_steps",
+                keys: "simulation.duration, simulation.max_step (or dt), controller.period, \
+                       and for the contact phase contact.k_e and target.mass (the wrist spring \
+                       oscillates at sqrt(k_e / m_target) or faster); the cap is \
+                       simulation.max_steps",
             });
         }
         let rows = Self::trace_rows(scenario);
@@ -81,6 +98,35 @@ impl RunBudget {
             max_trace_rows,
         })
     }
+}
+
+/// How long the run is past the approach (s): the contact phase, if the target is met on plan.
+fn contact_time(scenario: &Scenario) -> f64 {
+    (scenario.duration - scenario.trajectory.duration).max(0.0)
+}
+
+/// The wrist spring's lowest oscillation frequency in contact (rad/s): `sqrt(k_e / m_target)`
+/// (the chaser's side only makes it faster).
+fn contact_frequency(scenario: &Scenario) -> f64 {
+    (scenario.contact.stiffness / scenario.target.mass).sqrt()
+}
+
+/// RK4's step must keep the contact oscillation inside its stability region (`h omega < 2 sqrt 2`
+/// on the imaginary axis); a larger one diverges in contact whatever else the run does.
+fn validate_fixed_step(s: &Scenario) -> Result<(), SimError> {
+    if let crate::IntegratorKind::Rk4 { dt } = s.integrator {
+        let omega = contact_frequency(s);
+        if contact_time(s) > 0.0 && dt * omega > 2.0 * std::f64::consts::SQRT_2 {
+            return Err(SimError::invalid(
+                "simulation.dt",
+                format!(
+                    "{dt} s is beyond RK4's stability limit for the contact: the wrist spring oscillates at sqrt(contact.k_e / target.mass) = {omega:.4e} rad/s or faster, so dt must be below 2.83 / omega = {:.4e} s (use dopri5, or a smaller dt)",
+                    2.0 * std::f64::consts::SQRT_2 / omega
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// `v` at `key` must be finite and positive.
@@ -161,7 +207,7 @@ pub fn validate(s: &Scenario) -> Result<(), SimError> {
     if s.space == TaskSpace::Planar {
         validate_planar_target(s)?;
     }
-    Ok(())
+    validate_fixed_step(s)
 }
 
 /// The controller's numbers: noise levels and deadband finite and non-negative (NaN would
@@ -268,6 +314,17 @@ fn validate_planar_target(s: &Scenario) -> Result<(), SimError> {
                 format!("{what} = {v:e}: a planar scenario keeps the target in the x-y plane"),
             ));
         }
+    }
+    // The planar task measures one angle about z: a contact attitude that tips the plane over
+    // (a roll or pitch) is a pose the chaser can never reach, and the approach would never end.
+    let z = s.contact_attitude[(2, 2)];
+    if (z - 1.0).abs() > 1e-9 {
+        return Err(SimError::invalid(
+            "trajectory.contact_rpy_deg",
+            format!(
+                "the contact attitude turns the z-axis away from world z (its z-z entry is {z:.6}): a planar scenario turns only about z, so roll and pitch must be 0"
+            ),
+        ));
     }
     Ok(())
 }

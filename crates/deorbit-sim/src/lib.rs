@@ -125,13 +125,16 @@ pub enum SimError {
     /// The run used up its step budget.
     #[error(
         "the run stopped at t = {time:.6} s after {steps} accepted steps, its budget \
-         (simulation.max_steps): raise it, loosen the tolerances, or shorten simulation.duration"
+         (simulation.max_steps): raise it, loosen the tolerances, or shorten \
+         simulation.duration{why}"
     )]
     StepBudget {
         /// Simulation time (s).
         time: f64,
         /// Steps taken.
         steps: usize,
+        /// What made the steps small, when known (starts with ". ").
+        why: String,
     },
     /// The run would need more steps or trace rows than its budget allows (refused at set-up).
     #[error("the run needs {needed:e} {what}, more than its budget of {cap}; change {keys}")]

@@ -763,9 +763,20 @@ impl<'s> Simulation<'s> {
         check_physical(&plant.start, plant.model.root().base_translations(), self.t)?;
         let stopped = self.stop_at_first_loss && !self.losses.is_empty();
         if !stopped && self.steps >= self.budget.max_steps {
+            let mean_step = self.t / self.steps as f64;
+            let why = match (self.contact, self.onset) {
+                (true, Some((onset, _))) => format!(
+                    ". In contact since t = {onset:.6} s, the wrist spring oscillates at \
+                     sqrt(contact.k_e / target.mass) = {:.4e} rad/s or faster, and the steps \
+                     must resolve it: a lighter target or a stiffer spring costs steps",
+                    (plant.contact.stiffness / plant.target.mass).sqrt()
+                ),
+                _ => format!(". Mean step {mean_step:.3e} s"),
+            };
             return Err(SimError::StepBudget {
                 time: self.t,
                 steps: self.steps,
+                why,
             });
         }
         self.finished = stopped || self.t >= self.t_end * (1.0 - 1e-15);

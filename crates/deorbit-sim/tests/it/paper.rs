@@ -265,7 +265,9 @@ fn a_diverging_run_stops_with_the_time() {
     // A gain so stiff for a coarse fixed step that RK4 blows up.
     let mut s = paper();
     s.design.omega_nf = 200.0;
-    s.integrator = IntegratorKind::Rk4 { dt: 0.5 };
+    // Inside RK4's stability limit for the contact (dt sqrt(k_e / m_t) = 2 < 2.83), so the run
+    // starts; the 200 rad/s free-space response then blows up.
+    s.integrator = IntegratorKind::Rk4 { dt: 0.2 };
     s.trace = TraceOptions { interval: None };
     match simulate(&s, |_| {}) {
         Err(
@@ -420,20 +422,21 @@ fn hunt_crossley_force_rate_matches_a_finite_difference() {
 }
 
 #[test]
-fn a_step_far_too_large_is_a_divergence_not_a_result() {
+fn a_step_far_too_large_is_refused_before_the_run() {
     // RK4 with dt = 200 s on the paper example used to report "contact kept" with a
-    // steady-state error of 1e52 m.
+    // steady-state error of 1e52 m; it is beyond RK4's stability limit for the wrist spring
+    // (dt sqrt(k_e / m_t) = 2000 > 2 sqrt 2), so the run is refused naming the step.
     let mut s = paper();
     s.integrator = IntegratorKind::Rk4 { dt: 200.0 };
     s.trace = TraceOptions { interval: None };
     match simulate(&s, |_| {}) {
-        Err(
-            e @ (SimError::Diverged { .. } | SimError::NonFinite { .. } | SimError::AtTime { .. }),
-        ) => {
-            println!("{e}: {:?}", std::error::Error::source(&e));
+        Err(SimError::Invalid { key, message }) => {
+            println!("{key}: {message}");
+            assert_eq!(key, "simulation.dt");
+            assert!(message.contains("2.8284e-1 s"), "{message}");
         }
         other => panic!(
-            "expected a divergence, got {:?}",
+            "expected a refusal, got {:?}",
             other.map(|r| r.summary.steady_state_error)
         ),
     }
