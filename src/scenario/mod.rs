@@ -17,6 +17,7 @@ mod target;
 
 use std::path::Path;
 
+use deorbit_control::ImpedanceDesign;
 use deorbit_sim::Scenario;
 use serde::{Deserialize, Serialize};
 
@@ -176,7 +177,17 @@ impl ScenarioFile {
             &design,
             &k,
         )?;
-        let (integrator, trace) = self.simulation.integrator_and_trace(&k)?;
+        let (mut integrator, trace) = self.simulation.integrator_and_trace(&k)?;
+        let error_scales = match ImpedanceDesign::new(design.design) {
+            Ok(d) => self.simulation.error_scales(
+                &mut integrator,
+                &d,
+                (&chaser.model, &chaser.ee, &chaser.q0),
+                &k,
+            )?,
+            // Refused below with its key (the design's own check).
+            Err(_) => None,
+        };
         let scenario = Scenario {
             name: self.name.clone(),
             chaser: chaser.model,
@@ -197,7 +208,7 @@ impl ScenarioFile {
             trace,
             steady_state: None,
             limits: self.simulation.limits(),
-            error_scales: None,
+            error_scales,
         };
         let invalid = |key: &str, m: String| k.invalid(key, m);
         // Everything the simulator checks before it steps, each error under its key.

@@ -33,6 +33,11 @@ pub struct SimulationFile {
     /// Largest step (dopri5) (s).
     #[serde(default)]
     pub max_step: Option<f64>,
+    /// Integration error allowed per step, as a fraction of the design's e_ss at the default
+    /// rtol (dopri5; default [`deorbit_sim::SCENARIO_STEP_TOLERANCE`]): the error scales follow
+    /// the design.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_tolerance: Option<f64>,
     /// Step (rk4) (s).
     #[serde(default)]
     pub dt: Option<f64>,
@@ -48,7 +53,62 @@ pub struct SimulationFile {
     pub max_trace_rows: Option<usize>,
 }
 
+/// The default relative tolerance of dopri5 (`simulation.rtol`): the step tolerance is defined
+/// at it, and a tighter rtol tightens every scale in proportion.
+const DEFAULT_RTOL: f64 = 1e-8;
+
 impl SimulationFile {
+    /// The error scales of an adaptive run, from the design (`None` for a fixed step): each
+    /// step's error is about `step_tolerance` of e_ss at the default rtol, and scales with rtol.
+    /// Without `simulation.atol`, the absolute tolerance becomes 1e-3 of the step's error
+    /// (so it never dominates, however small e_ss).
+    pub(crate) fn error_scales(
+        &self,
+        integrator: &mut IntegratorKind,
+        design: &deorbit_control::ImpedanceDesign,
+        chaser: (
+            &deorbit_kinematics::ChaserModel,
+            &deorbit_kinematics::EndEffector,
+            &[f64],
+        ),
+        k: &Keys,
+    ) -> Result<Option<deorbit_sim::ErrorScales>, ScenarioError> {
+        if integrator.tolerances().is_none() {
+            if self.step_tolerance.is_some() {
+                return Err(k.invalid(
+                    "simulation.step_tolerance",
+                    "applies to dopri5 only (rk4 takes a fixed dt)".into(),
+                ));
+            }
+            return Ok(None);
+        }
+        let tol = self
+            .step_tolerance
+            .unwrap_or(deorbit_sim::SCENARIO_STEP_TOLERANCE);
+        if !(tol.is_finite() && tol > 0.0) {
+            return Err(k.invalid(
+                "simulation.step_tolerance",
+                format!("{tol} must be positive and finite"),
+            ));
+        }
+        let (es, atol_default) =
+            deorbit_sim::ErrorScales::default_for(design, tol, DEFAULT_RTOL, chaser);
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !(positive(es.length) && positive(es.velocity) && positive(atol_default)) {
+            return Err(k.invalid(
+                "simulation.step_tolerance",
+                format!(
+                    "{tol} of e_ss = {:e} m gives error scales {:e} m, {:e} m/s: not positive and finite",
+                    design.e_ss, es.length, es.velocity
+                ),
+            ));
+        }
+        if let (None, IntegratorKind::Dopri5 { atol, .. }) = (self.atol, &mut *integrator) {
+            *atol = atol_default;
+        }
+        Ok(Some(es))
+    }
+
     /// The integrator and the trace options.
     pub(crate) fn integrator_and_trace(
         &self,

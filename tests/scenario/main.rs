@@ -1,6 +1,7 @@
 //! Scenario files: the embedded default equals the programmatic paper example, and a TOML round
 //! trip simulates bit-identically.
 
+mod accuracy;
 mod alloc;
 mod contact_geometry;
 mod docs;

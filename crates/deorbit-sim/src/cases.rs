@@ -81,12 +81,7 @@ impl PlanarCase {
     /// 20% fewer. The steady-state deviation of the longest cases grows with the tolerance (it
     /// accumulates over up to 30 contact periods).
     pub fn error_scales(&self, design: &ImpedanceDesign) -> crate::ErrorScales {
-        let length = self.step_tolerance / CASE_RTOL * design.e_ss;
-        crate::ErrorScales {
-            length,
-            velocity: length * design.zeta_c * design.omega_nc,
-            reach: 5.0,
-        }
+        crate::ErrorScales::for_design(design, self.step_tolerance, CASE_RTOL, 5.0)
     }
 
     /// The scenario of this case.

@@ -55,8 +55,8 @@ pub use plant::{ContactState, Plant, PlantState, TangentLayout};
 pub use random::SplitMix64;
 pub use run::{RunResult, simulate};
 pub use scenario::{
-    ControllerOptions, ErrorScales, NoiseOptions, RunLimits, Scenario, SteadyStateOptions,
-    TraceOptions, TrajectoryOptions, paper_initial_configuration,
+    ControllerOptions, ErrorScales, NoiseOptions, RunLimits, SCENARIO_STEP_TOLERANCE, Scenario,
+    SteadyStateOptions, TraceOptions, TrajectoryOptions, paper_initial_configuration,
 };
 pub use simulation::{RunUntil, Simulation, Step, StepInfo};
 pub use summary::Summary;

@@ -157,6 +157,14 @@ pub struct Scenario {
     pub error_scales: Option<ErrorScales>,
 }
 
+/// Default integration error per step as a fraction of e_ss for scenarios
+/// (`simulation.step_tolerance`; [`ErrorScales::default_for`]). Measured on the paper example
+/// with a drifting, turning free target: at 1.5e-4 (the sweeps' [`crate::DEFAULT_STEP_TOLERANCE`])
+/// its impact velocity is 1.0% off v_d and the weight-rate blend variant's step size collapses at
+/// t = 109.6 s; at 5e-5 they are 1.5e-5 off and run, in fewer steps than the state-relative
+/// scaling took before (626 against 669; 12,818 against 20,069).
+pub const SCENARIO_STEP_TOLERANCE: f64 = 5e-5;
+
 /// Absolute error scales for Dormand-Prince, from the problem's own sizes: every component's
 /// tolerance is `atol + rtol * scale`, with `length` for translations, `length / reach` for
 /// angles, `velocity` for translational rates and `velocity / reach` for angular rates (a joint
@@ -171,6 +179,59 @@ pub struct ErrorScales {
     pub velocity: f64,
     /// Reach of the chaser: lever from its joints to the end-effector (m).
     pub reach: f64,
+}
+
+impl ErrorScales {
+    /// Scales for `design` such that each step's error is about `step_tolerance` of `e_ss` at
+    /// relative tolerance `rtol`: `length = step_tolerance e_ss / rtol`, `velocity = length
+    /// zeta_c omega_nc` (the contact error's decay rate), angles through `reach`.
+    pub fn for_design(
+        design: &deorbit_control::ImpedanceDesign,
+        step_tolerance: f64,
+        rtol: f64,
+        reach: f64,
+    ) -> Self {
+        let length = step_tolerance / rtol * design.e_ss;
+        Self {
+            length,
+            velocity: length * design.zeta_c * design.omega_nc,
+            reach,
+        }
+    }
+
+    /// The default accuracy of a run: [`ErrorScales::for_design`] with the chaser's reach at
+    /// `q0`, and an absolute tolerance of 1e-3 of each step's error (so it never dominates,
+    /// however small e_ss). Returns the scales and that `atol`.
+    pub fn default_for(
+        design: &deorbit_control::ImpedanceDesign,
+        step_tolerance: f64,
+        rtol: f64,
+        (model, ee, q0): (
+            &deorbit_kinematics::ChaserModel,
+            &deorbit_kinematics::EndEffector,
+            &[f64],
+        ),
+    ) -> (Self, f64) {
+        let es = Self::for_design(design, step_tolerance, rtol, Self::reach_of(model, ee, q0));
+        (es, 1e-3 * step_tolerance * design.e_ss)
+    }
+
+    /// The chaser's reach at `q`: the largest distance from a body's origin to the end-effector
+    /// (the longest lever a joint error acts through), at least 0.1 m.
+    pub fn reach_of(
+        model: &deorbit_kinematics::ChaserModel,
+        ee: &deorbit_kinematics::EndEffector,
+        q: &[f64],
+    ) -> f64 {
+        let mut ws = deorbit_kinematics::KinematicsWorkspace::new(model);
+        ws.update_configuration(model, q);
+        let p = ws.ee_point(ee);
+        ws.pos
+            .iter()
+            .map(|b| (p - b).norm())
+            .filter(|d| d.is_finite())
+            .fold(0.1, f64::max)
+    }
 }
 
 /// Limits that end a run early: for campaigns, where the outcome is known at the first loss and a
@@ -233,6 +294,16 @@ impl Scenario {
             100.0,
             Matrix3::from_diagonal(&Vector3::new(50.0, 50.0, 50.0)),
         )?;
+        let design = DesignParams::default();
+        let IntegratorKind::Dopri5 { rtol, max_step, .. } = IntegratorKind::default() else {
+            unreachable!("the default integrator is adaptive")
+        };
+        let (error_scales, atol) = ErrorScales::default_for(
+            &deorbit_control::ImpedanceDesign::new(design)?,
+            SCENARIO_STEP_TOLERANCE,
+            rtol,
+            (&chaser, &ee, &q0),
+        );
         Ok(Self {
             name: "paper_planar".into(),
             chaser,
@@ -252,14 +323,18 @@ impl Scenario {
             },
             contact_attitude: Matrix3::identity(),
             controller: ControllerOptions::default(),
-            integrator: IntegratorKind::default(),
+            integrator: IntegratorKind::Dopri5 {
+                rtol,
+                atol,
+                max_step,
+            },
             duration: 130.0,
             trace: TraceOptions {
                 interval: Some(0.01),
             },
             steady_state: None,
             limits: RunLimits::default(),
-            error_scales: None,
+            error_scales: Some(error_scales),
         })
     }
 }
