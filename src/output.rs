@@ -16,8 +16,9 @@ fn opt(v: Option<f64>) -> Value {
     }
 }
 
-/// The `summary.json` schema version (`docs/outputs.md`). 2: `trace_schema_version` added.
-pub const SUMMARY_SCHEMA_VERSION: u32 = 2;
+/// The `summary.json` schema version (`docs/outputs.md`). 2: `trace_schema_version` added;
+/// 3: `warnings` added.
+pub const SUMMARY_SCHEMA_VERSION: u32 = 3;
 
 /// The summary as its `summary.json` object (`docs/outputs.md`).
 pub fn summary_json(s: &Summary) -> Value {
@@ -62,6 +63,7 @@ pub fn summary_json(s: &Summary) -> Value {
         "rejected_steps": s.rejected_steps,
         "rhs_evaluations": s.rhs_evaluations,
         "end_time": s.end_time,
+        "warnings": s.warnings(),
     })
 }
 
@@ -208,5 +210,8 @@ pub fn summary_table(s: &Summary) -> String {
         format!("{} / {} / {}", s.steps, s.rejected_steps, s.rhs_evaluations),
     );
     line("wall time", format!("{:.3} s", s.wall_time_s));
+    for w in s.warnings() {
+        out.push_str(&format!("  warning: {w}\n"));
+    }
     out
 }

@@ -26,5 +26,13 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
         s.trajectory.duration,
         s.duration
     );
+    // The plan itself, before any run: an impact velocity outside (0, v_max] loses contact.
+    if let (Some(v), Some(v_max)) = (s.trajectory.impact_velocity, d.envelope_max())
+        && v > v_max
+    {
+        say!(
+            "warning: trajectory.impact_velocity = {v:.4e} m/s is outside the contact-retention envelope (0, {v_max:.4e}] m/s: contact may be lost"
+        );
+    }
     Ok(())
 }

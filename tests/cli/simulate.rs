@@ -37,7 +37,8 @@ fn default_run_writes_the_contract_outputs() {
     ] {
         assert!(v.get(key).is_some(), "summary lacks {key}");
     }
-    assert_eq!(v["schema_version"], 2);
+    assert_eq!(v["schema_version"], 3);
+    assert_eq!(v["warnings"], serde_json::json!([]));
     assert_eq!(v["trace_schema_version"], 1);
     assert_eq!(v["contact_lost"], false);
     assert_eq!(v["peak_joint_torques"].as_array().unwrap().len(), 3);
@@ -151,5 +152,36 @@ fn a_tumbling_target_runs_from_its_example_file() {
     assert_one_line_error(
         &deorbit(&["check", scen.to_str().unwrap()]),
         "target_attitude_model",
+    );
+}
+
+#[test]
+fn an_impact_outside_the_envelope_is_a_warning_in_the_summary_and_the_output() {
+    // The paper's example planned to meet the target at 1.2 v_max (v_max = 8.7436e-5 m/s).
+    let dir = scratch("warning_run");
+    let text = deorbit::scenario::PAPER_PLANAR_TOML.replace(
+        "duration = 100.0                 # T (s)",
+        "impact_velocity = 1.05e-4\nduration = 100.0                 # T (s)",
+    );
+    let scenario = dir.join("fast.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = dir.join("out");
+    let run = super::deorbit_ok(&[
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(stdout.contains("warning: the planned impact velocity 1.0500e-4 m/s is outside the contact-retention envelope (0, 8.7436e-5] m/s"), "{stdout}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let warnings = v["warnings"].as_array().unwrap();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert_eq!(v["contact_lost"], true);
+    let check = super::deorbit_ok(&["check", scenario.to_str().unwrap()]);
+    assert!(
+        String::from_utf8_lossy(&check.stdout)
+            .contains("warning: trajectory.impact_velocity = 1.0500e-4 m/s is outside")
     );
 }

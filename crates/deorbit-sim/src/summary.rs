@@ -72,6 +72,45 @@ pub struct Summary {
     pub wall_time_s: f64,
 }
 
+/// How far the measured impact velocity may be from the planned one before the run warns.
+pub const IMPACT_VELOCITY_WARNING: f64 = 0.1;
+
+impl Summary {
+    /// What a reader of the run should not miss, one sentence each: an impact velocity more
+    /// than 10% from the planned one, or outside the contact-retention envelope `(0, v_max]`
+    /// (where eq. 57's guarantee of no undershoot below zero does not hold), or a planned impact
+    /// velocity outside it. Empty for a run that went as planned.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let planned = self.planned_impact_velocity;
+        let envelope = match self.v_max {
+            Some(v) => format!("(0, {v:.4e}] m/s"),
+            None => "(0, inf)".to_string(),
+        };
+        let outside = |v: f64| v <= 0.0 || self.v_max.is_some_and(|m| v > m);
+        if outside(planned) {
+            out.push(format!(
+                "the planned impact velocity {planned:.4e} m/s is outside the contact-retention envelope {envelope}: contact may be lost (trajectory.impact_velocity)"
+            ));
+        }
+        if let Some(v) = self.impact_velocity {
+            let off = (v - planned).abs() / planned.abs();
+            if off > IMPACT_VELOCITY_WARNING {
+                out.push(format!(
+                    "the impact velocity {v:.4e} m/s is {:.1}% from the planned {planned:.4e} m/s: the approach did not go as planned (a moving target, model errors, limits or tolerances)",
+                    100.0 * off
+                ));
+            }
+            if outside(v) && !outside(planned) {
+                out.push(format!(
+                    "the impact velocity {v:.4e} m/s is outside the contact-retention envelope {envelope}: the first undershoot is not bounded by eq. (57)"
+                ));
+            }
+        }
+        out
+    }
+}
+
 /// Total momentum of chaser + target: linear and angular about the world origin.
 pub(crate) fn total_momentum(plant: &mut Plant, state: &PlantState) -> [f64; 6] {
     plant

@@ -441,3 +441,31 @@ fn a_step_far_too_large_is_refused_before_the_run() {
         ),
     }
 }
+
+#[test]
+fn warnings_name_an_impact_far_from_the_plan_or_outside_the_envelope() {
+    let mut s = paper();
+    s.duration = 102.0;
+    s.trace = TraceOptions { interval: None };
+    let mut r = simulate(&s, |_| {}).unwrap().summary;
+    assert_eq!(r.warnings(), Vec::<String>::new());
+    let planned = r.planned_impact_velocity;
+    let v_max = r.v_max.unwrap();
+    // 9% off the plan: no warning; 11%: one.
+    r.impact_velocity = Some(1.09 * planned);
+    assert!(r.warnings().is_empty());
+    r.impact_velocity = Some(1.11 * planned);
+    let w = r.warnings();
+    assert_eq!(w.len(), 1);
+    assert!(w[0].contains("11.0% from the planned"), "{w:?}");
+    // Beyond v_max: off the plan and outside the envelope.
+    r.impact_velocity = Some(1.01 * v_max);
+    assert_eq!(r.warnings().len(), 2, "{:?}", r.warnings());
+    // A negative (separating) impact velocity is outside too.
+    r.impact_velocity = Some(-planned);
+    assert!(
+        r.warnings()
+            .iter()
+            .any(|w| w.contains("outside the contact-retention envelope"))
+    );
+}
