@@ -64,3 +64,150 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 pub fn ensure_dir(dir: &Path) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(|e| io_err(dir, e))
 }
+
+/// The manifest a run leaves in its output folder: what deorbit wrote there, so a later run
+/// replaces exactly those files and no others.
+pub const MANIFEST: &str = "manifest.json";
+
+/// An output folder being written by one run.
+///
+/// [`RunDir::open`] creates the folder, takes an advisory lock on it (`flock` on the folder
+/// itself, so nothing is left behind) and a private staging folder inside it,
+/// `DIR/.deorbit-tmp-<pid>/`, where every file of the run is written. [`RunDir::commit`] moves
+/// each file into place, removes the files an earlier run listed in its manifest and this run
+/// did not write again (so results of two runs never mix), writes the new manifest and removes the
+/// staging folder. Dropped without a commit (a failed run, a full disk), it removes the staging
+/// folder and leaves the folder as it was. Files deorbit did not write are never touched.
+#[derive(Debug)]
+pub struct RunDir {
+    dir: PathBuf,
+    staging: PathBuf,
+    _lock: std::fs::File,
+    committed: bool,
+}
+
+impl RunDir {
+    /// Creates `dir` if needed, locks it and makes the staging folder. Fails at once if `dir`
+    /// is a file, cannot be written, or another run holds the lock.
+    pub fn open(dir: &Path) -> Result<Self, OutputError> {
+        if dir.exists() && !dir.is_dir() {
+            return Err(io_err(
+                dir,
+                "exists and is not a folder (--out names the output folder)",
+            ));
+        }
+        ensure_dir(dir)?;
+        let lock = std::fs::File::open(dir).map_err(|e| io_err(dir, e))?;
+        match lock.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                return Err(io_err(
+                    dir,
+                    "another deorbit run is writing to this folder (it holds the folder's lock); wait for it or choose another --out",
+                ));
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(io_err(dir, e)),
+        }
+        // With the lock held, a staging folder left here is a dead run's: remove it.
+        if let Ok(entries) = std::fs::read_dir(dir) {
+            for e in entries.flatten() {
+                if e.file_name().to_string_lossy().starts_with(".deorbit-tmp-") && e.path().is_dir()
+                {
+                    let _ = std::fs::remove_dir_all(e.path());
+                }
+            }
+        }
+        let staging = dir.join(format!(".deorbit-tmp-{}", std::process::id()));
+        std::fs::create_dir(&staging).map_err(|e| io_err(&staging, e))?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            staging,
+            _lock: lock,
+            committed: false,
+        })
+    }
+
+    /// Where the run writes its files.
+    pub fn staging(&self) -> &Path {
+        &self.staging
+    }
+
+    /// The output folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Moves every staged file into the folder, replaces the manifest and removes what the
+    /// previous manifest listed and this run did not write. Returns the files, in the folder.
+    pub fn commit(mut self, label: &str) -> Result<Vec<PathBuf>, OutputError> {
+        let mut names: Vec<String> = std::fs::read_dir(&self.staging)
+            .map_err(|e| io_err(&self.staging, e))?
+            .map(|e| e.map(|e| e.file_name().to_string_lossy().into_owned()))
+            .collect::<Result<_, _>>()
+            .map_err(|e| io_err(&self.staging, e))?;
+        names.retain(|n| !n.starts_with('.'));
+        names.sort();
+        let previous = self.previous_manifest();
+        let manifest = serde_json::json!({
+            "schema_version": 1,
+            "written_by": format!("deorbit {}", env!("CARGO_PKG_VERSION")),
+            "run": label,
+            "files": names,
+        });
+        write_atomic(
+            &self.staging.join(MANIFEST),
+            serde_json::to_string_pretty(&manifest)
+                .expect("JSON of strings")
+                .as_bytes(),
+        )?;
+        // Nothing moves unless everything can: a name blocked by a folder fails here.
+        for name in &names {
+            let to = self.dir.join(name);
+            if to.is_dir() {
+                return Err(io_err(
+                    &to,
+                    "is a folder; the run's file of that name cannot replace it",
+                ));
+            }
+        }
+        let mut out = Vec::with_capacity(names.len());
+        for name in &names {
+            let to = self.dir.join(name);
+            std::fs::rename(self.staging.join(name), &to).map_err(|e| io_err(&to, e))?;
+            out.push(to);
+        }
+        let to = self.dir.join(MANIFEST);
+        std::fs::rename(self.staging.join(MANIFEST), &to).map_err(|e| io_err(&to, e))?;
+        for old in previous.iter().filter(|o| !names.contains(o)) {
+            // Only plain file names deorbit wrote; never a path out of the folder.
+            if !old.contains(['/', '\\']) && !old.starts_with('.') && old.as_str() != MANIFEST {
+                let _ = std::fs::remove_file(self.dir.join(old));
+            }
+        }
+        self.committed = true;
+        let _ = std::fs::remove_dir_all(&self.staging);
+        Ok(out)
+    }
+
+    fn previous_manifest(&self) -> Vec<String> {
+        std::fs::read_to_string(self.dir.join(MANIFEST))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| {
+                v["files"].as_array().map(|a| {
+                    a.iter()
+                        .filter_map(|f| f.as_str().map(str::to_string))
+                        .collect()
+                })
+            })
+            .unwrap_or_default()
+    }
+}
+
+impl Drop for RunDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.staging);
+        }
+    }
+}

@@ -5,7 +5,8 @@
 use std::path::PathBuf;
 
 use anyhow::Context;
-use deorbit::output::{TraceFile, ensure_dir, summary_table, write_streamed_run};
+use deorbit::files::RunDir;
+use deorbit::output::{TraceFile, summary_table, write_streamed_run};
 use deorbit::sim::{Simulation, Step};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -26,10 +27,11 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         Some(path) => deorbit::scenario::load(path)?,
     };
     let name = scenario.name.clone();
-    // The output folder is checked before the run, not after it.
-    ensure_dir(&args.out)?;
+    // The output folder is checked and locked before the run, not after it; the run writes
+    // into a private staging folder inside it, moved into place only when everything is written.
+    let out = RunDir::open(&args.out)?;
     let mut trace = match scenario.trace.interval {
-        Some(_) => Some(TraceFile::create(&args.out.join("traces.csv"))?),
+        Some(_) => Some(TraceFile::create(&out.staging().join("traces.csv"))?),
         None => None,
     };
     let mut sim = Simulation::new(&scenario).with_context(|| format!("setting up {name}"))?;
@@ -60,7 +62,8 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let summary = sim.summary();
     drop(sim);
     // The files first: a closed standard output must not lose the run.
-    let files = write_streamed_run(&args.out, &summary, trace)?;
+    write_streamed_run(out.staging(), &summary, trace)?;
+    let files = out.commit(&name)?;
     say!(
         "{name}: {}",
         if summary.contact_lost {

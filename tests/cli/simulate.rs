@@ -185,3 +185,77 @@ fn an_impact_outside_the_envelope_is_a_warning_in_the_summary_and_the_output() {
             .contains("warning: trajectory.impact_velocity = 1.0500e-4 m/s is outside")
     );
 }
+
+/// A short run of the paper's example (to 101 s), with or without a trace, as a scenario file.
+fn short_paper(dir: &std::path::Path, trace: bool) -> String {
+    let mut text =
+        deorbit::scenario::PAPER_PLANAR_TOML.replace("duration = 130.0", "duration = 101.0");
+    if !trace {
+        text = text.replace("trace_interval = 0.01", "trace_interval = 0.0");
+    }
+    let p = dir.join(if trace {
+        "traced.toml"
+    } else {
+        "untraced.toml"
+    });
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+fn names(dir: &std::path::Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_second_run_replaces_what_the_first_wrote_and_nothing_else() {
+    let dir = scratch("rundir_replace");
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    super::deorbit_ok(&["simulate", &short_paper(&dir, true), "--out", o]);
+    assert!(out.join("traces.csv").exists() && out.join("fig4a_contact.png").exists());
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    // Without a trace the second run writes only summary.json: the first run's trace and plots
+    // go (the manifest lists them), the user's file stays.
+    super::deorbit_ok(&["simulate", &short_paper(&dir, false), "--out", o]);
+    assert_eq!(names(&out), ["manifest.json", "notes.txt", "summary.json"]);
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["files"], serde_json::json!(["summary.json"]));
+}
+
+#[test]
+fn a_failed_write_leaves_the_folder_as_it_was_and_no_temporary_files() {
+    let dir = scratch("rundir_failure");
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    super::deorbit_ok(&["simulate", &short_paper(&dir, false), "--out", o]);
+    let before = std::fs::read(out.join("summary.json")).unwrap();
+    // A folder where the run's trace would go: the run fails before anything moves.
+    std::fs::create_dir(out.join("traces.csv")).unwrap();
+    let fail = super::deorbit(&["simulate", &short_paper(&dir, true), "--out", o]);
+    super::assert_one_line_error(&fail, "traces.csv");
+    assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), before);
+    assert_eq!(names(&out), ["manifest.json", "summary.json", "traces.csv"]);
+}
+
+#[test]
+fn a_locked_folder_or_a_file_as_out_is_refused_before_the_run() {
+    let dir = scratch("rundir_lock");
+    let out = dir.join("out");
+    std::fs::create_dir(&out).unwrap();
+    let lock = std::fs::File::open(&out).unwrap();
+    lock.lock().unwrap();
+    let busy = super::deorbit(&["simulate", "--out", out.to_str().unwrap()]);
+    super::assert_one_line_error(&busy, "another deorbit run is writing to this folder");
+    drop(lock);
+    assert_eq!(names(&out), Vec::<String>::new());
+    let file = dir.join("a_file");
+    std::fs::write(&file, "x").unwrap();
+    let not_dir = super::deorbit(&["simulate", "--out", file.to_str().unwrap()]);
+    super::assert_one_line_error(&not_dir, "is not a folder");
+}

@@ -1,5 +1,7 @@
-//! `cargo xtask fuzz [--seconds N] [--mutants N] [--seed S] [--out DIR]`: mutates the example scenarios key by
-//! key (zero, negative, tiny, huge, NaN, infinity, wrong type, missing, an extra array element)
+//! `cargo xtask fuzz [--seconds N] [--mutants N] [--seed S] [--out DIR] [--bin PATH] [--only
+//! NAME,..]`: mutates the example scenarios key by key (zero, negative, tiny, huge, NaN,
+//! infinity, wrong type, missing, an extra array element; and three physical extremes: a
+//! million times smaller or larger, an angle of 180)
 //! and runs `deorbit check` and `deorbit simulate` on each mutant as a separate process, with a
 //! time limit, classifying every outcome:
 //!
@@ -24,8 +26,9 @@ use deorbit::sim::SplitMix64;
 use serde_json::json;
 use toml::Value;
 
-/// One way to change a value.
-const MUTATIONS: [&str; 9] = [
+/// One way to change a value: the nine of the issue, and three physical extremes a valid-looking
+/// scenario can carry (a value a million times smaller or larger, an angle of half a turn).
+const MUTATIONS: [&str; 12] = [
     "zero",
     "negative",
     "tiny",
@@ -35,6 +38,9 @@ const MUTATIONS: [&str; 9] = [
     "wrong_type",
     "missing",
     "extra",
+    "scale_down",
+    "scale_up",
+    "half_turn",
 ];
 
 /// Leaf key paths of a TOML table (arrays are leaves).
@@ -65,6 +71,9 @@ fn mutate_number(v: &Value, how: &str) -> Option<Value> {
         "huge" => Value::Float(1e300),
         "nan" => Value::Float(f64::NAN),
         "infinity" => Value::Float(f64::INFINITY),
+        "scale_down" => Value::Float(f * 1e-6),
+        "scale_up" => Value::Float(f * 1e6),
+        "half_turn" => Value::Float(180.0),
         _ => return None,
     })
 }
@@ -201,6 +210,11 @@ struct FuzzArgs {
     mutants: usize,
     seed: u64,
     out: PathBuf,
+    /// The binary to try (default the release build of this checkout): an older build for
+    /// before/after counts.
+    bin: Option<PathBuf>,
+    /// Only these examples (file stems); default all.
+    only: Vec<String>,
 }
 
 fn parse_args(args: &[String]) -> anyhow::Result<FuzzArgs> {
@@ -209,6 +223,8 @@ fn parse_args(args: &[String]) -> anyhow::Result<FuzzArgs> {
         mutants: usize::MAX,
         seed: 1,
         out: crate::target_dir().join("fuzz"),
+        bin: None,
+        only: Vec::new(),
     };
     let mut i = 0;
     while i < args.len() {
@@ -218,8 +234,12 @@ fn parse_args(args: &[String]) -> anyhow::Result<FuzzArgs> {
             "--mutants" => a.mutants = value.parse().context("--mutants takes a whole number")?,
             "--seed" => a.seed = value.parse().context("--seed takes a whole number")?,
             "--out" => a.out = PathBuf::from(value),
+            "--bin" => a.bin = Some(PathBuf::from(value)),
+            "--only" => a.only = value.split(',').map(str::to_string).collect(),
             other => {
-                bail!("unknown fuzz option '{other}' (--seconds N --mutants N --seed S --out DIR)")
+                bail!(
+                    "unknown fuzz option '{other}' (--seconds N --mutants N --seed S --out DIR --bin PATH --only NAME,NAME)"
+                )
             }
         }
         i += 2;
@@ -298,7 +318,10 @@ pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
         .parent()
         .expect("workspace root")
         .to_path_buf();
-    let bin = crate::target_dir().join("release").join("deorbit");
+    let bin = a
+        .bin
+        .clone()
+        .unwrap_or_else(|| crate::target_dir().join("release").join("deorbit"));
     if !bin.exists() {
         bail!(
             "{} is missing: run `cargo build --release` first",
@@ -312,7 +335,13 @@ pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
     std::fs::create_dir_all(out.join("failures"))?;
     #[cfg(unix)]
     std::os::unix::fs::symlink(root.join("models"), work.join("models"))?;
-    let bases = load_examples(&root)?;
+    let mut bases = load_examples(&root)?;
+    if !a.only.is_empty() {
+        bases.retain(|b| a.only.contains(&b.0));
+        if bases.is_empty() {
+            bail!("--only {}: no such example", a.only.join(","));
+        }
+    }
     let mut g = SplitMix64::new(a.seed);
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     let mut failures = Vec::new();

@@ -6,7 +6,8 @@
 //!   fails. Without a case, all three.
 //! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR...] [--replay ID]
 //!   [--step-tolerance T]`: the full-simulation property sweep (see `sweep.rs`).
-//! - `fuzz [--seconds N] [--seed S] [--out DIR]`: mutated example scenarios through `check` and
+//! - `fuzz [--seconds N | --mutants N] [--seed S] [--out DIR] [--bin PATH] [--only NAME,..]`:
+//!   mutated example scenarios through `check` and
 //!   `simulate`, each outcome classified (see `fuzz.rs`).
 //! - `golden [--write] [--no-sweep]`: compares every example's summary and the default sweep's
 //!   with `tests/golden/` bit for bit (see `golden.rs`).
