@@ -552,7 +552,11 @@ mod tests {
         }
         let (e, f) = ss.means().unwrap();
         assert!((e - 2.0).abs() < 1e-9 && (f - 3.0).abs() < 1e-12, "{e} {f}");
-        assert!(ss.samples >= 400 && ss.samples.is_multiple_of(400), "{}", ss.samples);
+        assert!(
+            ss.samples >= 400 && ss.samples.is_multiple_of(400),
+            "{}",
+            ss.samples
+        );
     }
 
     #[test]
