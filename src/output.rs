@@ -67,6 +67,22 @@ pub fn summary_json(s: &Summary) -> Value {
     })
 }
 
+/// The design's figures as `deorbit design --json` prints them (`docs/outputs.md`).
+pub fn design_json(d: &deorbit_control::ImpedanceDesign) -> Value {
+    json!({
+        "m_d": d.m_d,
+        "b_d": d.b_d,
+        "k_d": d.params.k_d,
+        "zeta_c": d.zeta_c,
+        "omega_nc": d.omega_nc,
+        "v_d": d.v_d,
+        "e_ss": d.e_ss,
+        "a_c_min": d.amplitude_min(),
+        "undershoot": opt(d.undershoot().map(|u| u.0)),
+        "v_max": opt(d.envelope_max()),
+    })
+}
+
 /// Writes `summary.json` into `dir` (created if needed).
 pub fn write_summary(dir: &Path, summary: &Summary) -> Result<PathBuf, OutputError> {
     ensure_dir(dir)?;

@@ -1,7 +1,6 @@
 //! `deorbit design`: size the impedance from the desired free-space response (`docs/outputs.md`).
 
 use deorbit::control::{DesignParams, ImpedanceDesign};
-use serde_json::json;
 
 /// Arguments of `deorbit design`.
 #[derive(clap::Args)]
@@ -38,18 +37,7 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     let undershoot = d.undershoot();
     let v_max = d.envelope_max();
     if args.json {
-        let out = json!({
-            "m_d": d.m_d,
-            "b_d": d.b_d,
-            "k_d": d.params.k_d,
-            "zeta_c": d.zeta_c,
-            "omega_nc": d.omega_nc,
-            "v_d": d.v_d,
-            "e_ss": d.e_ss,
-            "a_c_min": d.amplitude_min(),
-            "undershoot": undershoot.map(|u| u.0),
-            "v_max": v_max,
-        });
+        let out = deorbit::output::design_json(&d);
         say!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }

@@ -148,6 +148,52 @@ impl ScenarioFile {
         walk(&toml::Value::try_from(self).ok()?, "")
     }
 
+    /// Sets the key path `key` (`"design.k_d"`, `"controller.posture.enabled"`) to `value`, or
+    /// removes it (`None`), creating tables on the way; the result is parsed again with every
+    /// check of [`ScenarioFile::parse`], so a wrong type or an unknown key is refused by name and
+    /// the scenario is left as it was.
+    pub fn set(&mut self, key: &str, value: Option<toml::Value>) -> Result<(), ScenarioError> {
+        let invalid = |m: String| ScenarioError::Invalid {
+            path: "scenario".into(),
+            key: key.to_string(),
+            message: m,
+        };
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(invalid("a key path is names joined by '.'".into()));
+        }
+        let mut root = toml::Value::try_from(&*self)
+            .map_err(|e| invalid(format!("the scenario does not serialise: {e}")))?;
+        let (last, tables) = parts.split_last().expect("split gives one part at least");
+        let mut t = root.as_table_mut().expect("a scenario is a table");
+        for (i, p) in tables.iter().enumerate() {
+            t = t
+                .entry(p.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                .as_table_mut()
+                .ok_or_else(|| {
+                    invalid(format!("{} is a value, not a table", parts[..=i].join(".")))
+                })?;
+        }
+        match value {
+            Some(v) => {
+                t.insert(last.to_string(), v);
+            }
+            None => {
+                t.remove(*last);
+            }
+        }
+        let text = toml::to_string(&root).map_err(|e| invalid(e.to_string()))?;
+        *self = Self::parse(&text, "scenario")?;
+        Ok(())
+    }
+
+    /// The value at the key path `key`, if the file sets it.
+    pub fn get(&self, key: &str) -> Option<toml::Value> {
+        let root = toml::Value::try_from(self).ok()?;
+        key.split('.').try_fold(root, |v, k| v.get(k).cloned())
+    }
+
     /// The scenario as TOML text.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a scenario file serialises")

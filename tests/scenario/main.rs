@@ -148,3 +148,28 @@ fn a_tumbling_target_needs_its_angular_acceleration_in_the_feed_forward() {
     // The push is off-centre and nothing holds the target's attitude.
     assert!(full.target_attitude_disturbance > 1e-3);
 }
+
+#[test]
+fn set_changes_one_key_checks_the_file_and_keeps_it_on_an_error() {
+    let mut file = ScenarioFile::parse(PAPER_PLANAR_TOML, "paper").unwrap();
+    file.set("design.k_d", Some(toml::Value::Float(200.0)))
+        .unwrap();
+    assert_eq!(file.design.k_d, 200.0);
+    assert_eq!(file.get("design.k_d"), Some(toml::Value::Float(200.0)));
+    file.set("controller.period", Some(toml::Value::Float(0.01)))
+        .unwrap();
+    assert_eq!(file.controller.period, Some(0.01));
+    file.set("controller.period", None).unwrap();
+    assert_eq!(file.controller.period, None);
+    let before = file.clone();
+    for (key, value) in [
+        ("design.k_dd", toml::Value::Float(1.0)),
+        ("design.k_d", toml::Value::String("x".into())),
+        ("design.k_d.x", toml::Value::Float(1.0)),
+        ("", toml::Value::Float(1.0)),
+    ] {
+        let err = file.set(key, Some(value)).unwrap_err().to_string();
+        assert!(err.contains("k_d") || key.is_empty(), "{key}: {err}");
+        assert_eq!(file, before, "{key}");
+    }
+}

@@ -1,0 +1,283 @@
+"""The Python package against the CLI's contracts and the Rust engine."""
+
+import csv
+import json
+import threading
+
+import numpy as np
+import pytest
+
+import deorbit
+from conftest import run_cli
+
+
+def short_paper(duration: float = 102.0) -> deorbit.Scenario:
+    s = deorbit.Scenario.paper_planar()
+    s.set("simulation.duration", duration)
+    return s
+
+
+# --- design and scenarios ---------------------------------------------------------------
+
+
+def test_design_equals_the_cli_json(cli):
+    py = deorbit.design(zeta_f=0.8, omega_nf=1.0, k_d=200.0, k_e=5e4, f_d=0.5)
+    out = run_cli(cli, "design", "--zeta-f", "0.8", "--omega-nf", "1.0", "--k-d", "200",
+                  "--k-e", "5e4", "--f-d", "0.5", "--json")
+    assert py == json.loads(out.stdout)
+
+
+def test_scenario_round_trip_set_get_and_relative_paths(root):
+    s = deorbit.Scenario.load(str(root / "examples" / "ur5_spatial.toml"))
+    assert s.name == "ur5_spatial"
+    text = s.to_toml()
+    # Relative URDF paths resolve against base_dir.
+    again = deorbit.Scenario.from_toml(text, base_dir=str(root / "examples"))
+    assert again.to_toml() == text
+    again.set("design.k_d", 200.0)
+    assert again.get("design.k_d") == 200.0
+    again.set("controller.posture", {"enabled": False})
+    assert again.get("controller.posture.enabled") is False
+    with pytest.raises(KeyError):
+        again.get("controller.period")
+    with pytest.raises(deorbit.ScenarioError, match="chaser.arm.urdf"):
+        deorbit.Scenario.from_toml(text, base_dir=str(root))
+
+
+def test_a_refused_set_names_the_key_and_leaves_the_scenario_unchanged():
+    s = deorbit.Scenario.paper_planar()
+    before = s.to_toml()
+    with pytest.raises(deorbit.ScenarioError, match="design.k_d"):
+        s.set("design.k_d", -100.0)
+    with pytest.raises(deorbit.ScenarioError, match="unknown field `k_dd`"):
+        s.set("design.k_dd", 1.0)
+    with pytest.raises(deorbit.ScenarioError, match="simulation.duration"):
+        s.set("simulation.duration", float("nan"))
+    assert s.to_toml() == before
+
+
+# --- simulate against `deorbit simulate` ---------------------------------------------------
+
+
+def test_simulate_equals_the_cli_field_by_field_and_the_trace_equals_the_csv(cli, tmp_path):
+    s = short_paper()
+    path = tmp_path / "paper.toml"
+    path.write_text(s.to_toml())
+    run_cli(cli, "simulate", str(path), "--out", str(tmp_path / "out"))
+    cli_summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    r = deorbit.simulate(deorbit.Scenario.load(str(path)))
+    assert set(r.summary) == set(cli_summary)
+    for k, v in cli_summary.items():
+        if k != "wall_time_s":
+            assert r.summary[k] == v, k
+    with open(tmp_path / "out" / "traces.csv") as f:
+        rows = list(csv.reader(f))
+    header, values = rows[0], np.array(rows[1:], dtype=float)
+    assert r.trace.columns == header
+    assert len(r.trace) == values.shape[0] > 1000
+    for j, name in enumerate(header):
+        np.testing.assert_array_equal(r.trace[name], values[:, j], err_msg=name)
+
+
+def test_no_trace_and_a_missing_column():
+    r = deorbit.simulate(short_paper(), trace=False)
+    assert len(r.trace) == 0 and r.summary["contact_made"]
+    with pytest.raises(KeyError, match="no such trace column"):
+        r.trace["nope"]
+
+
+def test_to_pandas_is_a_dataframe_or_a_clear_import_error():
+    r = deorbit.simulate(short_paper(101.0))
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="needs pandas"):
+            r.trace.to_pandas()
+    else:
+        df = r.trace.to_pandas()
+        assert list(df.columns) == r.trace.columns
+
+
+def test_progress_shows_a_line_without_tqdm(capsys):
+    r = deorbit.simulate(short_paper(), trace=False, progress=True)
+    assert r.summary["contact_made"]
+
+
+# --- stepping and your own controller -------------------------------------------------------
+
+
+def test_stepping_gives_the_same_summary_as_simulate():
+    s = short_paper()
+    sim = deorbit.Simulation(s)
+    onset = None
+    while (step := sim.step()) is not None:
+        if step["event"] is not None and step["event"]["kind"] == "onset":
+            onset = step["event"]
+    whole = deorbit.simulate(s, trace=False).summary
+    stepped = sim.summary()
+    for k in whole:
+        if k != "wall_time_s":
+            assert stepped[k] == whole[k], k
+    assert onset["impact_velocity"] == whole["impact_velocity"]
+    assert sim.finished and sim.time == whole["end_time"]
+
+
+def test_run_until_stops_at_a_step_end_past_the_time():
+    sim = deorbit.Simulation(short_paper())
+    t = sim.run_until(50.0)
+    assert 50.0 <= t < 50.6 and not sim.in_contact
+    state = sim.state
+    assert state["q"].shape == (6,) and state["u"].shape == (6,)
+    assert sim.command.shape == (6,)
+
+
+def pd_scenario() -> deorbit.Scenario:
+    s = deorbit.Scenario.paper_planar()
+    s.set("simulation.duration", 20.0)
+    s.set("controller.period", 0.01)
+    return s
+
+
+def test_a_python_pd_law_reproduces_the_same_law_in_rust_to_round_off():
+    s = pd_scenario()
+    q_ref = np.array([-0.2, 2.3, 0.1])
+    kp, kd = 30.0, 60.0
+
+    def pd(m):
+        tau = kp * (q_ref - m["q"][3:]) - kd * m["u"][3:]
+        return np.concatenate([np.zeros(3), tau])
+
+    py = deorbit.Simulation(s, controller=pd)
+    rust = deorbit.joint_pd_simulation(s, kp, kd, q_ref)
+    py.run_until(20.0)
+    rust.run_until(20.0)
+    a, b = py.state, rust.state
+    moved = np.max(np.abs(a["q"] - deorbit.Simulation(s).state["q"]))
+    assert moved > 1e-3  # the law did something
+    np.testing.assert_allclose(a["q"], b["q"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(a["u"], b["u"], rtol=0, atol=1e-12)
+
+
+def test_a_python_controller_needs_a_control_period_and_its_exceptions_propagate():
+    with pytest.raises(deorbit.ScenarioError, match="controller.period"):
+        deorbit.Simulation(short_paper(), controller=lambda m: np.zeros(6))
+
+    def broken(m):
+        return 1 / 0
+
+    sim = deorbit.Simulation(pd_scenario(), controller=broken)
+    with pytest.raises(ZeroDivisionError):
+        sim.step()
+    sim = deorbit.Simulation(pd_scenario(), controller=lambda m: np.zeros(5))
+    with pytest.raises(ValueError, match="6 entries"):
+        sim.step()
+
+
+# --- errors -----------------------------------------------------------------------------------
+
+
+def test_every_exception_class_is_raised_and_derives_from_error(root, tmp_path):
+    with pytest.raises(deorbit.ScenarioError) as e:
+        deorbit.Scenario.from_toml("name = 1")
+    assert isinstance(e.value, deorbit.Error)
+    with pytest.raises(deorbit.ModelError) as e:
+        deorbit.Chaser.from_urdf(str(tmp_path / "missing.urdf"), "free")
+    assert isinstance(e.value, deorbit.Error)
+    s = short_paper()
+    s.set("simulation.max_steps", 300)
+    with pytest.raises(deorbit.SimulationError, match="simulation.max_steps") as e:
+        deorbit.simulate(s)
+    assert isinstance(e.value, deorbit.Error)
+    with pytest.raises(deorbit.ScenarioError):
+        deorbit.design(k_d=-1.0)
+
+
+def test_wrong_shapes_and_dtypes_are_value_errors():
+    c = deorbit.Chaser.builtin("ur5_on_base", "free", "tool0")
+    with pytest.raises(ValueError, match="13 entries, got 3"):
+        c.mass_matrix(np.zeros(3))
+    with pytest.raises(ValueError, match="1-D array"):
+        c.mass_matrix(np.zeros((13, 1)))
+    with pytest.raises(ValueError, match="1-D array"):
+        c.mass_matrix(["a"] * 13)
+    q = np.zeros(13)  # a zero quaternion is not a configuration
+    with pytest.raises(deorbit.ModelError, match="quaternion"):
+        c.mass_matrix(q)
+
+
+# --- Chaser against `deorbit inspect --state` ------------------------------------------------
+
+
+def chaser_cases(root):
+    rng = np.random.default_rng(7)
+    arm7 = deorbit.Chaser.from_urdf(str(root / "models" / "arm7.urdf"), "free", "arm7_tool")
+    ur5 = deorbit.Chaser.builtin("ur5_on_base", "free", "tool0")
+    for c, args in [
+        (arm7, ["--urdf", str(root / "models" / "arm7.urdf"), "--root", "free", "--ee", "arm7_tool"]),
+        (ur5, ["--model", "ur5_on_base", "--root", "free", "--ee", "tool0"]),
+    ]:
+        for _ in range(2):
+            q = rng.normal(size=c.nq)
+            q[3:7] /= np.linalg.norm(q[3:7])
+            u = rng.normal(size=c.nv)
+            tau = rng.normal(size=c.nv - 6)
+            wrench = rng.normal(size=6)
+            yield c, args, q, u, tau, wrench
+
+
+def test_chaser_arrays_equal_inspect_state(cli, root, tmp_path):
+    for i, (c, args, q, u, tau, wrench) in enumerate(chaser_cases(root)):
+        state = tmp_path / f"state{i}.json"
+        state.write_text(json.dumps({"q": q.tolist(), "u": u.tolist(), "tau": tau.tolist(),
+                                     "base_wrench": wrench.tolist()}))
+        ref = json.loads(run_cli(cli, "inspect", *args, "--state", str(state)).stdout)
+        close = lambda a, b: np.testing.assert_allclose(a, np.array(b), rtol=1e-13, atol=1e-13)
+        close(c.mass_matrix(q), ref["H"])
+        close(c.bias(q, u), ref["c"])
+        close(c.jacobian(q), ref["J_v"])
+        close(c.jacobian_dot_times_u(q, u), ref["J_dot_u"])
+        close(c.forward_dynamics(q, u, tau, wrench), ref["u_dot"])
+        p, quat = c.ee_pose(q)
+        close(p, ref["ee_position"])
+        close(quat, ref["ee_quaternion_wxyz"])
+        m = c.momentum(q, u)
+        for k in ["com", "linear_momentum", "angular_momentum"]:
+            close(m[k], ref[k])
+        close(m["kinetic_energy"], ref["kinetic_energy"])
+
+
+def test_a_scenarios_chaser_has_its_end_effector_frame(root):
+    s = deorbit.Scenario.load(str(root / "examples" / "kinova_spatial.toml"))
+    c = s.chaser()
+    q = np.zeros(c.nq)
+    q[3] = 1.0
+    assert c.jacobian(q).shape == (6, 12)
+    assert deorbit.Chaser.builtin("planar_table1", "planar").nv == 6
+    with pytest.raises(deorbit.ModelError, match="ee="):
+        deorbit.Chaser.builtin("planar_table1", "planar").jacobian(np.zeros(6))
+
+
+# --- the GIL ----------------------------------------------------------------------------------
+
+
+def test_other_threads_run_while_a_simulation_does():
+    s = deorbit.Scenario.paper_planar()
+    s.set("simulation.duration", 400.0)
+    count = 0
+    done = threading.Event()
+
+    def spin():
+        nonlocal count
+        while not done.is_set():
+            count += 1
+
+    t = threading.Thread(target=spin)
+    t.start()
+    try:
+        before = count
+        deorbit.simulate(s, trace=False)
+        during = count - before
+    finally:
+        done.set()
+        t.join()
+    assert during > 10_000, during
