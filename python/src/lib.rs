@@ -463,7 +463,13 @@ fn measurement_dict<'py>(py: Python<'py>, m: &Measurement<'_>) -> PyResult<Bound
         Some(w) => d.set_item("ee_twist", array(py, w.as_slice()))?,
         None => d.set_item("ee_twist", py.None())?,
     }
-    let t = &m.target;
+    target_items(&d, &m.target)?;
+    Ok(d)
+}
+
+/// The target's state as `target_*` entries of `d`.
+fn target_items(d: &Bound<'_, PyDict>, t: &deorbit::contact::TargetState) -> PyResult<()> {
+    let py = d.py();
     let q = t.attitude;
     d.set_item("target_position", array(py, t.position.as_slice()))?;
     d.set_item("target_velocity", array(py, t.velocity.as_slice()))?;
@@ -471,8 +477,7 @@ fn measurement_dict<'py>(py: Python<'py>, m: &Measurement<'_>) -> PyResult<Bound
     d.set_item(
         "target_angular_velocity",
         array(py, t.angular_velocity.as_slice()),
-    )?;
-    Ok(d)
+    )
 }
 
 impl Controller for PyController {
@@ -639,15 +644,7 @@ impl Simulation {
         let d = PyDict::new(py);
         d.set_item("q", array(py, &s.q))?;
         d.set_item("u", array(py, &s.u))?;
-        let t = &s.target;
-        let q = t.attitude;
-        d.set_item("target_position", array(py, t.position.as_slice()))?;
-        d.set_item("target_velocity", array(py, t.velocity.as_slice()))?;
-        d.set_item("target_attitude_wxyz", array(py, &[q.w, q.i, q.j, q.k]))?;
-        d.set_item(
-            "target_angular_velocity",
-            array(py, t.angular_velocity.as_slice()),
-        )?;
+        target_items(&d, &s.target)?;
         Ok(d)
     }
 
