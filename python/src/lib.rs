@@ -383,7 +383,8 @@ struct RunResult {
 }
 
 /// Runs `scenario` to its end without the GIL; `callback(t)` (if given) is called with the
-/// simulated time about five times a second, with the GIL, where Ctrl-C is also noticed.
+/// simulated time about five times a second, with the GIL, where Ctrl-C is also noticed, and
+/// once more with the end time when the run has finished.
 #[pyfunction]
 #[pyo3(signature = (scenario, trace = true, callback = None))]
 fn simulate(
@@ -419,6 +420,10 @@ fn simulate(
         return Err(e);
     }
     let r = outcome.map_err(|e| SimulationError::new_err(format!("simulating {}: {e}", s.name)))?;
+    // The last word of the progress display is the run's end, however short the run was.
+    if let Some(f) = &callback {
+        f.call1(py, (r.summary.end_time,))?;
+    }
     let summary = json_to_py(py, &deorbit::output::summary_json(&r.summary))?;
     let trace = Py::new(
         py,

@@ -98,9 +98,18 @@ def test_to_pandas_is_a_dataframe_or_a_clear_import_error():
         assert list(df.columns) == r.trace.columns
 
 
-def test_progress_shows_a_line_without_tqdm(capsys):
+def test_progress_shows_the_simulated_time(capsys):
     r = deorbit.simulate(short_paper(), trace=False, progress=True)
     assert r.summary["contact_made"]
+    err = capsys.readouterr().err
+    # A 102 s run takes milliseconds: the display still ends at the run's end time (a plain line
+    # without tqdm, as in CI; tqdm's bar otherwise).
+    try:
+        import tqdm  # noqa: F401
+    except ImportError:
+        assert err.rstrip().endswith("simulating: t = 102.0 / 102 s"), repr(err)
+    else:
+        assert "102" in err, repr(err)
 
 
 # --- stepping and your own controller -------------------------------------------------------
