@@ -11,10 +11,12 @@ pub use deorbit_contact as contact;
 pub use deorbit_control as control;
 pub use deorbit_dynamics as dynamics;
 pub use deorbit_kinematics as kinematics;
+pub use deorbit_orbit as orbit;
 pub use deorbit_planner as planner;
 pub use deorbit_sim as sim;
 
 pub mod files;
+pub mod mission;
 pub mod output;
 pub mod plot;
 pub mod scenario;

@@ -20,8 +20,51 @@ fn opt(v: Option<f64>) -> Value {
 /// 3: `warnings` added.
 pub const SUMMARY_SCHEMA_VERSION: u32 = 3;
 
-/// The summary as its `summary.json` object (`docs/outputs.md`).
+fn figures_json(f: &deorbit_sim::OrbitFigures) -> Value {
+    json!({
+        "semi_major_axis": f.semi_major_axis,
+        "eccentricity": f.eccentricity,
+        "perigee_altitude": f.perigee_altitude,
+        "apogee_altitude": f.apogee_altitude,
+    })
+}
+
+/// The `orbit` object of `summary.json` (`docs/outputs.md`).
+pub fn orbit_json(o: &deorbit_sim::OrbitOutcome) -> Value {
+    json!({
+        "orbits": o.orbits,
+        "delta_v": o.delta_v,
+        "delta_v_lvlh": o.delta_v_lvlh,
+        "contact_work": o.contact_work,
+        "energy_change": o.energy_change,
+        "initial": figures_json(&o.initial),
+        "final": figures_json(&o.last),
+        "initial_mean": o.initial_mean.as_ref().map(figures_json),
+        "final_mean": o.mean.as_ref().map(figures_json),
+        "inclination_deg": o.inclination.to_degrees(),
+        "thrust_impulse": o.thrust_impulse,
+        "propellant": o.propellant,
+        "wheel_momentum": o.wheel_momentum,
+        "peak_wheel_momentum": o.peak_wheel_momentum,
+        "lifetime_before_years": o.lifetime_before,
+        "lifetime_after_years": o.lifetime_after,
+        "decays": o.decays,
+        "within_25_years": o.decays && o.lifetime_after <= 25.0,
+        "within_5_years": o.decays && o.lifetime_after <= 5.0,
+    })
+}
+
+/// The summary as its `summary.json` object (`docs/outputs.md`). The `orbit` object is there
+/// for runs in orbit only.
 pub fn summary_json(s: &Summary) -> Value {
+    let mut v = summary_json_void(s);
+    if let (Some(o), Some(map)) = (&s.orbit, v.as_object_mut()) {
+        map.insert("orbit".into(), orbit_json(o));
+    }
+    v
+}
+
+fn summary_json_void(s: &Summary) -> Value {
     let d = &s.design;
     json!({
         "schema_version": SUMMARY_SCHEMA_VERSION,
@@ -137,13 +180,96 @@ pub fn write_streamed_run(
 
 /// A readable table of a run's figures.
 pub fn summary_table(s: &Summary) -> String {
-    let d = &s.design;
     let f = |v: Option<f64>, unit: &str| {
         v.map(|x| format!("{x:.4e} {unit}"))
             .unwrap_or_else(|| "-".into())
     };
     let mut out = String::new();
     let mut line = |k: &str, v: String| out.push_str(&format!("  {k:<30} {v}\n"));
+    summary_lines(s, &f, &mut line);
+    if let Some(o) = &s.orbit {
+        orbit_lines(o, &mut line);
+    }
+    for w in s.warnings() {
+        out.push_str(&format!("  warning: {w}\n"));
+    }
+    out
+}
+
+/// The `orbit` rows of [`summary_table`].
+fn orbit_lines(o: &deorbit_sim::OrbitOutcome, line: &mut impl FnMut(&str, String)) {
+    let km = |m: f64| m / 1e3;
+    line("orbits flown", format!("{:.3}", o.orbits));
+    line(
+        "target delta-v (LVLH)",
+        format!(
+            "{:.4} m/s [{:.4}, {:.4}, {:.4}] (radial, along-track, normal)",
+            o.delta_v, o.delta_v_lvlh[0], o.delta_v_lvlh[1], o.delta_v_lvlh[2]
+        ),
+    );
+    let fig = |f: &deorbit_sim::OrbitFigures| {
+        format!(
+            "{:.3} x {:.3} km (a = {:.3} km, e = {:.5})",
+            km(f.perigee_altitude),
+            km(f.apogee_altitude),
+            km(f.semi_major_axis),
+            f.eccentricity
+        )
+    };
+    line("orbit at t = 0", fig(&o.initial));
+    line("orbit at the end", fig(&o.last));
+    if let Some(m) = &o.mean {
+        line("mean orbit at the end (J2)", fig(m));
+    }
+    line(
+        "propellant",
+        format!(
+            "{:.4} kg ({:.1} N s of thrust)",
+            o.propellant, o.thrust_impulse
+        ),
+    );
+    line(
+        "wheel momentum",
+        format!(
+            "{:.4} N m s at the end, {:.4} N m s peak",
+            (o.wheel_momentum[0].powi(2)
+                + o.wheel_momentum[1].powi(2)
+                + o.wheel_momentum[2].powi(2))
+            .sqrt(),
+            o.peak_wheel_momentum
+        ),
+    );
+    let life = |y: f64, decays: bool| {
+        if decays {
+            format!("{y:.2} years")
+        } else {
+            format!("more than {y:.0} years")
+        }
+    };
+    line(
+        "lifetime (static atmosphere)",
+        format!(
+            "{} before, {} after: {}",
+            life(o.lifetime_before, true),
+            life(o.lifetime_after, o.decays),
+            if o.decays && o.lifetime_after <= 5.0 {
+                "within the 5-year and 25-year rules"
+            } else if o.decays && o.lifetime_after <= 25.0 {
+                "within the 25-year rule, not the 5-year"
+            } else {
+                "not within the 25-year rule"
+            }
+        ),
+    );
+}
+
+/// The rows of [`summary_table`] every run has.
+fn summary_lines(
+    s: &Summary,
+    f: &impl Fn(Option<f64>, &str) -> String,
+    line: &mut impl FnMut(&str, String),
+) {
+    let d = &s.design;
     line("m_d, b_d", format!("{:.4} kg, {:.4} N s/m", d.m_d, d.b_d));
     line(
         "zeta_c, omega_nc",
@@ -226,8 +352,4 @@ pub fn summary_table(s: &Summary) -> String {
         format!("{} / {} / {}", s.steps, s.rejected_steps, s.rhs_evaluations),
     );
     line("wall time", format!("{:.3} s", s.wall_time_s));
-    for w in s.warnings() {
-        out.push_str(&format!("  warning: {w}\n"));
-    }
-    out
 }

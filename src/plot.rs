@@ -473,6 +473,33 @@ fn plot_windows(
         &actuation_panels(&whole)?,
         (900, 1000),
     )?);
+    if whole.columns.iter().any(|c| c == "orbit_perigee_altitude") {
+        let km = |name: &str| -> Result<Vec<f64>, OutputError> {
+            Ok(col(&whole, name)?.iter().map(|v| v / 1e3).collect())
+        };
+        let radius = deorbit_orbit::Earth::WGS84.radius / 1e3;
+        let mean_altitude: Vec<f64> = km("orbit_semi_major_axis")?
+            .iter()
+            .map(|a| a - radius)
+            .collect();
+        let orbit = [Panel {
+            title: "the target's osculating orbit".into(),
+            y_label: "altitude (km)",
+            series: vec![
+                ("apogee".into(), km("orbit_apogee_altitude")?),
+                ("a - R".into(), mean_altitude),
+                ("perigee".into(), km("orbit_perigee_altitude")?),
+            ],
+        }];
+        files.extend(figure(
+            dir,
+            "orbit",
+            "Perigee and apogee altitude of the target",
+            &wt,
+            &orbit,
+            (900, 500),
+        )?);
+    }
     Ok(files)
 }
 

@@ -27,6 +27,7 @@ pub(crate) fn stdout_error(e: std::io::Error) -> anyhow::Error {
 mod check;
 mod design;
 mod inspect;
+mod mission;
 mod plan;
 mod plot;
 mod simulate;
@@ -64,6 +65,11 @@ enum Command {
     /// Re-draw the plots of a run from its traces.csv.
     #[command(after_help = "Example:\n  deorbit plot out/traces.csv --out out/replot")]
     Plot(plot::PlotArgs),
+    /// Size a push in orbit from Gauss's equations, without simulating it.
+    #[command(
+        after_help = "Examples:\n  deorbit mission examples/leo_deorbit.toml                    # the scenario's own push\n  deorbit mission examples/leo_deorbit.toml --lifetime-years 5 --arc-deg 90 --json"
+    )]
+    Mission(mission::MissionArgs),
     /// Validate a scenario file without running it.
     #[command(after_help = "Example:\n  deorbit check examples/paper_planar.toml")]
     Check(check::CheckArgs),
@@ -78,6 +84,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Plan(args) => plan::plan(&args),
         Command::Plot(args) => plot::run(&args),
+        Command::Mission(args) => mission::run(&args),
         Command::Check(args) => check::run(&args),
     };
     result?;

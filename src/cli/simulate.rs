@@ -46,12 +46,20 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     );
     bar.set_prefix(format!("simulating {name}"));
     let duration = scenario.duration;
+    // In orbit the bar also counts orbits (of the target's initial orbit).
+    let period = scenario
+        .orbit
+        .as_ref()
+        .map(|o| o.elements.period(o.frame.earth.mu));
     let outcome = loop {
         match sim.step() {
             Ok(Step::Accepted(_)) => {
                 let t = sim.time();
                 bar.set_position((t * 10.0) as u64);
-                bar.set_message(format!("t = {t:.1} / {duration} s"));
+                bar.set_message(match period {
+                    Some(p) => format!("t = {t:.1} / {duration} s, orbit {:.3}", t / p),
+                    None => format!("t = {t:.1} / {duration} s"),
+                });
             }
             Ok(Step::Finished) => break Ok(()),
             Err(e) => break Err(e),

@@ -1,6 +1,6 @@
 //! The TOML scenario schema: everything the simulator takes, in a file a user can write, one
 //! module per table (`chaser`, `target` with `contact`, `design` with `trajectory`,
-//! `controller`, `simulation`). Units are SI except where the key says otherwise (`*_deg`).
+//! `controller`, `simulation`, `orbit`). Units are SI except where the key says otherwise (`*_deg`).
 //! Unknown keys and unknown enum values are errors naming the key, the line and the allowed
 //! values; every value error names its key path (`docs/scenario.md`). URDF paths are relative to
 //! the scenario file.
@@ -12,6 +12,7 @@ mod chaser;
 mod common;
 mod controller;
 mod design;
+mod orbit;
 mod simulation;
 mod target;
 
@@ -27,6 +28,7 @@ pub use common::{BUILTIN_MODELS, ScenarioError, builtin_model};
 pub use chaser::{ArmFile, BaseFile, ChaserFile, InitialFile, PoseFile, RootFile};
 pub use controller::{ControllerFile, NoiseFile, PostureFile, TargetAttitudeModelFile};
 pub use design::{BlendDerivativesFile, DesignFile, OrderFile, TrajectoryFile};
+pub use orbit::{ConstantsFile, OrbitFile};
 pub use simulation::{IntegratorFile, SimulationFile};
 pub use target::{AttitudeFile, CONTACT_AXIS_TOLERANCE_RAD, ContactFile, TargetFile};
 
@@ -80,6 +82,9 @@ pub struct ScenarioFile {
     pub controller: ControllerFile,
     /// Simulation.
     pub simulation: SimulationFile,
+    /// The orbit (absent: an inertial void, as in the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orbit: Option<OrbitFile>,
 }
 
 impl ScenarioFile {
@@ -210,7 +215,18 @@ impl ScenarioFile {
             ));
         }
         let chaser = self.chaser.build(base_dir, &k)?;
-        let (target, target_state) = self.target.build(&k)?;
+        let (target, mut target_state) = self.target.build(&k)?;
+        let orbit = match &self.orbit {
+            Some(o) => Some(o.build(&target, &mut target_state, &k)?),
+            None if target.attitude_mode == deorbit_contact::AttitudeMode::Lvlh => {
+                return Err(k.invalid(
+                    "target.attitude",
+                    "\"lvlh\" holds the target in the local orbital frame: it needs an [orbit] table"
+                        .into(),
+                ));
+            }
+            None => None,
+        };
         let contact = self.contact.build(&k)?;
         let design = self.design.build(self.contact.k_e, &k)?;
         let (normal, contact_attitude) =
@@ -255,6 +271,7 @@ impl ScenarioFile {
             steady_state: None,
             limits: self.simulation.limits(),
             error_scales,
+            orbit,
         };
         let invalid = |key: &str, m: String| k.invalid(key, m);
         // Everything the simulator checks before it steps, each error under its key.

@@ -19,6 +19,9 @@ pub enum AttitudeFile {
     Free,
     /// A PD attitude controller (`attitude_kp`, `attitude_kd`).
     Pd,
+    /// Held fixed in the local orbital frame (needs `[orbit]`; the angular velocity is the
+    /// frame's).
+    Lvlh,
 }
 
 /// The target.
@@ -45,7 +48,8 @@ pub struct TargetFile {
     #[serde(default)]
     #[serde(deserialize_with = "super::common::exact::array")]
     pub angular_velocity: [f64; 3],
-    /// `held` (ideal attitude control), `free`, or `pd` with `attitude_kp`, `attitude_kd`.
+    /// `held` (ideal attitude control), `free`, `pd` with `attitude_kp`, `attitude_kd`, or
+    /// `lvlh` (held in the local orbital frame; needs `[orbit]`).
     #[serde(default)]
     pub attitude: AttitudeFile,
     /// PD gain (N m/rad).
@@ -105,6 +109,7 @@ impl TargetFile {
         target.attitude_mode = match t.attitude {
             AttitudeFile::Held => AttitudeMode::Held,
             AttitudeFile::Free => AttitudeMode::Free,
+            AttitudeFile::Lvlh => AttitudeMode::Lvlh,
             AttitudeFile::Pd => AttitudeMode::Pd {
                 kp: t.attitude_kp.ok_or_else(|| {
                     k.invalid(

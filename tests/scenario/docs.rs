@@ -34,6 +34,18 @@ fn every_summary_key_is_documented() {
 }
 
 #[test]
+fn every_orbit_summary_key_is_documented() {
+    let mut s = deorbit::scenario::load(Path::new("examples/leo_deorbit.toml")).unwrap();
+    s.trace.interval = None;
+    s.duration = 40.0;
+    let v = summary_json(&simulate(&s, |_| {}).unwrap().summary);
+    let text = doc("outputs.md");
+    let orbit = v["orbit"].as_object().expect("an orbit object");
+    let missing: Vec<&String> = orbit.keys().filter(|k| !documented(&text, k)).collect();
+    assert!(missing.is_empty(), "docs/outputs.md lacks {missing:?}");
+}
+
+#[test]
 fn every_trace_column_is_documented_with_its_unit() {
     let text = doc("outputs.md");
     for c in TraceSchema::documented() {

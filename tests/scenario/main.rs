@@ -5,6 +5,7 @@ mod accuracy;
 mod alloc;
 mod contact_geometry;
 mod docs;
+mod orbit;
 mod posture;
 // The counting allocator is the one test-only use of unsafe code (a `GlobalAlloc`).
 #[allow(unsafe_code)]

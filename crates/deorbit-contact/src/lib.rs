@@ -153,6 +153,11 @@ pub enum AttitudeMode {
     },
     /// Free tumbling under eq. (2).
     Free,
+    /// Held fixed in the local orbital frame (LVLH) by its own attitude controller, as real
+    /// satellites are: torques are rejected like [`AttitudeMode::Held`], and the angular
+    /// velocity follows the frame's. This crate knows no orbit: its angular acceleration here is
+    /// zero and the caller adds the frame's (`deorbit_orbit::lvlh_angular_acceleration`).
+    Lvlh,
 }
 
 /// The target satellite: a rigid body, eqs. (1)-(2).
@@ -272,7 +277,7 @@ impl TargetBody {
         let contact_torque = arm.cross(force);
         let w = s.angular_velocity;
         let (angular, control_torque) = match self.attitude_mode {
-            AttitudeMode::Held => (Vector3::zeros(), -contact_torque),
+            AttitudeMode::Held | AttitudeMode::Lvlh => (Vector3::zeros(), -contact_torque),
             AttitudeMode::Free | AttitudeMode::Pd { .. } => {
                 let r = s.attitude.to_rotation_matrix();
                 let i_w = r.matrix() * self.inertia * r.matrix().transpose();
@@ -316,7 +321,7 @@ impl TargetBody {
         if !(dt.is_finite() && dt > 0.0) {
             return *s;
         }
-        if self.attitude_mode == AttitudeMode::Held {
+        if matches!(self.attitude_mode, AttitudeMode::Held | AttitudeMode::Lvlh) {
             // A constant angular velocity: exact.
             return TargetState {
                 position: s.position + s.velocity * dt,

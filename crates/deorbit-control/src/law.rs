@@ -158,6 +158,12 @@ pub struct ControllerConfig {
     /// 0 (default) is the paper's law. A deadband of a few noise standard deviations keeps sensor
     /// noise from moving `x_d` in free space; it is continuous, so nothing switches.
     pub force_deadband: f64,
+    /// The controller's knowledge of the orbit (`None`: none, the law as in an inertial void).
+    /// With it, the gravity of the orbiting frame is part of the bias the law cancels: `c` is
+    /// replaced by `c - Q_g(q, t)` (the generalized gravity on its own chaser model), and the
+    /// target model's accelerations include the gravity at its measured position (and, for a
+    /// target held in LVLH, the frame's angular acceleration).
+    pub orbit: Option<deorbit_dynamics::OrbitFrame>,
 }
 
 /// The controller's inputs at one instant: its sensors.
@@ -237,6 +243,8 @@ pub struct ImpedanceController {
     plan_a: [f64; 6],
     frame: TargetFrame,
     out: ControlOutput,
+    gravity: Vec<f64>,
+    saved_bias: Vec<f64>,
 }
 
 impl ImpedanceController {
@@ -298,6 +306,8 @@ impl ImpedanceController {
             plan_v: [0.0; 6],
             plan_a: [0.0; 6],
             frame: TargetFrame::default(),
+            gravity: vec![0.0; nv],
+            saved_bias: vec![0.0; nv],
             out: ControlOutput {
                 generalized_force: vec![0.0; nv],
                 f_act: Vector6::zeros(),
@@ -376,9 +386,13 @@ impl ImpedanceController {
         // line of action meets the face (as in the plant).
         let tp = ts.position + rt * cfg.target.contact_point;
         let app = ee_position + n * n.dot(&(tp - ee_position));
-        let acc = cfg
+        let mut acc = cfg
             .target
             .acceleration_at(ts, &m.f_ext, &app, &cfg.target_reference);
+        if let Some(frame) = &cfg.orbit {
+            let r_ref = frame.reference_at(m.t);
+            crate::target_gravity(frame, &r_ref, &cfg.target, ts, &mut acc);
+        }
         let (w, al) = (ts.angular_velocity, acc.angular);
         // The contact pose's origin, l0 short of the target's point along n: a target-fixed
         // point, so its velocity and acceleration are those of the rigid body there.
@@ -456,7 +470,7 @@ impl ImpedanceController {
     /// Evaluates the law at measurement `m`.
     pub fn compute(&mut self, m: &Measurement<'_>) -> Result<&ControlOutput, ControlError> {
         self.dynamics.update(&self.model, m.q, m.u)?;
-        self.prepare(None)?;
+        self.prepare(None, m.t)?;
         self.finish(m)
     }
 
@@ -471,12 +485,16 @@ impl ImpedanceController {
         m: &Measurement<'_>,
         dynamics: &mut DynamicsWorkspace,
     ) -> Result<&ControlOutput, ControlError> {
-        self.prepare(Some(dynamics))?;
+        self.prepare(Some(dynamics), m.t)?;
         self.finish(m)
     }
 
     /// H, its factor, c, the operational-space quantities and `H^-1 c` at the updated state.
-    fn prepare(&mut self, external: Option<&mut DynamicsWorkspace>) -> Result<(), ControlError> {
+    fn prepare(
+        &mut self,
+        external: Option<&mut DynamicsWorkspace>,
+        t: f64,
+    ) -> Result<(), ControlError> {
         let model = &self.model;
         let dy = match external {
             Some(d) => d,
@@ -485,9 +503,25 @@ impl ImpedanceController {
         dy.compute_mass_matrix(model);
         dy.factorize(model)?;
         dy.compute_bias(model);
-        // H^-1 c comes from the same solve as H^-1 J^T.
-        self.opspace
-            .compute(model, dy, &self.ee, &self.config.contact_frame)?;
+        let Some(frame) = &self.config.orbit else {
+            // H^-1 c comes from the same solve as H^-1 J^T.
+            self.opspace
+                .compute(model, dy, &self.ee, &self.config.contact_frame)?;
+            return Ok(());
+        };
+        // The law cancels c - Q_g; the workspace's c is restored after (the plant may reuse it).
+        let r_ref = frame.reference_at(t).0;
+        self.gravity.fill(0.0);
+        dy.add_orbit_gravity(model, frame, &r_ref, &mut self.gravity);
+        self.saved_bias.copy_from_slice(&dy.c);
+        for (c, g) in dy.c.iter_mut().zip(&self.gravity) {
+            *c -= g;
+        }
+        let done = self
+            .opspace
+            .compute(model, dy, &self.ee, &self.config.contact_frame);
+        dy.c.copy_from_slice(&self.saved_bias);
+        done?;
         Ok(())
     }
 
@@ -524,7 +558,18 @@ impl ImpedanceController {
         let cfg = &self.config;
         let fmag = (m.f_ext.norm() - cfg.force_deadband).max(0.0);
         let ee_position = m.ee_pose.map_or(self.opspace.position, |(p, _)| p);
-        let [free, contact] = self.references(m, &ee_position)?;
+        let [mut free, mut contact] = self.references(m, &ee_position)?;
+        // Angles that wrap (the planar angle; roll and yaw) are taken within half a turn of the
+        // measured ones, so a task attitude that turns through +-pi (a target held in LVLH
+        // turns once per orbit) has a continuous error. A no-op for errors below pi.
+        let wrapping: &[usize] = match self.config.space {
+            TaskSpace::Planar => &[2],
+            TaskSpace::Spatial => &[3, 5],
+        };
+        for &k in wrapping {
+            free[0][k] = unwrap_near(free[0][k], x[k]);
+            contact[0][k] = unwrap_near(contact[0][k], x[k]);
+        }
         let cfg = &self.config;
         let (wf, wc) = cfg.blend.weights(fmag);
         let mut xd = free[0] * wf + contact[0] * wc;
@@ -616,6 +661,18 @@ impl ImpedanceController {
         self.out.saturated = saturated;
         self.out.condition = self.opspace.condition;
         Ok(&self.out)
+    }
+}
+
+/// `angle` plus the whole turns that bring it within half a turn of `near` (itself when it is
+/// already: `round` gives 0 and the sum is exact).
+fn unwrap_near(angle: f64, near: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    let turns = ((near - angle) / tau).round();
+    if turns == 0.0 {
+        angle
+    } else {
+        angle + turns * tau
     }
 }
 

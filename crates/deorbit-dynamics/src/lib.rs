@@ -7,7 +7,8 @@
 //! matrix W of eq. 20 and `W^-1` through the factor of `Lambda^-1`), momentum, CoM and kinetic
 //! energy, the generalized Jacobian, and a Lie-group RK4 for the chaser alone.
 //!
-//! It depends only on `deorbit-kinematics`. It never reads files, knows nothing of contact or
+//! It depends only on `deorbit-kinematics` and `deorbit-orbit` (the gravity of the orbiting
+//! frame, [`OrbitFrame`]). It never reads files, knows nothing of contact or
 //! control, and nothing after `DynamicsWorkspace::new` / `OperationalSpace::new` / `Rk4::new`
 //! allocates.
 //!
@@ -22,12 +23,14 @@ mod error;
 mod integrate;
 mod momentum;
 mod opspace;
+mod orbit;
 mod rigid;
 
 pub use error::DynamicsError;
 pub use integrate::Rk4;
 pub use momentum::MomentumState;
 pub use opspace::{OperationalSpace, SINGULARITY_CONDITION};
+pub use orbit::OrbitFrame;
 pub use rigid::{DynamicsWorkspace, H_PIVOT_TOLERANCE, coordinate_name};
 
 use deorbit_kinematics::ChaserModel;

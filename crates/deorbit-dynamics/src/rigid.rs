@@ -50,6 +50,7 @@ pub struct DynamicsWorkspace {
     composite: Vec<WorldInertia>,
     acc: Vec<Motion>,
     force: Vec<Force>,
+    pub(crate) ext: Vec<Force>,
     /// The inertia matrix H (after [`DynamicsWorkspace::compute_mass_matrix`]).
     pub h: Mat<f64>,
     /// Lower Cholesky factor of H (after [`DynamicsWorkspace::factorize`]).
@@ -74,6 +75,7 @@ impl DynamicsWorkspace {
             composite: vec![WorldInertia::ZERO; nb],
             acc: vec![Motion::ZERO; nb],
             force: vec![Force::ZERO; nb],
+            ext: vec![Force::ZERO; nb],
             h: Mat::zeros(nv, nv),
             llt: Mat::zeros(nv, nv),
             c: vec![0.0; nv],

@@ -146,6 +146,7 @@ impl PlanarCase {
             trace: TraceOptions { interval: None },
             limits: crate::RunLimits::default(),
             error_scales: Some(self.error_scales(&design)),
+            orbit: None,
             steady_state: Some(SteadyStateOptions {
                 max_settle_periods: self.settle_periods,
                 periods: self.average_periods,

@@ -124,6 +124,7 @@ pub fn controller_for(
             .unwrap_or(deorbit_control::BlendParams::for_design(&design)),
         derivatives: scenario.controller.derivatives,
         force_deadband: scenario.controller.force_deadband,
+        orbit: scenario.orbit.as_ref().and_then(|o| o.controller_frame),
         // The posture holds the initial joints unless a reference is given.
         posture: scenario.controller.posture.clone().map(|mut p| {
             if p.joint_reference.is_empty() {

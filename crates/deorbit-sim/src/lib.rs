@@ -26,6 +26,7 @@ mod controller;
 pub mod events;
 mod integrator;
 mod observers;
+mod orbit;
 mod plant;
 pub mod random;
 mod run;
@@ -51,12 +52,13 @@ pub use observers::{
     AttitudeDisturbance, ContactEvent, Dense, Observer, Peaks, SteadyState, StepView, TraceRows,
     Undershoot, continuous_measurement,
 };
+pub use orbit::{OrbitFigures, OrbitObserver, OrbitOutcome};
 pub use plant::{ContactState, Plant, PlantState, TangentLayout};
 pub use random::SplitMix64;
 pub use run::{RunResult, simulate};
 pub use scenario::{
-    ControllerOptions, ErrorScales, NoiseOptions, RunLimits, SCENARIO_STEP_TOLERANCE, Scenario,
-    SteadyStateOptions, TraceOptions, TrajectoryOptions, paper_initial_configuration,
+    ControllerOptions, ErrorScales, NoiseOptions, OrbitOptions, RunLimits, SCENARIO_STEP_TOLERANCE,
+    Scenario, SteadyStateOptions, TraceOptions, TrajectoryOptions, paper_initial_configuration,
 };
 pub use simulation::{RunUntil, Simulation, Step, StepInfo};
 pub use summary::Summary;

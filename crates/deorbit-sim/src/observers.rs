@@ -496,6 +496,19 @@ impl Observer for TraceRows<'_> {
             ]);
             let torque = s.dense.target_torque(&c);
             row.extend_from_slice(&[torque.x, torque.y, torque.z]);
+            if let Some(frame) = &s.dense.plant.orbit {
+                let st = &s.dense.state.target;
+                let (r, v) = frame.absolute(&frame.reference_at(tt), &st.position, &st.velocity);
+                let radius = frame.earth.radius;
+                match deorbit_orbit::Elements::from_state(&r, &v, frame.earth.mu) {
+                    Ok(el) => row.extend_from_slice(&[
+                        el.a,
+                        el.perigee_radius() - radius,
+                        el.apogee_radius() - radius,
+                    ]),
+                    Err(_) => row.extend_from_slice(&[f64::NAN; 3]),
+                }
+            }
             self.sink.write_row(row).map_err(|e| SimError::at(tt, e))?;
             self.rows += 1;
             let nt = self.rows as f64 * self.interval;

@@ -2,7 +2,8 @@
 //! tangent-space rate for the integrators, plus the observables a trace records.
 
 use deorbit_contact::{ContactLaw, TargetBody, TargetState};
-use deorbit_dynamics::DynamicsWorkspace;
+use deorbit_control::target_gravity;
+use deorbit_dynamics::{DynamicsWorkspace, OrbitFrame};
 use deorbit_kinematics::{ChaserModel, EndEffector, RootJoint, dexp_inv, integrate_configuration};
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
@@ -144,6 +145,13 @@ pub struct Plant {
     /// measurement reports is taken with the previous stage's value: the acceleration depends
     /// on the command being computed from that measurement.
     pub last_error_accel: f64,
+    /// The orbiting frame and its gravity; `None`: an inertial void (no gravity).
+    pub orbit: Option<OrbitFrame>,
+    /// The time of the stage being evaluated (set by the caller before [`Plant::rate`]; only
+    /// the orbit's reference depends on it).
+    pub time: f64,
+    /// Gravity's total force and moment about the world origin at the last evaluation.
+    pub last_gravity: [Vector3<f64>; 2],
 }
 
 impl Plant {
@@ -180,6 +188,9 @@ impl Plant {
             last_contact: ContactState::default(),
             last_target_torque: Vector3::zeros(),
             last_error_accel: 0.0,
+            orbit: None,
+            time: 0.0,
+            last_gravity: [Vector3::zeros(); 2],
         }
     }
 
@@ -293,6 +304,13 @@ impl Plant {
         // The actuators' external wrench (thrusters at r_C0, wheel torque), for the impulse.
         let (fs, ns) = self.model.root().base_wrench(&self.force_buf);
         let moment = ns + self.dynamics.kin.base_com.cross(&fs);
+        let gravity = self.orbit.map(|frame| {
+            let r_ref = frame.reference_at(self.time);
+            let (f, m) =
+                self.dynamics
+                    .add_orbit_gravity(&self.model, &frame, &r_ref.0, &mut self.force_buf);
+            (frame, r_ref, f, m)
+        });
         // H u_dot + c = Q_act - J_v^T [F_ext; 0].
         self.ext_buf.fill(0.0);
         let f = cs.force_vector();
@@ -313,12 +331,17 @@ impl Plant {
             self.dynamics
                 .forward_dynamics(&self.model, &self.force_buf, &mut self.udot)?;
         }
-        let acc = self.target.acceleration_at(
+        let mut acc = self.target.acceleration_at(
             &stage.target,
             &f,
             &cs.application_point(),
             &self.target_reference,
         );
+        let mut gravity_wrench = [Vector3::zeros(); 2];
+        if let Some((frame, r_ref, fc, mc)) = gravity {
+            let [tf, tm] = target_gravity(&frame, &r_ref, &self.target, &stage.target, &mut acc);
+            gravity_wrench = [fc + tf, mc + tm];
+        }
         self.last_error_accel = if self.contact.hunt_crossley > 0.0 && cs.error > 0.0 {
             self.error_acceleration(&stage.target, &cs, &acc)
         } else {
@@ -336,9 +359,14 @@ impl Plant {
         put(out, l.target_velocity(), &acc.linear);
         put(out, l.target_angular_velocity(), &acc.angular);
         let imp = l.impulse();
-        put(out, imp.start..imp.start + 3, &fs);
-        // The target's own attitude controller is an external torque too.
-        put(out, imp.start + 3..imp.end, &(moment + acc.control_torque));
+        put(out, imp.start..imp.start + 3, &(fs + gravity_wrench[0]));
+        // The target's own attitude controller is an external torque too, and so is gravity.
+        put(
+            out,
+            imp.start + 3..imp.end,
+            &(moment + acc.control_torque + gravity_wrench[1]),
+        );
+        self.last_gravity = gravity_wrench;
         self.last_rate.copy_from_slice(out);
         self.tangent_corrections(xi, &stage.target.angular_velocity, out);
         self.last_contact = cs;

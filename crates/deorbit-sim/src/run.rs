@@ -21,7 +21,7 @@ pub struct RunResult {
 /// (if the scenario asks for one). `progress(t)` is called after every accepted step.
 pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<RunResult, SimError> {
     let mut trace = Trace {
-        columns: TraceSchema::new(scenario.chaser.num_joints())
+        columns: TraceSchema::of(scenario.chaser.num_joints(), scenario.orbit.is_some())
             .names()
             .to_vec(),
         data: Vec::new(),

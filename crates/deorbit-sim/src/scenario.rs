@@ -155,6 +155,24 @@ pub struct Scenario {
     /// Physical error scales of the adaptive integrator; `None`: the default scaling (module
     /// `run`, `fill_scale`).
     pub error_scales: Option<ErrorScales>,
+    /// The orbit (`None`: an inertial void without gravity, as in the paper).
+    pub orbit: Option<OrbitOptions>,
+}
+
+/// A scenario in orbit: the plant's frame and gravity, the controller's knowledge of them, and
+/// the figures of the outcome (module `deorbit_dynamics::orbit` for the frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OrbitOptions {
+    /// The target's orbit at t = 0, as given.
+    pub elements: deorbit_orbit::Elements,
+    /// The plant's orbiting frame and gravity model.
+    pub frame: deorbit_dynamics::OrbitFrame,
+    /// The controller's (`None`: it models no gravity).
+    pub controller_frame: Option<deorbit_dynamics::OrbitFrame>,
+    /// Chaser thruster specific impulse (s), for the propellant.
+    pub isp: f64,
+    /// The target's `C_D A / m` (m^2/kg), for its lifetime.
+    pub ballistic: f64,
 }
 
 /// Default integration error per step as a fraction of e_ss for scenarios
@@ -335,6 +353,7 @@ impl Scenario {
             steady_state: None,
             limits: RunLimits::default(),
             error_scales: Some(error_scales),
+            orbit: None,
         })
     }
 }

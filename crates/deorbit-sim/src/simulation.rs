@@ -11,6 +11,7 @@ use std::time::Instant;
 use deorbit_control::ImpedanceDesign;
 use deorbit_kinematics::TaskSpace;
 
+use crate::OrbitObserver;
 use crate::budget::RunBudget;
 use crate::controller::{ControlReport, Controller, controller_for};
 use crate::events::{self, golden_minimum};
@@ -123,6 +124,7 @@ impl ClosedLoop<'_> {
         rec.evaluations += 1;
         let error_accel = plant.last_error_accel;
         let law = plant.contact;
+        plant.time = t;
         plant.rate(xi, out, |st, cs, dynamics, q_act| {
             if let Some((h, report)) = held {
                 q_act.copy_from_slice(h);
@@ -192,6 +194,7 @@ pub struct Simulation<'s> {
     pub(crate) disturbance: AttitudeDisturbance,
     trace: Option<TraceRows<'s>>,
     schema: TraceSchema,
+    pub(crate) orbit: Option<OrbitObserver>,
     observers: Vec<Box<dyn Observer + 's>>,
     pub(crate) started: Instant,
 }
@@ -240,7 +243,7 @@ fn plant_of(scenario: &Scenario) -> (Plant, PlantState) {
         target: scenario.target_state,
         impulse: [0.0; 6],
     };
-    let plant = Plant::new(
+    let mut plant = Plant::new(
         scenario.chaser.clone(),
         scenario.ee.clone(),
         scenario.target.clone(),
@@ -248,6 +251,7 @@ fn plant_of(scenario: &Scenario) -> (Plant, PlantState) {
         scenario.normal_body,
         init.clone(),
     );
+    plant.orbit = scenario.orbit.as_ref().map(|o| o.frame);
     (plant, init)
 }
 
@@ -340,7 +344,11 @@ impl<'s> Simulation<'s> {
                 target_reference,
             ),
             trace: None,
-            schema: TraceSchema::new(nj),
+            schema: TraceSchema::of(nj, scenario.orbit.is_some()),
+            orbit: scenario
+                .orbit
+                .clone()
+                .map(|o| OrbitObserver::new(o, root, scenario.target.mass)),
             observers: Vec::new(),
             plant,
             init,
@@ -722,6 +730,9 @@ impl<'s> Simulation<'s> {
         }
         self.peaks.on_step(&mut view)?;
         self.disturbance.on_step(&mut view)?;
+        if let Some(o) = &mut self.orbit {
+            o.on_step(&mut view)?;
+        }
         for o in &mut self.observers {
             o.on_step(&mut view)?;
         }
@@ -802,6 +813,11 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         .max(f64::MIN_POSITIVE);
     let momentum_bookkeeping_error = norm(&diff) / scale;
     let v = end_state.target.velocity;
+    let orbit = sim
+        .orbit
+        .as_ref()
+        .map(|o| o.outcome(sim.t, &end_state))
+        .transpose();
     let steady = sim.steady.means();
     let p = &sim.peaks;
     Summary {
@@ -834,5 +850,7 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         rhs_evaluations: sim.rhs_evaluations(),
         end_time: sim.time(),
         wall_time_s: sim.started.elapsed().as_secs_f64(),
+        orbit: orbit.as_ref().ok().cloned().flatten(),
+        orbit_error: orbit.err().map(|e| e.to_string()),
     }
 }

@@ -55,10 +55,12 @@ pub struct Summary {
     /// Change of the total (chaser + target) momentum over the run: linear (3) and angular about
     /// the world origin (3).
     pub momentum_change: [f64; 6],
-    /// Impulse of the actuators' external wrench (thrusters, wheel torque) over the run.
+    /// Impulse of the external wrench over the run: thrusters, wheel torque, the target's
+    /// attitude control and, in orbit, gravity.
     pub actuator_impulse: [f64; 6],
     /// `|momentum_change - actuator_impulse| / max(|actuator_impulse|, |momentum_change|)`: zero
-    /// up to integration error, since contact forces are internal to chaser + target.
+    /// up to integration error, since contact forces are internal to chaser + target. In orbit
+    /// the impulse includes gravity's (force and moment on every body).
     pub momentum_bookkeeping_error: f64,
     /// Accepted steps.
     pub steps: usize,
@@ -70,6 +72,11 @@ pub struct Summary {
     pub end_time: f64,
     /// Wall time (s).
     pub wall_time_s: f64,
+    /// In orbit: the push's outcome (`None` without an orbit, or when the target's orbit at the
+    /// end is not bound; then a warning says so).
+    pub orbit: Option<crate::OrbitOutcome>,
+    /// Why the orbit outcome is missing, for a run in orbit.
+    pub orbit_error: Option<String>,
 }
 
 /// How far the measured impact velocity may be from the planned one before the run warns.
@@ -106,6 +113,9 @@ impl Summary {
                     "the impact velocity {v:.4e} m/s is outside the contact-retention envelope {envelope}: the first undershoot is not bounded by eq. (57)"
                 ));
             }
+        }
+        if let Some(e) = &self.orbit_error {
+            out.push(format!("no orbit outcome: {e}"));
         }
         out
     }

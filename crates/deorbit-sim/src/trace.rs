@@ -153,6 +153,25 @@ const TAIL: [Column; 18] = [
     },
 ];
 
+/// Appended in runs in orbit: the target's osculating two-body orbit.
+const ORBIT: [Column; 3] = [
+    Column {
+        name: "orbit_semi_major_axis",
+        unit: "m",
+        meaning: "target's osculating semi-major axis (runs in orbit only)",
+    },
+    Column {
+        name: "orbit_perigee_altitude",
+        unit: "m",
+        meaning: "target's osculating perigee altitude (runs in orbit only)",
+    },
+    Column {
+        name: "orbit_apogee_altitude",
+        unit: "m",
+        meaning: "target's osculating apogee altitude (runs in orbit only)",
+    },
+];
+
 /// The trace columns of a chaser with `num_joints` joints: the head, `tau_1 ... tau_n` (N m or N),
 /// then the tail. Defined once; the recorder, the CSV writer and the plotter use it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -167,6 +186,16 @@ impl TraceSchema {
         names.extend((1..=num_joints).map(|i| format!("tau_{i}")));
         names.extend(TAIL.iter().map(|c| c.name.to_string()));
         Self { names }
+    }
+
+    /// The schema of a run with `num_joints` joints, in orbit or not (then the orbit columns
+    /// follow the rest).
+    pub fn of(num_joints: usize, orbit: bool) -> Self {
+        let mut s = Self::new(num_joints);
+        if orbit {
+            s.names.extend(ORBIT.iter().map(|c| c.name.to_string()));
+        }
+        s
     }
 
     /// Column names in order.
@@ -193,6 +222,7 @@ impl TraceSchema {
             meaning: "joint actuator effort of joint i (i = 1 ... number of joints)",
         });
         c.extend(TAIL);
+        c.extend(ORBIT);
         c
     }
 }
@@ -280,7 +310,7 @@ mod tests {
         assert_eq!(s.names()[8], "tau_1");
         assert_eq!(s.names()[10], "tau_3");
         assert_eq!(s.names()[11], "base_force_x");
-        assert_eq!(TraceSchema::documented().len(), 8 + 1 + 18);
+        assert_eq!(TraceSchema::documented().len(), 8 + 1 + 18 + 3);
     }
 
     #[test]

@@ -41,6 +41,7 @@ fn the_control_step_does_not_allocate() {
         .unwrap(),
         space: TaskSpace::Planar,
         force_deadband: 1e-6,
+        orbit: None,
         posture: Some(PostureControl {
             joint_reference: vec![0.5, -1.0, 1.0],
             joint_stiffness: vec![10.0; 3],

@@ -56,6 +56,7 @@ fn check(
         plan,
         space,
         force_deadband: 0.0,
+        orbit: None,
         posture: posture.then(|| deorbit_control::PostureControl {
             joint_reference: joints.iter().map(|j| j + 0.3).collect(),
             joint_stiffness: vec![50.0; joints.len()],

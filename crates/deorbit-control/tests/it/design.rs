@@ -120,6 +120,7 @@ fn controller_configuration_errors() {
         .unwrap(),
         space: TaskSpace::Planar,
         force_deadband: 0.0,
+        orbit: None,
         posture: None,
     };
     assert!(ImpedanceController::new(good.clone(), model.clone(), ee.clone()).is_ok());

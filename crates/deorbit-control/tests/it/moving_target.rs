@@ -45,6 +45,7 @@ fn controller(case: &Case) -> ImpedanceController {
         plan,
         space: case.space,
         force_deadband: 0.0,
+        orbit: None,
         posture: None,
     };
     ImpedanceController::new(config, case.model.clone(), case.ee.clone()).unwrap()

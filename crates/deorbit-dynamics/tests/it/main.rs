@@ -10,3 +10,4 @@ mod common;
 mod counting_alloc;
 mod invariants;
 mod matrices;
+mod orbit_gravity;

@@ -1,0 +1,166 @@
+//! The simulation frame in orbit (Encke's method): a non-rotating frame whose origin moves on a
+//! Keplerian reference orbit, and the gravity each body feels in it.
+//!
+//! **Frame.** The world axes are the target's LVLH axes at t = 0 (x radial, y along-track, z
+//! orbit normal; they do not turn afterwards). The origin is the point the target's world
+//! position is measured from: at t = 0 it is at `r_t - p_t` (ECI) with velocity `v_t - v_t,w`,
+//! `(r_t, v_t)` the target's orbit state and `(p_t, v_t,w)` its world position and velocity,
+//! and it then moves on the Keplerian orbit through that state. A body at world position `p`
+//! is at `r_ref(t) + R p` in ECI (`R` the world axes in ECI).
+//!
+//! **Gravity.** The frame falls with `g(r_ref)`, so a body feels `g(r_ref + R p) - g(r_ref)`,
+//! taken in Battin's form (`deorbit_orbit::differential_gravity`) that stays exact far from
+//! the reference; with J2 on, also the whole J2 acceleration at its position (the reference is
+//! Keplerian, so J2 is not in the frame's own fall). With the gravity-gradient torque on, each
+//! body feels `3 mu / |r|^5 (r x I_c r)` about its centre of mass.
+
+use deorbit_kinematics::ChaserModel;
+use deorbit_kinematics::spatial::Force;
+use deorbit_orbit::{
+    Earth, Elements, KeplerOrbit, OrbitError, differential_gravity, gravity_gradient_torque,
+    j2_acceleration, lvlh_rotation,
+};
+use nalgebra::{Matrix3, Vector3};
+
+use crate::DynamicsWorkspace;
+
+/// The orbiting simulation frame and its gravity model (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitFrame {
+    /// Central body.
+    pub earth: Earth,
+    /// The origin's Keplerian orbit (ECI).
+    pub reference: KeplerOrbit,
+    /// The world axes in ECI (columns): the target's LVLH axes at t = 0.
+    pub world_to_eci: Matrix3<f64>,
+    /// Whether J2 acts.
+    pub j2: bool,
+    /// Whether the gravity-gradient torque acts.
+    pub gravity_gradient: bool,
+}
+
+impl OrbitFrame {
+    /// The frame for a target on `orbit` at t = 0 at world position `position` with world
+    /// velocity `velocity`.
+    pub fn new(
+        earth: Earth,
+        orbit: &Elements,
+        position: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+        j2: bool,
+        gravity_gradient: bool,
+    ) -> Result<Self, OrbitError> {
+        earth.validate()?;
+        orbit.validate(&earth)?;
+        let (r, v) = orbit.to_state(earth.mu);
+        let axes = lvlh_rotation(&r, &v);
+        let reference = KeplerOrbit::new(r - axes * position, v - axes * velocity, earth.mu)?;
+        Ok(Self {
+            earth,
+            reference,
+            world_to_eci: axes,
+            j2,
+            gravity_gradient,
+        })
+    }
+
+    /// The origin's ECI position and velocity at `t`.
+    pub fn reference_at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        self.reference.state_at(t)
+    }
+
+    /// ECI position and velocity of a point at world position `p` moving at world velocity
+    /// `v`, with the origin at `reference` (from [`OrbitFrame::reference_at`]).
+    pub fn absolute(
+        &self,
+        reference: &(Vector3<f64>, Vector3<f64>),
+        p: &Vector3<f64>,
+        v: &Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        (
+            reference.0 + self.world_to_eci * p,
+            reference.1 + self.world_to_eci * v,
+        )
+    }
+
+    /// The acceleration (world) a point mass at world position `p` feels in the frame, with the
+    /// origin at ECI `r_ref`.
+    pub fn acceleration(&self, r_ref: &Vector3<f64>, p: &Vector3<f64>) -> Vector3<f64> {
+        let rho = self.world_to_eci * p;
+        let mut a = differential_gravity(self.earth.mu, r_ref, &rho);
+        if self.j2 {
+            a += j2_acceleration(&self.earth, &(r_ref + rho));
+        }
+        self.world_to_eci.transpose() * a
+    }
+
+    /// The gravity-gradient torque (world) on a body at world position `p` with inertia
+    /// `inertia` about its CoM (world axes); zero when it is off.
+    pub fn torque(
+        &self,
+        r_ref: &Vector3<f64>,
+        p: &Vector3<f64>,
+        inertia: &Matrix3<f64>,
+    ) -> Vector3<f64> {
+        if !self.gravity_gradient {
+            return Vector3::zeros();
+        }
+        let r = r_ref + self.world_to_eci * p;
+        let i_eci = self.world_to_eci * inertia * self.world_to_eci.transpose();
+        self.world_to_eci.transpose() * gravity_gradient_torque(self.earth.mu, &r, &i_eci)
+    }
+}
+
+impl DynamicsWorkspace {
+    /// Adds the generalized forces of the frame's gravity on every body (after
+    /// [`DynamicsWorkspace::update_configuration`]) to `out`, with the origin at ECI `r_ref`;
+    /// returns the gravity's total force and moment about the world origin (for the momentum
+    /// bookkeeping).
+    pub fn add_orbit_gravity(
+        &mut self,
+        model: &ChaserModel,
+        frame: &OrbitFrame,
+        r_ref: &Vector3<f64>,
+        out: &mut [f64],
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let o = self.kin.origin;
+        let (mut total_f, mut total_m) = (Vector3::zeros(), Vector3::zeros());
+        for (i, wi) in self.inertia.iter().enumerate() {
+            if wi.mass <= 0.0 {
+                self.ext[i] = Force::ZERO;
+                continue;
+            }
+            let c = wi.h / wi.mass;
+            let f = frame.acceleration(r_ref, &(o + c)) * wi.mass;
+            // Inertia about the CoM from the one about the kinematic origin.
+            let i_c = wi.inertia_o
+                - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * wi.mass;
+            let tau = frame.torque(r_ref, &(o + c), &i_c);
+            self.ext[i] = Force {
+                moment: c.cross(&f) + tau,
+                force: f,
+            };
+            total_f += f;
+            total_m += (o + c).cross(&f) + tau;
+        }
+        self.add_body_wrenches(model, out);
+        (total_f, total_m)
+    }
+
+    /// `out += sum_i J_i^T W_i` for the wrenches `W_i` in `self.ext` (about the kinematic
+    /// origin), by one pass from the leaves to the root.
+    fn add_body_wrenches(&mut self, model: &ChaserModel, out: &mut [f64]) {
+        let nbv = model.root().base_dofs();
+        for i in (1..model.bodies().len()).rev() {
+            let p = model.bodies()[i]
+                .parent
+                .expect("non-base body has a parent");
+            let fi = self.ext[i];
+            out[nbv + i - 1] += self.kin.subspace[nbv + i - 1].dot(&fi);
+            self.ext[p] += fi;
+        }
+        for k in 0..nbv {
+            out[k] += self.kin.subspace[k].dot(&self.ext[0]);
+        }
+    }
+}

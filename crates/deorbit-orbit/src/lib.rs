@@ -1,0 +1,98 @@
+//! # deorbit-orbit
+//!
+//! The orbit the push is for: two-body orbits (classical elements and Cartesian states, Kepler
+//! propagation), the gravity a body feels relative to a point on a Keplerian reference orbit
+//! (Encke's differential gravity, J2), the gravity-gradient torque, the local orbital frame
+//! (LVLH), Gauss's variational equations for a push, a static exponential atmosphere with an
+//! orbital-lifetime estimate, and the mission sizer built on them.
+//!
+//! It depends on no other deorbit crate: vectors are in an Earth-centred inertial frame (ECI,
+//! z along Earth's pole, the J2 axis) unless a function says otherwise; SI units throughout
+//! (metres, seconds, radians).
+//!
+//! **LVLH** (the Hill or RSW frame): `x` radial, away from Earth; `z` along the orbit's angular
+//! momentum `r x v`; `y = z x x`, along-track, in the direction of motion (along the velocity
+//! for a circular orbit). A push "retrograde in LVLH" is along `-y`.
+
+mod atmosphere;
+mod elements;
+mod gauss;
+mod gravity;
+mod kepler;
+mod lvlh;
+mod mission;
+
+pub use atmosphere::{
+    Atmosphere, LIFETIME_HORIZON_YEARS, Lifetime, REENTRY_PERIGEE_ALTITUDE, SECONDS_PER_YEAR,
+    lifetime,
+};
+pub use elements::{Elements, mean_elements_j2};
+pub use gauss::{InPlaneState, PushDirection, in_plane_rates};
+pub use gravity::{differential_gravity, gravity_gradient_torque, j2_acceleration, point_gravity};
+pub use kepler::KeplerOrbit;
+pub use lvlh::{lvlh_angular_acceleration, lvlh_angular_velocity, lvlh_rotation};
+pub use mission::{Goal, Mission, MissionResult, Schedule, size_mission, years};
+
+/// Standard gravity for specific impulse (m/s^2).
+pub const G0: f64 = 9.806_65;
+
+/// Errors of the orbit layer: a value out of its physical range, named.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum OrbitError {
+    /// A parameter is out of its range.
+    #[error("invalid {name} = {value}: {reason}")]
+    InvalidParameter {
+        /// Parameter name.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// What it must satisfy.
+        reason: String,
+    },
+    /// A state that is not a bound orbit (hyperbolic, radial or inside the Earth).
+    #[error("the state is not a bound orbit: {0}")]
+    NotBound(String),
+}
+
+pub(crate) fn invalid(name: &'static str, value: f64, reason: impl Into<String>) -> OrbitError {
+    OrbitError::InvalidParameter {
+        name,
+        value,
+        reason: reason.into(),
+    }
+}
+
+/// The central body: gravitational parameter, equatorial radius, J2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Earth {
+    /// Gravitational parameter mu (m^3/s^2).
+    pub mu: f64,
+    /// Equatorial radius (m).
+    pub radius: f64,
+    /// Second zonal harmonic J2 (unnormalised).
+    pub j2: f64,
+}
+
+impl Earth {
+    /// WGS-84 (NIMA TR8350.2): mu = 3.986004418e14 m^3/s^2, a = 6378137 m, and the EGM96 J2 =
+    /// 1.08262668e-3 (from its normalised C20 = -4.84166774985e-4, J2 = -sqrt(5) C20).
+    pub const WGS84: Earth = Earth {
+        mu: 3.986_004_418e14,
+        radius: 6_378_137.0,
+        j2: 1.082_626_68e-3,
+    };
+
+    /// Checks the constants.
+    pub fn validate(&self) -> Result<(), OrbitError> {
+        for (name, v) in [("mu", self.mu), ("radius", self.radius)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(name, v, "must be positive and finite"));
+            }
+        }
+        if !(self.j2.is_finite() && self.j2.abs() < 0.1) {
+            return Err(invalid("j2", self.j2, "must be finite and below 0.1"));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,3 @@
+//! Integration tests of deorbit-orbit: closed forms and independent computations.
+
+mod orbit;

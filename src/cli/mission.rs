@@ -1,0 +1,147 @@
+//! `deorbit mission`: size a scenario's push in orbit from Gauss's equations, without
+//! simulating it (`deorbit::mission`).
+
+use std::path::PathBuf;
+
+use deorbit::mission::{MissionRequest, mission_json, size};
+use deorbit::orbit::{Goal, PushDirection, Schedule};
+
+/// Push direction on the command line.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Direction {
+    /// Along LVLH -y (a target held in LVLH).
+    RetrogradeLvlh,
+    /// Against the velocity.
+    AntiVelocity,
+}
+
+/// Arguments of `deorbit mission`.
+#[derive(clap::Args)]
+pub struct MissionArgs {
+    /// Scenario file (TOML) with an [orbit] table.
+    scenario: PathBuf,
+    /// Stop when the perigee altitude is down to this (km).
+    #[arg(long, group = "goal")]
+    perigee_km: Option<f64>,
+    /// Stop when the lifetime estimate is down to this (years).
+    #[arg(long, group = "goal")]
+    lifetime_years: Option<f64>,
+    /// Stop after this push time (s). Default goal: the scenario's own push, from the end of
+    /// the approach to the end of the run.
+    #[arg(long, group = "goal")]
+    duration: Option<f64>,
+    /// Push only on an arc of this width (deg) per orbit, centred on the apogee; default:
+    /// continuously.
+    #[arg(long)]
+    arc_deg: Option<f64>,
+    /// Push direction.
+    #[arg(long, value_enum, default_value = "retrograde-lvlh")]
+    direction: Direction,
+    /// Longest time in orbit to try (days).
+    #[arg(long, default_value_t = 30.0)]
+    max_days: f64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the verb.
+pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
+    let scenario = deorbit::scenario::load(&args.scenario)?;
+    let goal = match (args.perigee_km, args.lifetime_years, args.duration) {
+        (Some(km), _, _) => Some(Goal::PerigeeAltitude(km * 1e3)),
+        (_, Some(y), _) => Some(Goal::Lifetime(y)),
+        (_, _, Some(s)) => Some(Goal::Duration(s)),
+        _ => None,
+    };
+    let request = MissionRequest {
+        direction: match args.direction {
+            Direction::RetrogradeLvlh => PushDirection::RetrogradeLvlh,
+            Direction::AntiVelocity => PushDirection::AntiVelocity,
+        },
+        schedule: match args.arc_deg {
+            Some(w) => Schedule::Arc {
+                width: w.to_radians(),
+            },
+            None => Schedule::Continuous,
+        },
+        goal,
+        max_time: args.max_days * 86_400.0,
+    };
+    let (m, r) = size(&scenario, &request)?;
+    if args.json {
+        say!("{}", serde_json::to_string_pretty(&mission_json(&m, &r))?);
+        return Ok(());
+    }
+    let km = |v: f64| v / 1e3;
+    say!(
+        "{}: push {:.4} N (F_ss = F_d k_e / (k_d + k_e)) on a {} kg target by a {:.1} kg chaser, {}",
+        scenario.name,
+        m.force,
+        m.target_mass,
+        m.chaser_mass,
+        match m.schedule {
+            Schedule::Continuous => "continuous".to_string(),
+            Schedule::Arc { width } => format!("on a {:.1} deg arc per orbit", width.to_degrees()),
+        }
+    );
+    if !r.reached {
+        say!(
+            "  GOAL NOT REACHED within {} days: the figures are where the push stopped",
+            args.max_days
+        );
+    }
+    let line = |k: &str, v: String| format!("  {k:<24} {v}");
+    say!(
+        "{}",
+        line(
+            "push time",
+            format!("{:.1} s ({:.3} h)", r.push_time, r.push_time / 3600.0)
+        )
+    );
+    say!(
+        "{}",
+        line(
+            "time in orbit",
+            format!(
+                "{:.1} s ({:.3} orbits)",
+                r.elapsed,
+                r.elapsed / m.elements.period(m.earth.mu)
+            )
+        )
+    );
+    say!("{}", line("delta-v", format!("{:.4} m/s", r.delta_v)));
+    let fig = |f: &[f64; 4]| {
+        format!(
+            "{:.3} x {:.3} km (a = {:.3} km, e = {:.5})",
+            km(f[2]),
+            km(f[3]),
+            km(f[0]),
+            f[1]
+        )
+    };
+    say!("{}", line("orbit before", fig(&r.initial)));
+    say!("{}", line("orbit after", fig(&r.last)));
+    say!(
+        "{}",
+        line("chaser thrust", format!("{:.4} N", r.chaser_thrust))
+    );
+    say!(
+        "{}",
+        line(
+            "propellant",
+            format!("{:.4} kg (Isp {} s)", r.propellant, m.isp)
+        )
+    );
+    say!(
+        "{}",
+        line(
+            "lifetime",
+            format!(
+                "{:.2} years before, {:.2} years after (static atmosphere, C_D A / m = {:.4} m^2/kg)",
+                r.lifetime_before, r.lifetime_after, m.ballistic
+            )
+        )
+    );
+    Ok(())
+}
