@@ -51,6 +51,7 @@ pub fn orbit_json(o: &deorbit_sim::OrbitOutcome) -> Value {
         "decays": o.decays,
         "within_25_years": o.decays && o.lifetime_after <= 25.0,
         "within_5_years": o.decays && o.lifetime_after <= 5.0,
+        "recentrings": o.recentrings,
     })
 }
 

@@ -214,6 +214,14 @@ impl ScenarioFile {
                 format!("{v} is not allowed: every number in a scenario must be finite"),
             ));
         }
+        if self.orbit.is_some() && self.chaser.root == chaser::RootFile::Fixed {
+            return Err(k.invalid(
+                "chaser.root",
+                "a fixed base cannot fly in orbit (it would be held at the reference point): \
+                 use \"free\" or \"planar\" with [orbit]"
+                    .into(),
+            ));
+        }
         let chaser = self.chaser.build(base_dir, &k)?;
         let (target, mut target_state) = self.target.build(&k)?;
         let orbit = match &self.orbit {

@@ -27,6 +27,9 @@ fn default_isp() -> f64 {
 fn default_cd() -> f64 {
     2.2
 }
+fn default_recentre() -> f64 {
+    1000.0
+}
 
 /// The `[orbit]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -76,6 +79,9 @@ pub struct OrbitFile {
     /// Its drag coefficient (2.2).
     #[serde(default = "default_cd")]
     pub target_drag_coefficient: f64,
+    /// The world origin moves onto the target when it drifts farther (m, 1000).
+    #[serde(default = "default_recentre")]
+    pub recentre_distance: f64,
 }
 
 /// The key of an orbit-layer error.
@@ -150,6 +156,7 @@ impl OrbitFile {
                 "orbit.target_drag_coefficient",
                 self.target_drag_coefficient,
             ),
+            ("orbit.recentre_distance", self.recentre_distance),
         ] {
             if v.is_nan() || v <= 0.0 {
                 return Err(k.invalid(key, format!("{v} is invalid: it must be positive")));
@@ -193,6 +200,7 @@ impl OrbitFile {
             controller_frame,
             isp: self.thruster_isp,
             ballistic: self.target_drag_coefficient * self.target_drag_area / target.mass,
+            recentre_distance: self.recentre_distance,
         })
     }
 }

@@ -137,7 +137,8 @@ fn small_offsets_follow_clohessy_wiltshire_over_one_orbit() {
 fn large_offsets_equal_the_difference_of_two_kepler_orbits() {
     let p0 = [12e3, -8e3, 5e3];
     let v0 = [3.0, -1.0, 2.5];
-    let s = free_flight(p0, v0, PERIOD_800, "j2 = false");
+    // The origin stays on its reference (re-centring is tested below).
+    let s = free_flight(p0, v0, PERIOD_800, "j2 = false\nrecentre_distance = 1e12");
     let frame = s.orbit.clone().unwrap().frame;
     let (t, p) = target_path(&s);
     let w = frame.world_to_eci;
@@ -299,10 +300,120 @@ fn bad_orbits_are_refused_by_key() {
         &format!("altitude = 800e3\nthruster_isp = 0\n{area}"),
         "orbit.thruster_isp",
     );
+    // A fixed base cannot fall with the orbit.
+    let text = std::fs::read_to_string("examples/leo_deorbit.toml")
+        .unwrap()
+        .replace("root = \"free\"", "root = \"fixed\"");
+    let err = ScenarioFile::parse(&text, "bad.toml")
+        .and_then(|f| f.build(std::path::Path::new("examples"), "bad.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("chaser.root"), "{err}");
+    refused(
+        &format!("altitude = 800e3\nrecentre_distance = 0\n{area}"),
+        "orbit.recentre_distance",
+    );
     // A target held in LVLH needs an orbit.
     let err = error_with_orbit("");
     assert!(
         err.contains("target.attitude") && err.contains("[orbit]"),
         "{err}"
     );
+}
+
+fn contact_errors(s: &Scenario) -> (deorbit::sim::Summary, Vec<f64>) {
+    let r = simulate(s, |_| {}).unwrap();
+    let e = column(&r.trace, "contact_error");
+    (r.summary, e)
+}
+
+/// After the example's 1.9 hours of flight, the contact error equals a run with a ten times
+/// tighter step tolerance, and a run that never moves its origin, to 1e-3 of e_ss; moving the
+/// origin keeps the momentum bookkeeping closed.
+#[test]
+fn hours_of_flight_stay_accurate_and_recentring_changes_nothing() {
+    let mut s = leo();
+    s.trace = TraceOptions {
+        interval: Some(10.0),
+    };
+    let e_ss = deorbit::control::ImpedanceDesign::new(s.design)
+        .unwrap()
+        .e_ss;
+    let (base, e0) = contact_errors(&s);
+    let mut tight = s.clone();
+    tight.error_scales = tight.error_scales.map(|mut es| {
+        es.length /= 10.0;
+        es.velocity /= 10.0;
+        es
+    });
+    let (_, e1) = contact_errors(&tight);
+    let mut fixed_origin = s.clone();
+    fixed_origin.orbit.as_mut().unwrap().recentre_distance = 1e12;
+    let (kept, e2) = contact_errors(&fixed_origin);
+    let worst = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs() / e_ss)
+            .fold(0.0f64, f64::max)
+    };
+    let (w_tight, w_origin) = (worst(&e0, &e1), worst(&e0, &e2));
+    let recentrings = base.orbit.as_ref().unwrap().recentrings;
+    println!(
+        "1.9 h push: against a 10x tighter tolerance {w_tight:.2e} e_ss, against a fixed origin {w_origin:.2e} e_ss; {recentrings} re-centrings; bookkeeping {:.1e} / {:.1e}",
+        base.momentum_bookkeeping_error, kept.momentum_bookkeeping_error
+    );
+    assert!(
+        w_tight < 1e-3 && w_origin < 1e-3,
+        "{w_tight:e} {w_origin:e}"
+    );
+    assert!(recentrings > 10, "{recentrings}");
+    assert_eq!(kept.orbit.as_ref().unwrap().recentrings, 0);
+    assert!(base.momentum_bookkeeping_error < 1e-9 && kept.momentum_bookkeeping_error < 1e-9);
+}
+
+/// At the paper's 0.1 N, the gravity gradient across the stack matters: with it in the
+/// controller's models the impact velocity and first undershoot are the planned ones; without
+/// it the approach drifts (measured: the impact velocity 4.2 times v_d, the first undershoot
+/// 4.3% of e_ss below eq. 57).
+#[test]
+fn the_controller_needs_the_gravity_gradient_at_small_forces() {
+    let text = std::fs::read_to_string("examples/leo_deorbit.toml")
+        .unwrap()
+        .replace("f_d = 2.02", "f_d = 0.101")
+        .replace("duration = 6750.0", "duration = 630.0");
+    let build = |text: &str| {
+        let mut s = ScenarioFile::parse(text, "small.toml")
+            .unwrap()
+            .build(std::path::Path::new("examples"), "small.toml")
+            .unwrap();
+        s.trace = TraceOptions { interval: None };
+        s
+    };
+    let s = build(&text);
+    let d = deorbit::control::ImpedanceDesign::new(s.design).unwrap();
+    let with = simulate(&s, |_| {}).unwrap().summary;
+    let s = build(&text.replace(
+        "target_drag_coefficient = 2.2",
+        "target_drag_coefficient = 2.2\ncontroller_gravity = false",
+    ));
+    assert!(s.orbit.as_ref().unwrap().controller_frame.is_none());
+    let without = simulate(&s, |_| {}).unwrap().summary;
+    let eq57 = d.undershoot().unwrap().0;
+    let figures = |r: &deorbit::sim::Summary| {
+        (
+            r.impact_velocity.unwrap() / d.v_d - 1.0,
+            (r.first_undershoot.unwrap().0 - eq57) / d.e_ss,
+            (r.steady_state_error.unwrap() - d.e_ss) / d.e_ss,
+        )
+    };
+    let (a, b) = (figures(&with), figures(&without));
+    println!(
+        "0.1 N in orbit, (impact velocity / v_d - 1, undershoot - eq57 in e_ss, steady - e_ss in e_ss): with gravity {a:.3?}, without {b:.3?}"
+    );
+    assert!(
+        a.0.abs() < 1e-3 && a.1.abs() < 1e-3 && a.2.abs() < 1e-3,
+        "{a:?}"
+    );
+    assert!(b.0 > 0.5 && b.1.abs() > 0.01, "{b:?}");
+    assert!(!without.contact_lost);
 }

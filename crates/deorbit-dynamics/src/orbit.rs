@@ -6,7 +6,9 @@
 //! position is measured from: at t = 0 it is at `r_t - p_t` (ECI) with velocity `v_t - v_t,w`,
 //! `(r_t, v_t)` the target's orbit state and `(p_t, v_t,w)` its world position and velocity,
 //! and it then moves on the Keplerian orbit through that state. A body at world position `p`
-//! is at `r_ref(t) + R p` in ECI (`R` the world axes in ECI).
+//! is at `r_ref(t) + R p` in ECI (`R` the world axes in ECI). When the bodies drift far from
+//! the origin, the simulation moves it onto the target ([`OrbitFrame::recentre`]), so world
+//! coordinates stay small and keep their resolution.
 //!
 //! **Gravity.** The frame falls with `g(r_ref)`, so a body feels `g(r_ref + R p) - g(r_ref)`,
 //! taken in Battin's form (`deorbit_orbit::differential_gravity`) that stays exact far from
@@ -37,6 +39,8 @@ pub struct OrbitFrame {
     pub j2: bool,
     /// Whether the gravity-gradient torque acts.
     pub gravity_gradient: bool,
+    /// The time the reference orbit's epoch state holds (0, or the last re-centring).
+    pub epoch: f64,
 }
 
 impl OrbitFrame {
@@ -61,12 +65,30 @@ impl OrbitFrame {
             world_to_eci: axes,
             j2,
             gravity_gradient,
+            epoch: 0.0,
         })
+    }
+
+    /// Moves the origin at time `t` to the point at world position `p` moving at world velocity
+    /// `v` (the reference becomes that point's Keplerian orbit; the axes stay): what a body at
+    /// `p` was, it is now at 0. A frame of a different knowledge (the controller's) moves by the
+    /// same `p`, `v`, keeping its own error.
+    pub fn recentre(
+        &mut self,
+        t: f64,
+        p: &Vector3<f64>,
+        v: &Vector3<f64>,
+    ) -> Result<(), OrbitError> {
+        let reference = self.reference_at(t);
+        let (r, w) = self.absolute(&reference, p, v);
+        self.reference = KeplerOrbit::new(r, w, self.earth.mu)?;
+        self.epoch = t;
+        Ok(())
     }
 
     /// The origin's ECI position and velocity at `t`.
     pub fn reference_at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
-        self.reference.state_at(t)
+        self.reference.state_at(t - self.epoch)
     }
 
     /// ECI position and velocity of a point at world position `p` moving at world velocity

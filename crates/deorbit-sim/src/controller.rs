@@ -50,6 +50,15 @@ pub trait Controller {
         let _ = dynamics;
         Ok((self.compute(m, q_act)?, false))
     }
+
+    /// In orbit, the simulation moved the world origin at time `t` to the point then at world
+    /// position `p`, moving at `v` (module `deorbit_dynamics::orbit`): measurements after it are
+    /// in the new coordinates. A controller that keeps world positions or an orbit model of its
+    /// own moves them likewise; the default keeps nothing.
+    fn recentre(&mut self, t: f64, p: &Vector3<f64>, v: &Vector3<f64>) -> Result<(), SimError> {
+        let _ = (t, p, v);
+        Ok(())
+    }
 }
 
 fn task_position_error(space: TaskSpace, e: &Vector6<f64>) -> f64 {
@@ -91,6 +100,16 @@ impl Controller for ImpedanceController {
         let o = self.compute_with(m, dynamics)?;
         q_act.copy_from_slice(&o.generalized_force);
         Ok((report(o, space), true))
+    }
+
+    fn recentre(&mut self, t: f64, p: &Vector3<f64>, v: &Vector3<f64>) -> Result<(), SimError> {
+        if let Some(frame) = self.config.orbit.as_mut() {
+            frame.recentre(t, p, v).map_err(|e| SimError::Diverged {
+                time: t,
+                what: format!("the controller's orbit after re-centring: {e}"),
+            })?;
+        }
+        Ok(())
     }
 }
 

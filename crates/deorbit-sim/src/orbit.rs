@@ -80,6 +80,8 @@ pub struct OrbitOutcome {
     pub lifetime_after: f64,
     /// Whether it decays within the model's horizon after the push.
     pub decays: bool,
+    /// How many times the world origin was moved onto the target.
+    pub recentrings: usize,
 }
 
 /// Measures the [`OrbitOutcome`] (module docs).
@@ -93,6 +95,7 @@ pub struct OrbitObserver {
     thrust_impulse: f64,
     wheel: Vector3<f64>,
     peak_wheel: f64,
+    recentrings: usize,
 }
 
 impl OrbitObserver {
@@ -108,41 +111,47 @@ impl OrbitObserver {
             thrust_impulse: 0.0,
             wheel: Vector3::zeros(),
             peak_wheel: 0.0,
+            recentrings: 0,
         }
     }
 
-    fn frame(&self) -> &OrbitFrame {
-        &self.options.frame
+    /// The distance from the origin beyond which the run moves it onto the target.
+    pub fn recentre_distance(&self) -> f64 {
+        self.options.recentre_distance
+    }
+
+    /// Counts a re-centring.
+    pub fn recentred(&mut self) {
+        self.recentrings += 1;
     }
 
     /// The contact force's impulse rate (LVLH) and power at a state.
-    fn rates(&self, t: f64, s: &PlantState, c: &ContactState) -> (Vector3<f64>, f64) {
-        let frame = self.frame();
+    fn rates(frame: &OrbitFrame, t: f64, s: &PlantState, c: &ContactState) -> (Vector3<f64>, f64) {
         let reference = frame.reference_at(t);
         let (r, v) = frame.absolute(&reference, &s.target.position, &s.target.velocity);
         let f = frame.world_to_eci * c.force_vector();
         (lvlh_rotation(&r, &v).transpose() * f, f.dot(&v))
     }
 
-    /// The target's ECI state in `s` at `t`.
-    pub fn target_absolute(&self, t: f64, s: &PlantState) -> (Vector3<f64>, Vector3<f64>) {
-        let frame = self.frame();
-        frame.absolute(
-            &frame.reference_at(t),
-            &s.target.position,
-            &s.target.velocity,
-        )
-    }
-
-    /// The outcome so far, with `end`, the state at `t`, as the end.
-    pub fn outcome(&self, t: f64, end: &PlantState) -> Result<OrbitOutcome, SimError> {
+    /// The outcome so far, with `end`, the state at `t` in `frame` (the run's current one), as
+    /// the end.
+    pub fn outcome(
+        &self,
+        frame: &OrbitFrame,
+        t: f64,
+        end: &PlantState,
+    ) -> Result<OrbitOutcome, SimError> {
         let o = &self.options;
         let earth = o.frame.earth;
         let orbit_error = |e: deorbit_orbit::OrbitError| SimError::Diverged {
             time: t,
             what: format!("the target's orbit at the end: {e}"),
         };
-        let (r, v) = self.target_absolute(t, end);
+        let (r, v) = frame.absolute(
+            &frame.reference_at(t),
+            &end.target.position,
+            &end.target.velocity,
+        );
         let last = Elements::from_state(&r, &v, earth.mu).map_err(orbit_error)?;
         let mean = if o.frame.j2 {
             Some(mean_elements_j2(&earth, &r, &v).map_err(orbit_error)?)
@@ -180,6 +189,7 @@ impl OrbitObserver {
             lifetime_before: before.years,
             lifetime_after: after.years,
             decays: after.decays,
+            recentrings: self.recentrings,
         })
     }
 }
@@ -197,12 +207,15 @@ impl Observer for OrbitObserver {
         self.peak_wheel = self.peak_wheel.max(self.wheel.norm());
         self.last = Some((t1, thrust, ns));
         // Simpson on the dense output, for the contact force (zero out of contact).
+        let Some(frame) = s.dense.plant.orbit else {
+            return Ok(());
+        };
         if s.contact || s.end_contact.error > 0.0 || s.start_error.0 > 0.0 {
             let mut acc = [(Vector3::zeros(), 0.0); 3];
             for (k, theta) in [0.0, 0.5, 1.0].into_iter().enumerate() {
                 let t = t0 + theta * h;
                 let c = s.dense.contact_at(t);
-                acc[k] = self.rates(t, s.dense.state(), &c);
+                acc[k] = Self::rates(&frame, t, s.dense.state(), &c);
             }
             let w = [1.0, 4.0, 1.0];
             for k in 0..3 {

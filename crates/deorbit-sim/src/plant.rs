@@ -396,6 +396,28 @@ impl Plant {
 }
 
 impl PlantState {
+    /// The same state with the world origin moved to the point at `p` moving at `v` (the
+    /// chaser's base and the target shifted back by them; a planar chaser and its target in the
+    /// plane only, a fixed base not at all).
+    pub fn shift_origin(&mut self, root: RootJoint, p: &Vector3<f64>, v: &Vector3<f64>) {
+        let n = match root {
+            RootJoint::Free => 3,
+            RootJoint::Planar => 2,
+            RootJoint::Fixed => 0,
+        };
+        for k in 0..n {
+            self.q[k] -= p[k];
+            self.u[k] -= v[k];
+        }
+        let (mut p3, mut v3) = (*p, *v);
+        if root == RootJoint::Planar {
+            p3.z = 0.0;
+            v3.z = 0.0;
+        }
+        self.target.position -= p3;
+        self.target.velocity -= v3;
+    }
+
     /// A clone that reuses no buffers (used only to swap out the stage buffer without
     /// allocating: the vectors are moved back immediately).
     fn clone_shallow(&self) -> PlantState {

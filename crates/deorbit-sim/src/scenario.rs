@@ -173,6 +173,8 @@ pub struct OrbitOptions {
     pub isp: f64,
     /// The target's `C_D A / m` (m^2/kg), for its lifetime.
     pub ballistic: f64,
+    /// The world origin moves onto the target when it is farther than this (m).
+    pub recentre_distance: f64,
 }
 
 /// Default integration error per step as a fraction of e_ss for scenarios

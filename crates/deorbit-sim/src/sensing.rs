@@ -30,6 +30,38 @@ pub struct Sample {
 }
 
 impl Sample {
+    /// The sample with the world origin moved to the point at `p` moving at `v`
+    /// ([`crate::PlantState::shift_origin`]).
+    pub fn shift_origin(
+        &mut self,
+        root: deorbit_kinematics::RootJoint,
+        p: &nalgebra::Vector3<f64>,
+        v: &nalgebra::Vector3<f64>,
+    ) {
+        let mut st = crate::PlantState {
+            q: std::mem::take(&mut self.q),
+            u: std::mem::take(&mut self.u),
+            target: self.target,
+            impulse: [0.0; 6],
+        };
+        let before = st.target;
+        st.shift_origin(root, p, v);
+        let (dp, dv) = (
+            st.target.position - before.position,
+            st.target.velocity - before.velocity,
+        );
+        self.q = st.q;
+        self.u = st.u;
+        self.target = st.target;
+        let c = &mut self.contact;
+        c.ee_position += dp;
+        c.target_point += dp;
+        for k in 0..3 {
+            c.ee_twist[k] += dv[k];
+        }
+        c.target_point_velocity += dv;
+    }
+
     /// Buffers for a chaser with `nq` configuration and `nv` velocity coordinates.
     pub fn new(nq: usize, nv: usize) -> Self {
         Self {
@@ -170,6 +202,18 @@ pub struct DelayLine {
 }
 
 impl DelayLine {
+    /// Every held sample with the world origin moved ([`Sample::shift_origin`]).
+    pub fn shift_origin(
+        &mut self,
+        root: deorbit_kinematics::RootJoint,
+        p: &nalgebra::Vector3<f64>,
+        v: &nalgebra::Vector3<f64>,
+    ) {
+        for s in &mut self.buffer {
+            s.shift_origin(root, p, v);
+        }
+    }
+
     /// A line of `delay` periods for a chaser with `nq`, `nv` coordinates.
     pub fn new(delay: usize, nq: usize, nv: usize) -> Self {
         Self {

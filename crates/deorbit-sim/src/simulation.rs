@@ -543,6 +543,7 @@ impl<'s> Simulation<'s> {
         });
         self.observe(t0, h, end, contact_event)?;
         self.take(h, end, contact_event)?;
+        self.recentre_if_due()?;
         Ok(Step::Accepted(StepInfo {
             t0,
             t1,
@@ -551,6 +552,48 @@ impl<'s> Simulation<'s> {
             event: contact_event,
             finished: self.finished,
         }))
+    }
+
+    /// In orbit: moves the world origin onto the target once it is farther than
+    /// `orbit.recentre_distance` (module `deorbit_dynamics::orbit`), at a step's end. Every
+    /// world position and velocity the run holds moves with it (the plant state, the delayed
+    /// measurements, the controller's orbit model); the jump of the total momentum (a change of
+    /// frame, not a force) goes into the impulse, so the bookkeeping still closes; the
+    /// integrator evaluates its next first stage anew.
+    fn recentre_if_due(&mut self) -> Result<(), SimError> {
+        let (Some(frame), Some(obs)) = (self.plant.orbit.as_mut(), self.orbit.as_mut()) else {
+            return Ok(());
+        };
+        let (p, v) = (
+            self.plant.start.target.position,
+            self.plant.start.target.velocity,
+        );
+        if p.norm() <= obs.recentre_distance() {
+            return Ok(());
+        }
+        let t = self.t;
+        let orbit_error = |e: deorbit_orbit::OrbitError| SimError::Diverged {
+            time: t,
+            what: format!("re-centring the orbit frame: {e}"),
+        };
+        frame.recentre(t, &p, &v).map_err(orbit_error)?;
+        obs.recentred();
+        let root = self.plant.model.root();
+        let mut state = self.plant.start.clone();
+        let before = total_momentum(&mut self.plant, &state);
+        state.shift_origin(root, &p, &v);
+        let after = total_momentum(&mut self.plant, &state);
+        for k in 0..6 {
+            state.impulse[k] += after[k] - before[k];
+        }
+        self.plant.start = state;
+        if let Some(s) = &mut self.sensors {
+            s.delay.shift_origin(root, &p, &v);
+        }
+        self.controller.recentre(t, &p, &v)?;
+        self.end_contact = self.plant.contact_state_at_start();
+        self.integrator.restart();
+        Ok(())
     }
 
     /// Attempts steps from `t0` until the integrator accepts one: `(its size, rejections)`.
@@ -813,11 +856,10 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         .max(f64::MIN_POSITIVE);
     let momentum_bookkeeping_error = norm(&diff) / scale;
     let v = end_state.target.velocity;
-    let orbit = sim
-        .orbit
-        .as_ref()
-        .map(|o| o.outcome(sim.t, &end_state))
-        .transpose();
+    let orbit = match (&sim.orbit, &sim.plant.orbit) {
+        (Some(o), Some(frame)) => Some(o.outcome(frame, sim.t, &end_state)).transpose(),
+        _ => Ok(None),
+    };
     let steady = sim.steady.means();
     let p = &sim.peaks;
     Summary {
