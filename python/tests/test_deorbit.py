@@ -290,3 +290,24 @@ def test_other_threads_run_while_a_simulation_does():
         done.set()
         t.join()
     assert during > 10_000, during
+
+
+# --- in orbit ----------------------------------------------------------------------------------
+
+
+def test_an_orbit_run_has_its_outcome_and_equals_the_cli(cli, root, tmp_path):
+    s = deorbit.Scenario.load(str(root / "examples" / "leo_deorbit.toml"))
+    s.set("simulation.duration", 330.0)
+    s.set("simulation.trace_interval", 10.0)
+    path = tmp_path / "leo.toml"
+    path.write_text(s.to_toml())
+    # The URDF path is relative to the example's folder.
+    r = deorbit.simulate(deorbit.Scenario.from_toml(s.to_toml(), base_dir=str(root / "examples")))
+    o = r.summary["orbit"]
+    assert o["delta_v_lvlh"][1] < 0 < o["delta_v"]
+    assert abs(o["delta_v"] - 2.0 * 300.0 / 100.0) < 0.01 * o["delta_v"]
+    assert o["final"]["perigee_altitude"] < o["initial"]["perigee_altitude"]
+    assert "orbit_perigee_altitude" in r.trace.columns
+    run_cli(cli, "simulate", str(root / "examples" / "leo_deorbit.toml"), "--out", str(tmp_path / "full"))
+    full = json.loads((tmp_path / "full" / "summary.json").read_text())
+    assert full["orbit"]["within_5_years"] is True
