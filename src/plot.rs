@@ -675,7 +675,11 @@ fn draw_histogram<DB: DrawingBackend>(
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
             (a.min(v), b.max(v))
         });
-    if hi.is_nan() || lo.is_nan() || hi <= lo {
+    if finite.is_empty() {
+        // Nothing to count (a sweep shard without on-design cases): an empty chart on [0, 1],
+        // not one on an infinite range (plotters would never finish its ticks).
+        (lo, hi) = (0.0, 1.0);
+    } else if hi <= lo {
         lo -= 0.5e-3;
         hi += 0.5e-3;
     }
@@ -803,4 +807,22 @@ pub fn plot_retention(
         &|a| draw_panels(a, title, x, &panels, x_label),
         &|a| draw_panels(a, title, x, &panels, x_label),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sweep shard with no on-design case has nothing to put in its histogram: the figure is
+    /// drawn empty (it used to loop for ever on an infinite range).
+    #[test]
+    fn an_empty_histogram_is_drawn() {
+        let dir = std::env::temp_dir().join(format!("deorbit_hist_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let files = plot_histogram(&dir, "h", "empty", "x", &[]).unwrap();
+        assert_eq!(files.len(), 2);
+        let one = plot_histogram(&dir, "h1", "one value", "x", &[0.5, f64::NAN]).unwrap();
+        assert_eq!(one.len(), 2);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -4,8 +4,11 @@
 //!   tumbling target of `examples/moving_target.toml`) against the theory; writes
 //!   `target/validate/<case>/` (summary.json, traces.csv, plots) and exits non-zero if a check
 //!   fails. Without a case, all three.
-//! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR...] [--replay ID]
-//!   [--step-tolerance T]`: the full-simulation property sweep (see `sweep.rs`).
+//! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR... [--partial]]
+//!   [--replay ID] [--step-tolerance T]`: the full-simulation property sweep (see `sweep.rs`);
+//!   `--slurm --shards N [--partition P] [--time T] [--cpus-per-task C] [--array-throttle K]
+//!   [--sbatch-line LINE]... [--dry-run]` submits it to Slurm as a job array and a merge job
+//!   (see `slurm.rs`).
 //! - `fuzz [--seconds N | --mutants N] [--seed S] [--out DIR] [--bin PATH] [--only NAME,..]`:
 //!   mutated example scenarios through `check` and
 //!   `simulate`, each outcome classified (see `fuzz.rs`).
@@ -15,6 +18,7 @@
 mod campaign;
 mod fuzz;
 mod golden;
+mod slurm;
 mod sweep;
 
 use std::path::PathBuf;

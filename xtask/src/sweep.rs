@@ -365,6 +365,10 @@ pub struct SweepArgs {
     pub campaign: Option<String>,
     /// Integration error per step as a fraction of e_ss (`PlanarCase::step_tolerance`).
     pub step_tolerance: f64,
+    /// `--partial`: merge the shards that are there.
+    pub partial: bool,
+    /// `--slurm`: submit the sweep as a job array (`slurm.rs`).
+    pub slurm: Option<crate::slurm::SlurmOptions>,
 }
 
 /// ` --step-tolerance T` for replay commands, empty at the default.
@@ -386,7 +390,14 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
         replay: None,
         campaign: None,
         step_tolerance: DEFAULT_STEP_TOLERANCE,
+        partial: false,
+        slurm: None,
     };
+    let mut slurm = crate::slurm::SlurmOptions {
+        cpus_per_task: 1,
+        ..Default::default()
+    };
+    let mut slurm_asked = false;
     let mut cases_given = false;
     let mut i = 0;
     let value = |i: usize| {
@@ -425,6 +436,33 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
                 }
                 a.shard = (k, n);
             }
+            "--slurm" | "--dry-run" | "--partial" => {
+                match args[i].as_str() {
+                    "--slurm" => slurm_asked = true,
+                    "--dry-run" => slurm.dry_run = true,
+                    _ => a.partial = true,
+                }
+                i += 1;
+                continue;
+            }
+            "--shards" => {
+                slurm.shards = value(i)?.parse().context("--shards takes a whole number")?
+            }
+            "--partition" => slurm.partition = Some(value(i)?),
+            "--time" => slurm.time = Some(value(i)?),
+            "--cpus-per-task" => {
+                slurm.cpus_per_task = value(i)?
+                    .parse()
+                    .context("--cpus-per-task takes a whole number")?
+            }
+            "--array-throttle" => {
+                slurm.throttle = Some(
+                    value(i)?
+                        .parse()
+                        .context("--array-throttle takes a whole number")?,
+                )
+            }
+            "--sbatch-line" => slurm.extra.push(value(i)?),
             "--merge" => {
                 i += 1;
                 while i < args.len() && !args[i].starts_with("--") {
@@ -437,10 +475,15 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
                 continue;
             }
             other => bail!(
-                "unknown sweep option '{other}' (--cases N --seed S --shard K/N --out DIR --merge DIR... --replay ID --step-tolerance T)"
+                "unknown sweep option '{other}' (--cases N --seed S --shard K/N --out DIR --merge DIR... [--partial] --replay ID --step-tolerance T; --slurm --shards N [--partition P --time T --cpus-per-task C --array-throttle K --sbatch-line LINE --dry-run])"
             ),
         }
         i += 2;
+    }
+    if slurm_asked {
+        a.slurm = Some(slurm);
+    } else if slurm.shards > 0 || slurm.dry_run || !slurm.extra.is_empty() {
+        bail!("--shards, --dry-run and the Slurm options go with --slurm");
     }
     if a.campaign.is_some() && !cases_given {
         a.cases = 24;
@@ -455,6 +498,10 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
             ok &= crate::campaign::run(c, a.cases, a.seed, &a.out)?;
         }
         return Ok(ok);
+    }
+    if let Some(o) = &a.slurm {
+        crate::slurm::submit(o, &a.out, a.cases, a.seed, a.step_tolerance)?;
+        return Ok(true);
     }
     if let Some(id) = a.replay {
         let mut p = draw_case(a.seed, id);
@@ -472,47 +519,56 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
         return Ok(!r.summary.contact_lost);
     }
     if !a.merge.is_empty() {
+        let plan = crate::slurm::check_shards(&a.merge, a.partial)?;
         let mut rows = Vec::new();
-        let mut seed = None;
-        let mut tolerance = None;
         let mut wall = 0.0f64;
-        for dir in &a.merge {
+        for (_, dir) in &plan.present {
             rows.extend(read_rows(&dir.join("cases.csv"))?);
             let s: serde_json::Value = serde_json::from_str(
                 &std::fs::read_to_string(dir.join("summary.json"))
                     .with_context(|| format!("cannot read {}/summary.json", dir.display()))?,
             )?;
-            let sd = s["seed"].as_u64().context("summary.json lacks seed")?;
-            if seed.is_some_and(|x| x != sd) {
-                bail!("{}: seed {sd} differs from the other shards", dir.display());
-            }
-            seed = Some(sd);
-            let t = s["step_tolerance"]
-                .as_f64()
-                .unwrap_or(DEFAULT_STEP_TOLERANCE);
-            if tolerance.is_some_and(|x| x != t) {
-                bail!(
-                    "{}: step tolerance {t} differs from the other shards",
-                    dir.display()
-                );
-            }
-            tolerance = Some(t);
             wall = wall.max(s["wall_time_s"].as_f64().unwrap_or(0.0));
         }
         rows.sort_by_key(|r| r.id);
-        rows.dedup_by_key(|r| r.id);
-        let ok = write_outputs(
-            &a.out,
-            &rows,
-            seed.unwrap_or(0),
-            tolerance.unwrap_or(DEFAULT_STEP_TOLERANCE),
-            wall,
-            "merged",
-        )?;
+        let n = plan.record.shard.1;
+        let label = if plan.missing.is_empty() {
+            "merged".to_string()
+        } else {
+            format!(
+                "merged, PARTIAL: shards {} of {n} missing",
+                plan.missing
+                    .iter()
+                    .map(|k| k.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
+        let r = &plan.record;
+        let ok = crate::slurm::write_swapped(&a.out, |dir| {
+            let ok = write_outputs(dir, &rows, r.seed, r.step_tolerance, wall, &label)?;
+            let report = serde_json::json!({
+                "schema_version": 1,
+                "shards": n,
+                "merged": plan.present.iter().map(|(k, d)| serde_json::json!({"shard": k, "folder": d.display().to_string()})).collect::<Vec<_>>(),
+                "missing": plan.missing,
+                "partial": !plan.missing.is_empty(),
+                "cases": rows.len(),
+                "expected_cases": r.cases,
+                "seed": r.seed,
+                "step_tolerance": r.step_tolerance,
+                "code": crate::slurm::ShardRecord { shard: (0, n), shard_cases: rows.len(), ..r.clone() }.json()["code"],
+            });
+            write_atomic(
+                &dir.join("merge.json"),
+                serde_json::to_string_pretty(&report)?.as_bytes(),
+            )?;
+            Ok(ok)
+        })?;
         println!(
-            "merged {} cases from {} shards into {}",
+            "{label}: {} cases from {} shards into {}",
             rows.len(),
-            a.merge.len(),
+            plan.present.len(),
             a.out.display()
         );
         return Ok(ok);
@@ -552,14 +608,30 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
             r.values["impact_ratio"], r.values["v_max_ratio"], r.id, a.seed, r.id
         );
     }
-    let ok = write_outputs(
-        &a.out,
-        &rows,
-        a.seed,
-        a.step_tolerance,
-        wall,
-        &format!("shard {k}/{n}"),
-    )?;
+    let record = crate::slurm::ShardRecord {
+        code: crate::slurm::CodeVersion::current()?,
+        seed: a.seed,
+        cases: a.cases,
+        step_tolerance: a.step_tolerance,
+        shard: (k, n),
+        shard_cases: rows.len(),
+    };
+    let ok = crate::slurm::write_swapped(&a.out, |dir| {
+        let ok = write_outputs(
+            dir,
+            &rows,
+            a.seed,
+            a.step_tolerance,
+            wall,
+            &format!("shard {k}/{n}"),
+        )?;
+        // Last: a folder with shard.json is a finished shard.
+        write_atomic(
+            &dir.join(crate::slurm::SHARD_RECORD),
+            serde_json::to_string_pretty(&record.json())?.as_bytes(),
+        )?;
+        Ok(ok)
+    })?;
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a.out.join("summary.json"))?)?;
     println!(
@@ -621,6 +693,8 @@ mod tests {
             replay: None,
             campaign: None,
             step_tolerance: 3e-4,
+            partial: false,
+            slurm: None,
         };
         assert!(run(&args(dir("single"), (1, 1))).unwrap());
         assert!(run(&args(dir("s1"), (1, 2))).unwrap());
@@ -644,7 +718,132 @@ mod tests {
         let merged_summary = strip(dir("merged").join("summary.json"));
         assert_eq!(strip(dir("single").join("summary.json")), merged_summary);
         assert_eq!(merged_summary["step_tolerance"], 3e-4);
+
+        // A missing shard is refused by number; --partial merges what is there and says so.
+        let only_one = SweepArgs {
+            merge: vec![dir("s1")],
+            ..args(dir("part"), (1, 1))
+        };
+        let err = run(&only_one).unwrap_err().to_string();
+        assert!(err.contains("shards 2 of 2 are missing"), "{err}");
+        assert!(!dir("part").exists(), "a refused merge writes nothing");
+        assert!(
+            run(&SweepArgs {
+                partial: true,
+                ..only_one
+            })
+            .unwrap()
+        );
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir("part").join("merge.json")).unwrap())
+                .unwrap();
+        assert_eq!(report["partial"], true);
+        assert_eq!(report["missing"], serde_json::json!([2]));
+        assert!(
+            std::fs::read_to_string(dir("part").join("report.md"))
+                .unwrap()
+                .contains("PARTIAL")
+        );
+        // A duplicated shard, another seed, another case count: refused, naming the folders.
+        let dup = SweepArgs {
+            merge: vec![dir("s1"), dir("s2"), dir("s1")],
+            ..args(dir("dup"), (1, 1))
+        };
+        assert!(run(&dup).unwrap_err().to_string().contains("twice"));
+        assert!(
+            run(&SweepArgs {
+                seed: 6,
+                ..args(dir("s2b"), (2, 2))
+            })
+            .unwrap()
+        );
+        let seeds = SweepArgs {
+            merge: vec![dir("s1"), dir("s2b")],
+            ..args(dir("seeds"), (1, 1))
+        };
+        let err = run(&seeds).unwrap_err().to_string();
+        assert!(
+            err.contains("seed 6 differs") && err.contains("s2b"),
+            "{err}"
+        );
+        assert!(
+            run(&SweepArgs {
+                cases: 14,
+                ..args(dir("s2c"), (2, 2))
+            })
+            .unwrap()
+        );
+        let counts = SweepArgs {
+            merge: vec![dir("s1"), dir("s2c")],
+            ..args(dir("counts"), (1, 1))
+        };
+        assert!(
+            run(&counts)
+                .unwrap_err()
+                .to_string()
+                .contains("case count 14 differs")
+        );
+        // A folder that is not a finished shard.
+        std::fs::create_dir_all(dir("empty")).unwrap();
+        let none = SweepArgs {
+            merge: vec![dir("s1"), dir("empty")],
+            ..args(dir("none"), (1, 1))
+        };
+        assert!(
+            run(&none)
+                .unwrap_err()
+                .to_string()
+                .contains("no shard.json")
+        );
+        // A rerun shard replaces its folder whole (a stray file of the old one is gone) and
+        // leaves no temporary folder.
+        std::fs::write(dir("s1").join("stray.txt"), "old").unwrap();
+        assert!(run(&args(dir("s1"), (1, 2))).unwrap());
+        assert!(!dir("s1").join("stray.txt").exists());
+        let leftovers: Vec<_> = std::fs::read_dir(&base)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+            .collect();
+        assert!(leftovers.is_empty(), "{leftovers:?}");
+        let record = crate::slurm::ShardRecord::read(&dir("s1")).unwrap();
+        assert_eq!((record.shard, record.cases, record.seed), ((1, 2), 12, 5));
+        assert_eq!(record.code.binary_sha256.len(), 64);
         let _ = std::fs::remove_dir_all(&base);
+    }
+
+    #[test]
+    fn slurm_scripts_run_the_copied_binary_and_merge_after_any_outcome() {
+        let o = crate::slurm::SlurmOptions {
+            shards: 4,
+            partition: Some("debug".into()),
+            time: Some("00:10:00".into()),
+            cpus_per_task: 1,
+            throttle: Some(2),
+            extra: vec!["--account=abc".into()],
+            dry_run: true,
+        };
+        let (sweep, merge) =
+            crate::slurm::scripts(&o, Path::new("/data/run"), 300, 3, 1.5e-4, ("abc123", true));
+        for l in [
+            "#SBATCH --array=1-4%2",
+            "#SBATCH --cpus-per-task=1",
+            "#SBATCH --partition=debug",
+            "#SBATCH --time=00:10:00",
+            "#SBATCH --account=abc",
+            "#SBATCH --requeue",
+            "export DEORBIT_GIT_COMMIT='abc123'",
+            "export DEORBIT_GIT_DIRTY=true",
+            "exec '/data/run'/bin/xtask sweep --cases 300 --seed 3 --step-tolerance 1.5e-4 --shard \"${SLURM_ARRAY_TASK_ID}/4\"",
+        ] {
+            assert!(sweep.contains(l), "{l} not in\n{sweep}");
+        }
+        assert!(!sweep.contains("cargo"));
+        assert!(
+            merge.contains("--merge \"${shards[@]}\" --out '/data/run'/merged"),
+            "{merge}"
+        );
+        assert!(merge.contains("#SBATCH --partition=debug"));
     }
 
     #[test]
@@ -665,6 +864,8 @@ mod tests {
             &["--step-tolerance", "x"],
             &["--step-tolerance", "2"],
             &["--shard", "3/2"],
+            &["--shards", "4"],
+            &["--slurm", "--shards", "x"],
             &["--bogus"],
         ] {
             assert!(parse(&v(bad), PathBuf::new()).is_err(), "{bad:?}");
