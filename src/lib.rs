@@ -22,3 +22,4 @@ pub mod plot;
 pub mod scenario;
 pub mod state;
 pub mod tracefile;
+pub mod visuals;

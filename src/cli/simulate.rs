@@ -1,6 +1,6 @@
 //! `deorbit simulate`: run a scenario (default: the paper's planar example) with a progress bar,
-//! print the summary and write summary.json, traces.csv (streamed as the run goes) and the
-//! plots (drawn from the streamed file, decimated).
+//! print the summary and write summary.json, traces.csv (streamed as the run goes), the plots
+//! (drawn from the streamed file, decimated) and the resolved scenario (`scenario.toml`).
 
 use std::path::PathBuf;
 
@@ -22,14 +22,19 @@ pub struct SimulateArgs {
 
 /// Runs the verb.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let scenario = match &args.scenario {
-        None => deorbit::scenario::paper_planar()?,
-        Some(path) => deorbit::scenario::load(path)?,
+    let (scenario, copy) = match &args.scenario {
+        None => (
+            deorbit::scenario::paper_planar()?,
+            deorbit::scenario::PAPER_PLANAR_TOML.to_string(),
+        ),
+        Some(path) => deorbit::scenario::load_with_copy(path)?,
     };
     let name = scenario.name.clone();
     // The output folder is checked and locked before the run, not after it; the run writes
     // into a private staging folder inside it, moved into place only when everything is written.
     let out = RunDir::open(&args.out)?;
+    // The scenario as run, its paths made absolute: `deorbit simulate DIR/scenario.toml` reruns it.
+    deorbit::files::write_atomic(&out.staging().join("scenario.toml"), copy.as_bytes())?;
     let mut trace = match scenario.trace.interval {
         Some(_) => Some(TraceFile::create(&out.staging().join("traces.csv"))?),
         None => None,

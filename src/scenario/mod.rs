@@ -199,6 +199,23 @@ impl ScenarioFile {
         key.split('.').try_fold(root, |v, k| v.get(k).cloned())
     }
 
+    /// The same file with its relative paths (URDFs) made absolute against `base_dir`, so it
+    /// builds from anywhere: the copy `deorbit simulate` keeps beside a run's outputs.
+    pub fn resolved(&self, base_dir: &Path) -> ScenarioFile {
+        let absolute = |p: &std::path::PathBuf| {
+            let joined = base_dir.join(p);
+            std::fs::canonicalize(&joined).unwrap_or(joined)
+        };
+        let mut f = self.clone();
+        if let Some(u) = &f.chaser.urdf {
+            f.chaser.urdf = Some(absolute(u));
+        }
+        if let Some(arm) = f.chaser.arm.as_mut() {
+            arm.urdf = absolute(&arm.urdf);
+        }
+        f
+    }
+
     /// The scenario as TOML text.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a scenario file serialises")
@@ -298,6 +315,20 @@ impl ScenarioFile {
         deorbit_sim::controller_for(&scenario).map_err(sim_error)?;
         Ok(scenario)
     }
+}
+
+/// Loads and builds a scenario file, and gives its resolved copy
+/// ([`ScenarioFile::resolved`]) as TOML text.
+pub fn load_with_copy(path: &Path) -> Result<(Scenario, String), ScenarioError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+        path: name.clone(),
+        message: e.to_string(),
+    })?;
+    let file = ScenarioFile::parse(&text, &name)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let scenario = file.build(dir, &name)?;
+    Ok((scenario, file.resolved(dir).to_toml()))
 }
 
 /// Loads and builds a scenario file.

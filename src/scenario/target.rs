@@ -62,6 +62,11 @@ pub struct TargetFile {
     #[serde(default)]
     #[serde(deserialize_with = "super::common::exact::array")]
     pub contact_point: [f64; 3],
+    /// The target's outer size for 3-D views, body axes (m; absent: the uniform box of its mass
+    /// and inertia). The dynamics do not use it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "super::common::exact::option")]
+    pub size: Option<[f64; 3]>,
     /// Contact normal, body frame (the chaser pushes along it); or give the contact attitude
     /// (`trajectory.contact_rpy_deg`) alone, or both if they agree within 1e-4 rad.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -128,6 +133,14 @@ impl TargetFile {
         target
             .validate()
             .map_err(|e| k.invalid(target_key(&e), e.to_string()))?;
+        if let Some(size) = t.size
+            && size.iter().any(|v| v.is_nan() || *v <= 0.0)
+        {
+            return Err(k.invalid(
+                "target.size",
+                format!("{size:?} is invalid: every edge must be positive (m)"),
+            ));
+        }
         let target_state = TargetState {
             position: Vector3::from(t.position),
             attitude: rpy_deg(&t.rpy_deg),

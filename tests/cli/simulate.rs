@@ -222,10 +222,21 @@ fn a_second_run_replaces_what_the_first_wrote_and_nothing_else() {
     // Without a trace the second run writes only summary.json: the first run's trace and plots
     // go (the manifest lists them), the user's file stays.
     super::deorbit_ok(&["simulate", &short_paper(&dir, false), "--out", o]);
-    assert_eq!(names(&out), ["manifest.json", "notes.txt", "summary.json"]);
+    assert_eq!(
+        names(&out),
+        [
+            "manifest.json",
+            "notes.txt",
+            "scenario.toml",
+            "summary.json"
+        ]
+    );
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
-    assert_eq!(m["files"], serde_json::json!(["summary.json"]));
+    assert_eq!(
+        m["files"],
+        serde_json::json!(["scenario.toml", "summary.json"])
+    );
 }
 
 #[test]
@@ -240,7 +251,52 @@ fn a_failed_write_leaves_the_folder_as_it_was_and_no_temporary_files() {
     let fail = super::deorbit(&["simulate", &short_paper(&dir, true), "--out", o]);
     super::assert_one_line_error(&fail, "traces.csv");
     assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), before);
-    assert_eq!(names(&out), ["manifest.json", "summary.json", "traces.csv"]);
+    assert_eq!(
+        names(&out),
+        [
+            "manifest.json",
+            "scenario.toml",
+            "summary.json",
+            "traces.csv"
+        ]
+    );
+}
+
+#[test]
+fn the_resolved_scenario_beside_the_outputs_reruns_the_same_run() {
+    let dir = scratch("rundir_copy");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let root = env!("CARGO_MANIFEST_DIR");
+    let example = format!("{root}/examples/ur5_spatial.toml");
+    let text = std::fs::read_to_string(&example)
+        .unwrap()
+        .replace("duration = 45.0", "duration = 2.0")
+        .replace("\"../models", &format!("\"{root}/examples/../models"));
+    let scenario = dir.join("s.toml");
+    std::fs::write(&scenario, &text).unwrap();
+    super::deorbit_ok(&[
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    let copy = a.join("scenario.toml");
+    let copied = std::fs::read_to_string(&copy).unwrap();
+    assert!(copied.contains(&format!("{root}/models")), "{copied}");
+    // Run from the copy, in another folder: the same summary.
+    super::deorbit_ok(&[
+        "simulate",
+        copy.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    let strip = |p: std::path::PathBuf| {
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+        v.as_object_mut().unwrap().remove("wall_time_s");
+        v
+    };
+    assert_eq!(strip(a.join("summary.json")), strip(b.join("summary.json")));
 }
 
 #[test]

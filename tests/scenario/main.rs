@@ -7,6 +7,7 @@ mod contact_geometry;
 mod docs;
 mod orbit;
 mod posture;
+mod visuals;
 // The counting allocator is the one test-only use of unsafe code (a `GlobalAlloc`).
 #[allow(unsafe_code)]
 #[path = "../../crates/deorbit-dynamics/tests/support/counting_alloc.rs"]

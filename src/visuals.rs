@@ -1,0 +1,311 @@
+//! The shapes a 3-D view draws for a run's bodies: each chaser link's URDF `<visual>` elements
+//! (boxes, cylinders and spheres as given; meshes when the file is found and in a format a
+//! viewer reads: glTF, GLB, OBJ, STL), or else a simple shape along the link; the spacecraft
+//! base and the target as boxes.
+//!
+//! **Fallbacks (documented, never an error):** a mesh that is not found, not readable or in
+//! another format (the example-robot-data models ship without meshes, and their visual meshes
+//! are COLLADA `.dae`) becomes a capsule from the link's body origin to its first child's joint
+//! (radius from the body's mass, 2 to 8 cm), or a sphere for a body without children; the
+//! [`Visual::note`] says why. A link without visuals gets the same. A body of known mass and
+//! principal inertia is drawn as the uniform box with those figures
+//! (`a^2 = 6 (I_y + I_z - I_x) / m`, ...), or a cube of its mass at 1,000 kg/m^3 when the moments
+//! cannot belong to a box.
+//!
+//! Mesh paths: `file://` is stripped; `package://NAME/REST` is looked for as `REST` below the
+//! URDF's folder and every folder above it, and as `NAME/REST` below each of them; a relative
+//! path is relative to the URDF's folder.
+
+use std::path::{Path, PathBuf};
+
+use deorbit_kinematics::ChaserModel;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+use crate::scenario::ScenarioFile;
+
+/// A shape, in its own frame (cylinders and capsules along z, centred).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A box of these full sizes.
+    Box {
+        /// Edge lengths (m).
+        size: [f64; 3],
+    },
+    /// A cylinder.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Length (m).
+        length: f64,
+    },
+    /// A sphere.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A capsule (a cylinder with hemispherical ends; `length` between the centres).
+    Capsule {
+        /// Radius (m).
+        radius: f64,
+        /// Length between the end centres (m).
+        length: f64,
+    },
+    /// A mesh file in a format viewers read, scaled.
+    Mesh {
+        /// The file.
+        path: PathBuf,
+        /// Scale per axis.
+        scale: [f64; 3],
+    },
+}
+
+/// One shape on one body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Visual {
+    /// The URDF link it belongs to.
+    pub link: String,
+    /// The model body carrying it.
+    pub body: usize,
+    /// Its pose in the body's frame.
+    pub placement: Isometry3<f64>,
+    /// The shape.
+    pub shape: Shape,
+    /// Why a fallback stands in for what the URDF gave (`None`: as given).
+    pub note: Option<String>,
+}
+
+/// Mesh formats a viewer reads.
+pub const MESH_FORMATS: [&str; 4] = ["glb", "gltf", "obj", "stl"];
+
+/// The URDF text and folder of a scenario file's chaser (the built-in models' embedded text).
+fn urdf_sources(file: &ScenarioFile, base_dir: &Path) -> Vec<(String, PathBuf)> {
+    use deorbit_kinematics::catalog::{KINOVA_URDF, PLANAR_TABLE1_URDF, UR5_URDF};
+    let c = &file.chaser;
+    let embedded = |t: &str| (t.to_string(), PathBuf::from("."));
+    let read = |p: &Path| {
+        let p = base_dir.join(p);
+        std::fs::read_to_string(&p)
+            .ok()
+            .map(|t| (t, p.parent().map(Path::to_path_buf).unwrap_or_default()))
+    };
+    match (&c.model, &c.urdf, &c.arm) {
+        (Some(m), _, _) => match m.as_str() {
+            "planar_table1" => vec![embedded(PLANAR_TABLE1_URDF)],
+            "ur5_on_base" => vec![embedded(UR5_URDF)],
+            "kinova_on_base" => vec![embedded(KINOVA_URDF)],
+            _ => Vec::new(),
+        },
+        (None, Some(u), _) => read(u).into_iter().collect(),
+        (None, None, Some(arm)) => read(&arm.urdf).into_iter().collect(),
+        _ => Vec::new(),
+    }
+}
+
+fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
+        UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
+    )
+}
+
+/// Where a URDF mesh file name points (module docs), if it exists.
+pub fn resolve_mesh(filename: &str, urdf_dir: &Path) -> Option<PathBuf> {
+    let name = filename.strip_prefix("file://").unwrap_or(filename);
+    if let Some(rest) = name.strip_prefix("package://") {
+        let (pkg, tail) = rest.split_once('/')?;
+        let mut dir = Some(urdf_dir);
+        while let Some(d) = dir {
+            for candidate in [d.join(tail), d.join(pkg).join(tail)] {
+                if candidate.is_file() {
+                    return Some(candidate);
+                }
+            }
+            dir = d.parent();
+        }
+        return None;
+    }
+    let p = Path::new(name);
+    let p = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        urdf_dir.join(p)
+    };
+    p.is_file().then_some(p)
+}
+
+/// A URDF mesh as a [`Shape::Mesh`], or why it cannot be one.
+fn mesh_shape(
+    filename: &str,
+    scale: Option<&urdf_rs::Vec3>,
+    urdf_dir: &Path,
+) -> Result<Shape, String> {
+    let ext = Path::new(filename)
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    if !MESH_FORMATS.contains(&ext.as_str()) {
+        return Err(format!(
+            "mesh {filename}: .{ext} is not a format the viewer reads ({})",
+            MESH_FORMATS.join(", ")
+        ));
+    }
+    let path =
+        resolve_mesh(filename, urdf_dir).ok_or_else(|| format!("mesh {filename}: not found"))?;
+    std::fs::File::open(&path).map_err(|e| format!("mesh {}: unreadable: {e}", path.display()))?;
+    Ok(Shape::Mesh {
+        path,
+        scale: scale.map_or([1.0; 3], |s| [s[0], s[1], s[2]]),
+    })
+}
+
+/// The fallback shape of `body`: a capsule to its first child's joint, or a sphere.
+fn stand_in(model: &ChaserModel, body: usize) -> (Isometry3<f64>, Shape) {
+    let mass = model.bodies()[body].inertia.mass.max(0.0);
+    let radius = (0.02 * (mass.max(1e-3)).cbrt()).clamp(0.02, 0.08);
+    let child = model
+        .bodies()
+        .iter()
+        .find(|b| b.parent == Some(body))
+        .and_then(|b| b.joint.as_ref())
+        .map(|j| j.placement.translation.vector);
+    match child {
+        Some(d) if d.norm() > 1e-6 => {
+            let axis = UnitQuaternion::rotation_between(&Vector3::z(), &d).unwrap_or_else(|| {
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+            });
+            (
+                Isometry3::from_parts(Translation3::from(d * 0.5), axis),
+                Shape::Capsule {
+                    radius,
+                    length: d.norm(),
+                },
+            )
+        }
+        _ => (Isometry3::identity(), Shape::Sphere { radius }),
+    }
+}
+
+/// The uniform box with mass `mass` and principal moments `inertia` (module docs).
+pub fn inertia_box(mass: f64, inertia: &[f64; 3]) -> [f64; 3] {
+    let [ix, iy, iz] = *inertia;
+    let side = |a: f64, b: f64, c: f64| 6.0 * (b + c - a) / mass;
+    let s = [side(ix, iy, iz), side(iy, iz, ix), side(iz, ix, iy)];
+    if mass > 0.0 && s.iter().all(|v| v.is_finite() && *v > 0.0) {
+        s.map(f64::sqrt)
+    } else {
+        [(mass.max(1e-3) / 1000.0).cbrt(); 3]
+    }
+}
+
+/// Every chaser body's shapes for a scenario file (module docs): the URDF's visuals where they
+/// can be drawn, fallbacks elsewhere; the spacecraft base (a body with no URDF link visual) as
+/// its inertia box.
+pub fn chaser_visuals(file: &ScenarioFile, base_dir: &Path, model: &ChaserModel) -> Vec<Visual> {
+    let mut out = Vec::new();
+    let mut drawn = vec![false; model.bodies().len()];
+    for (text, dir) in urdf_sources(file, base_dir) {
+        let Ok(robot) = urdf_rs::read_from_string(&text) else {
+            continue;
+        };
+        for link in &robot.links {
+            let Some(frame) = model.frames().iter().find(|f| f.name == link.name) else {
+                continue;
+            };
+            for v in &link.visual {
+                let placement = frame.placement * pose(&v.origin);
+                let (placement, shape, note) = match &v.geometry {
+                    urdf_rs::Geometry::Box { size } => (
+                        placement,
+                        Shape::Box {
+                            size: [size[0], size[1], size[2]],
+                        },
+                        None,
+                    ),
+                    urdf_rs::Geometry::Cylinder { radius, length } => (
+                        placement,
+                        Shape::Cylinder {
+                            radius: *radius,
+                            length: *length,
+                        },
+                        None,
+                    ),
+                    urdf_rs::Geometry::Capsule { radius, length } => (
+                        placement,
+                        Shape::Capsule {
+                            radius: *radius,
+                            length: *length,
+                        },
+                        None,
+                    ),
+                    urdf_rs::Geometry::Sphere { radius } => {
+                        (placement, Shape::Sphere { radius: *radius }, None)
+                    }
+                    urdf_rs::Geometry::Mesh { filename, scale } => {
+                        match mesh_shape(filename, scale.as_ref(), &dir) {
+                            Ok(m) => (placement, m, None),
+                            Err(why) => {
+                                let (p, s) = stand_in(model, frame.body);
+                                (
+                                    p,
+                                    s,
+                                    Some(format!("{why}; drawn as a simple shape along the link")),
+                                )
+                            }
+                        }
+                    }
+                };
+                drawn[frame.body] = true;
+                out.push(Visual {
+                    link: link.name.clone(),
+                    body: frame.body,
+                    placement,
+                    shape,
+                    note,
+                });
+            }
+        }
+    }
+    // A spacecraft bus with an arm on it: the bus is drawn whatever the arm's root link shows.
+    if file.chaser.base.is_some() {
+        drawn[0] = false;
+    }
+    for (i, b) in model.bodies().iter().enumerate() {
+        if drawn[i] {
+            continue;
+        }
+        let (placement, shape, note) = if i == 0 {
+            // The diagonal (body axes): exact for the principal inertias scenarios give.
+            let m = &b.inertia;
+            let d = [m.inertia[(0, 0)], m.inertia[(1, 1)], m.inertia[(2, 2)]];
+            (
+                Isometry3::from_parts(Translation3::from(m.com), UnitQuaternion::identity()),
+                Shape::Box {
+                    size: inertia_box(m.mass, &d),
+                },
+                Some("no visual: the base as the uniform box of its mass and inertia".to_string()),
+            )
+        } else {
+            let (p, s) = stand_in(model, i);
+            (
+                p,
+                s,
+                Some("no visual: a simple shape along the link".to_string()),
+            )
+        };
+        out.push(Visual {
+            link: b.name.clone(),
+            body: i,
+            placement,
+            shape,
+            note,
+        });
+    }
+    out
+}
+
+/// The box drawn for the target: `target.size`, or the uniform box of its mass and inertia.
+pub fn target_box(file: &ScenarioFile) -> [f64; 3] {
+    let t = &file.target;
+    t.size
+        .unwrap_or_else(|| inertia_box(t.mass, &t.inertia_diag))
+}

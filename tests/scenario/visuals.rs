@@ -1,0 +1,166 @@
+//! The shapes of a 3-D view: URDF visuals as given, documented fallbacks for meshes that are
+//! missing, unreadable or in a format viewers do not read, inertia boxes.
+
+use deorbit::scenario::ScenarioFile;
+use deorbit::visuals::{Shape, chaser_visuals, inertia_box, resolve_mesh, target_box};
+use std::path::Path;
+
+#[test]
+fn a_box_from_its_own_inertia_is_that_box() {
+    let (m, a, b, c) = (12.0, 0.3, 0.5, 0.7);
+    let i = |x: f64, y: f64| m * (x * x + y * y) / 12.0;
+    let s = inertia_box(m, &[i(b, c), i(a, c), i(a, b)]);
+    for (got, want) in s.iter().zip([a, b, c]) {
+        assert!((got - want).abs() < 1e-12, "{s:?}");
+    }
+    // Moments no box has (a triangle inequality broken): a cube of the mass at 1000 kg/m^3.
+    let cube = inertia_box(1000.0, &[1.0, 1.0, 5.0]);
+    assert_eq!(cube, [1.0, 1.0, 1.0]);
+}
+
+#[test]
+fn the_examples_draw_every_body_and_say_why_they_fall_back() {
+    for (example, bodies) in [
+        ("examples/ur5_spatial.toml", 7),
+        ("examples/kinova_spatial.toml", 7),
+        ("examples/paper_planar.toml", 4),
+    ] {
+        let text = std::fs::read_to_string(example).unwrap();
+        let file = ScenarioFile::parse(&text, example).unwrap();
+        let s = file.build(Path::new("examples"), example).unwrap();
+        let v = chaser_visuals(&file, Path::new("examples"), &s.chaser);
+        assert_eq!(s.chaser.bodies().len(), bodies, "{example}");
+        for b in 0..bodies {
+            assert!(
+                v.iter().any(|x| x.body == b),
+                "{example}: body {b} is not drawn"
+            );
+        }
+        // No meshes ship with the project: every URDF mesh falls back, saying why.
+        for x in v.iter().filter(|x| x.note.is_some()) {
+            assert!(!matches!(x.shape, Shape::Mesh { .. }), "{x:?}");
+        }
+        if example.contains("ur5") {
+            let n = v
+                .iter()
+                .filter_map(|x| x.note.as_deref())
+                .find(|n| n.contains(".dae"))
+                .expect("a .dae note");
+            assert!(n.contains("not a format the viewer reads"), "{n}");
+            // The base: its inertia box. The bus alone (500 kg, 187.5 kg m^2 about each axis) is
+            // a 1.5 m cube; body 0 also carries the arm's 4 kg base link, off centre.
+            let base = v
+                .iter()
+                .find(|x| x.body == 0 && matches!(x.shape, Shape::Box { .. }))
+                .unwrap();
+            let Shape::Box { size } = base.shape else {
+                unreachable!()
+            };
+            assert!(size.iter().all(|s| (s - 1.5).abs() < 0.02), "{size:?}");
+        }
+    }
+}
+
+#[test]
+fn meshes_are_found_read_or_replaced() {
+    let dir = std::env::temp_dir().join(format!("deorbit_visuals_{}", std::process::id()));
+    let pkg = dir.join("mypkg").join("meshes");
+    std::fs::create_dir_all(&pkg).unwrap();
+    let urdf_dir = dir.join("mypkg").join("urdf");
+    std::fs::create_dir_all(&urdf_dir).unwrap();
+    std::fs::write(pkg.join("link.stl"), b"solid x\nendsolid x\n").unwrap();
+    // package:// found above the URDF's folder, a relative path, and a missing one.
+    assert_eq!(
+        resolve_mesh("package://mypkg/meshes/link.stl", &urdf_dir),
+        Some(dir.join("mypkg").join("meshes").join("link.stl"))
+    );
+    assert!(resolve_mesh("../meshes/link.stl", &urdf_dir).is_some());
+    assert!(resolve_mesh("package://mypkg/meshes/none.stl", &urdf_dir).is_none());
+    // A chaser whose links have a found STL, a missing GLB, a DAE and a box.
+    let urdf = r#"<robot name="r">
+      <link name="base"><inertial><mass value="10"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial>
+        <visual><geometry><box size="0.2 0.3 0.4"/></geometry></visual></link>
+      <link name="a"><inertial><mass value="2"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
+        <visual><geometry><mesh filename="package://mypkg/meshes/link.stl"/></geometry></visual>
+        <visual><geometry><mesh filename="package://mypkg/meshes/gone.glb"/></geometry></visual>
+        <visual><geometry><mesh filename="package://mypkg/meshes/link.dae"/></geometry></visual></link>
+      <joint name="j" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.5"/><axis xyz="0 0 1"/>
+        <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    </robot>"#;
+    std::fs::write(urdf_dir.join("r.urdf"), urdf).unwrap();
+    let text = format!(
+        "name = \"v\"\n[chaser]\nurdf = \"{}\"\nroot = \"free\"\nee_link = \"a\"\n[chaser.initial]\nq = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0]\n",
+        urdf_dir.join("r.urdf").display()
+    );
+    let file: ScenarioFile = toml::from_str(&(text + TAIL)).unwrap();
+    let model = deorbit::kinematics::ChaserModel::from_urdf_file(
+        urdf_dir.join("r.urdf"),
+        deorbit::kinematics::RootJoint::Free,
+    )
+    .unwrap();
+    let v = chaser_visuals(&file, Path::new("."), &model);
+    let on_a: Vec<_> = v.iter().filter(|x| x.link == "a").collect();
+    assert_eq!(on_a.len(), 3);
+    assert!(
+        matches!(&on_a[0].shape, Shape::Mesh { path, .. } if path.ends_with("link.stl"))
+            && on_a[0].note.is_none()
+    );
+    assert!(
+        on_a[1].note.as_deref().unwrap().contains("not found"),
+        "{:?}",
+        on_a[1]
+    );
+    assert!(
+        on_a[2].note.as_deref().unwrap().contains(".dae"),
+        "{:?}",
+        on_a[2]
+    );
+    assert!(v.iter().any(|x| x.link == "base"
+        && x.shape
+            == Shape::Box {
+                size: [0.2, 0.3, 0.4]
+            }));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The rest of a scenario file around a chaser (the visuals read only the chaser table).
+const TAIL: &str = r#"
+[target]
+mass = 1.0
+inertia_diag = [1.0, 1.0, 1.0]
+position = [1.0, 0.0, 0.0]
+[contact]
+l0 = 0.1
+k_e = 1000.0
+[design]
+zeta_f = 1.0
+omega_nf = 0.6
+k_d = 100.0
+f_d = 0.1
+[trajectory]
+duration = 10.0
+[simulation]
+duration = 1.0
+"#;
+
+#[test]
+fn the_target_is_its_size_or_its_inertia_box() {
+    let text = std::fs::read_to_string("examples/ur5_spatial.toml").unwrap();
+    let file = ScenarioFile::parse(&text, "t").unwrap();
+    // 100 kg, 50 kg m^2 about each axis: a cube of sqrt(6 * 50 / 100) = 1.732 m.
+    assert!(
+        target_box(&file)
+            .iter()
+            .all(|s| (s - 3f64.sqrt()).abs() < 1e-12)
+    );
+    let sized = text.replace("mass = 100.0", "mass = 100.0\nsize = [1.0, 1.2, 0.8]");
+    let f = ScenarioFile::parse(&sized, "t").unwrap();
+    assert_eq!(target_box(&f), [1.0, 1.2, 0.8]);
+    f.build(Path::new("examples"), "t").unwrap();
+    let bad = text.replace("mass = 100.0", "mass = 100.0\nsize = [1.0, 0.0, 0.8]");
+    let err = ScenarioFile::parse(&bad, "t")
+        .unwrap()
+        .build(Path::new("examples"), "t")
+        .unwrap_err();
+    assert!(err.to_string().contains("target.size"), "{err}");
+}
