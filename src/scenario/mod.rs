@@ -317,29 +317,29 @@ impl ScenarioFile {
     }
 }
 
-/// Loads and builds a scenario file, and gives its resolved copy
-/// ([`ScenarioFile::resolved`]) as TOML text.
-pub fn load_with_copy(path: &Path) -> Result<(Scenario, String), ScenarioError> {
+/// Reads and parses a scenario file: the file, its name and its folder.
+fn read_file(path: &Path) -> Result<(ScenarioFile, String, &Path), ScenarioError> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
         path: name.clone(),
         message: e.to_string(),
     })?;
     let file = ScenarioFile::parse(&text, &name)?;
-    let dir = path.parent().unwrap_or(Path::new("."));
+    Ok((file, name, path.parent().unwrap_or(Path::new("."))))
+}
+
+/// Loads and builds a scenario file, and gives its resolved copy
+/// ([`ScenarioFile::resolved`]) as TOML text.
+pub fn load_with_copy(path: &Path) -> Result<(Scenario, String), ScenarioError> {
+    let (file, name, dir) = read_file(path)?;
     let scenario = file.build(dir, &name)?;
     Ok((scenario, file.resolved(dir).to_toml()))
 }
 
 /// Loads and builds a scenario file.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-        path: name.clone(),
-        message: e.to_string(),
-    })?;
-    let file = ScenarioFile::parse(&text, &name)?;
-    file.build(path.parent().unwrap_or(Path::new(".")), &name)
+    let (file, name, dir) = read_file(path)?;
+    file.build(dir, &name)
 }
 
 /// The embedded paper example.
