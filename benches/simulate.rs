@@ -8,7 +8,7 @@ use deorbit::sim::{TraceOptions, simulate};
 
 fn bench(c: &mut Criterion) {
     let mut scenario = deorbit::scenario::paper_planar().unwrap();
-    scenario.trace = TraceOptions { interval: None };
+    scenario.trace = TraceOptions::default();
     let mut group = c.benchmark_group("simulate");
     group.sample_size(30);
     group.bench_function("planar_example", |b| {

@@ -204,6 +204,27 @@ impl RunDir {
     }
 }
 
+/// Adds `name` to the manifest of the run folder `dir` (a file written there after the run,
+/// e.g. a rebuilt replay), so the next run into the folder replaces or removes it with the rest.
+/// A folder without a manifest is left as it is.
+pub fn add_to_manifest(dir: &Path, name: &str) -> Result<(), OutputError> {
+    let path = dir.join(MANIFEST);
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(());
+    };
+    let mut v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| io_err(&path, format!("not JSON: {e}")))?;
+    let Some(files) = v["files"].as_array_mut() else {
+        return Err(io_err(&path, "has no \"files\" list"));
+    };
+    if !files.iter().any(|f| f.as_str() == Some(name)) {
+        files.push(serde_json::Value::from(name));
+        let bytes = serde_json::to_string_pretty(&v).expect("JSON");
+        write_atomic(&path, bytes.as_bytes())?;
+    }
+    Ok(())
+}
+
 impl Drop for RunDir {
     fn drop(&mut self) {
         if !self.committed {

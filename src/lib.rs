@@ -19,6 +19,8 @@ pub mod files;
 pub mod mission;
 pub mod output;
 pub mod plot;
+#[cfg(feature = "replay")]
+pub mod replay;
 pub mod scenario;
 pub mod state;
 pub mod tracefile;

@@ -30,6 +30,7 @@ mod inspect;
 mod mission;
 mod plan;
 mod plot;
+mod replay;
 mod simulate;
 
 /// Contact-based de-orbiting of satellites by a free-floating space robot.
@@ -54,7 +55,7 @@ enum Command {
     Design(design::DesignArgs),
     /// Simulate a scenario (default: the paper's planar example); write summary.json, traces.csv and plots.
     #[command(
-        after_help = "Examples:\n  deorbit simulate                          # the paper's example, outputs in out/\n  deorbit simulate examples/paper_planar.toml --out runs/paper"
+        after_help = "Examples:\n  deorbit simulate                          # the paper's example, outputs in out/\n  deorbit simulate examples/paper_planar.toml --out runs/paper\n  deorbit simulate examples/ur5_spatial.toml --replay=ur5.rrd --replay-rate 60\n\nBuilt with --features replay, every run writes replay.rrd (a Rerun recording) unless --no-replay."
     )]
     Simulate(simulate::SimulateArgs),
     /// Print the approach trajectory's coefficients and profile (eq. 28); write plan.csv and a plot.
@@ -70,6 +71,11 @@ enum Command {
         after_help = "Examples:\n  deorbit mission examples/leo_deorbit.toml                    # the scenario's own push\n  deorbit mission examples/leo_deorbit.toml --lifetime-years 5 --arc-deg 90 --json"
     )]
     Mission(mission::MissionArgs),
+    /// Rebuild a run's 3-D replay (Rerun .rrd) from its folder, or check a recording.
+    #[command(
+        after_help = "Examples:\n  deorbit replay out                        # out/replay.rrd from out/scenario.toml and out/traces.csv\n  deorbit replay out --out ur5.rrd --replay-rate 60\n  deorbit replay out --check out/replay.rrd\n\nThe trace needs the configuration columns: run with simulation.trace_configuration = true.\nOpen a recording with the viewer of the rerun-sdk wheel: pip install rerun-sdk==0.36.3; rerun out/replay.rrd"
+    )]
+    Replay(replay::ReplayArgs),
     /// Validate a scenario file without running it.
     #[command(after_help = "Example:\n  deorbit check examples/paper_planar.toml")]
     Check(check::CheckArgs),
@@ -85,6 +91,7 @@ pub fn run() -> anyhow::Result<()> {
         Command::Plan(args) => plan::plan(&args),
         Command::Plot(args) => plot::run(&args),
         Command::Mission(args) => mission::run(&args),
+        Command::Replay(args) => replay::run(&args),
         Command::Check(args) => check::run(&args),
     };
     result?;

@@ -18,6 +18,16 @@ pub struct SimulateArgs {
     /// Output folder.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Write the 3-D replay (a Rerun recording) to PATH (default: replay.rrd in the output
+    /// folder). Built with `--features replay`, every run writes one unless --no-replay; give a
+    /// path as `--replay=PATH` or after the scenario.
+    #[arg(long, value_name = "PATH", num_args = 0..=1, conflicts_with = "no_replay")]
+    replay: Option<Option<PathBuf>>,
+    /// Write no replay.
+    #[arg(long)]
+    no_replay: bool,
+    #[command(flatten)]
+    rate: super::replay::RateArgs,
 }
 
 /// Runs the verb.
@@ -39,9 +49,21 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         Some(_) => Some(TraceFile::create(&out.staging().join("traces.csv"))?),
         None => None,
     };
+    let replay_path =
+        super::replay::simulate_replay_path(&args.replay, args.no_replay, out.staging())?;
+    #[cfg(feature = "replay")]
+    let mut recorder = match &replay_path {
+        Some(p) => Some(replay_recorder(p, &args.rate, &scenario, &copy)?),
+        None => None,
+    };
     let mut sim = Simulation::new(&scenario).with_context(|| format!("setting up {name}"))?;
     if let (Some(dt), Some(file)) = (scenario.trace.interval, trace.as_mut()) {
         sim.set_trace_sink(dt, Box::new(file))?;
+    }
+    #[cfg(feature = "replay")]
+    if let Some((rec, interval)) = recorder.as_mut() {
+        let observer = deorbit::replay::ReplayObserver::new(rec, *interval, scenario.duration);
+        sim.add_observer(Box::new(observer));
     }
     let bar = ProgressBar::new((scenario.duration * 10.0).ceil() as u64);
     bar.set_style(
@@ -74,8 +96,14 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     outcome.with_context(|| format!("simulating {name}"))?;
     let summary = sim.summary();
     drop(sim);
+    #[cfg(feature = "replay")]
+    let replay_path = match recorder {
+        Some((rec, _)) => Some(rec.finish()?),
+        None => None,
+    };
     // The files first: a closed standard output must not lose the run.
     write_streamed_run(out.staging(), &summary, trace)?;
+    let out_staging = out.staging().to_path_buf();
     let files = out.commit(&name)?;
     say!(
         "{name}: {}",
@@ -89,5 +117,38 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     );
     say_raw!("{}", summary_table(&summary));
     say!("wrote {} files to {}", files.len(), args.out.display());
+    if let Some(p) = replay_path {
+        // A replay in the folder was staged: name it where it now is.
+        let p = match p.strip_prefix(out_staging) {
+            Ok(rel) => args.out.join(rel),
+            Err(_) => p,
+        };
+        say!(
+            "replay: {} (open it with `rerun {}`)",
+            p.display(),
+            p.display()
+        );
+    }
     Ok(())
+}
+
+/// The recorder of a run's replay at `path`, and its frame interval.
+#[cfg(feature = "replay")]
+fn replay_recorder(
+    path: &std::path::Path,
+    rate: &super::replay::RateArgs,
+    scenario: &deorbit::sim::Scenario,
+    copy: &str,
+) -> anyhow::Result<(deorbit::replay::Recorder, f64)> {
+    use deorbit::replay::{Recorder, ReplayOptions, Scene};
+    let options = ReplayOptions {
+        path: path.to_path_buf(),
+        frame_rate: rate.replay_rate,
+        max_frames: rate.replay_max_frames,
+    };
+    let interval = options.interval(scenario.duration)?;
+    // The resolved copy: its paths are absolute, the built-in models embedded.
+    let file = deorbit::scenario::ScenarioFile::parse(copy, "scenario.toml")?;
+    let scene = Scene::new(&file, std::path::Path::new("."), scenario)?;
+    Ok((Recorder::create(path, scene)?, interval))
 }

@@ -44,6 +44,10 @@ pub struct SimulationFile {
     /// Trace interval (s); 0 disables the trace.
     #[serde(default)]
     pub trace_interval: Option<f64>,
+    /// Whether trace rows carry the configuration a replay is rebuilt from (`deorbit replay`):
+    /// `q_1 ... q_nq`, the target's attitude quaternion and, in orbit, the LVLH attitude.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub trace_configuration: bool,
     /// Step budget (accepted steps); default: ten times the fewest steps the run can take, at
     /// least 1e6, at most 1e8.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -143,6 +147,7 @@ impl SimulationFile {
                 Some(x) => Some(x),
                 None => Some(0.01),
             },
+            configuration: s.trace_configuration,
         };
         Ok((integrator, trace))
     }

@@ -315,3 +315,20 @@ fn a_locked_folder_or_a_file_as_out_is_refused_before_the_run() {
     let not_dir = super::deorbit(&["simulate", "--out", file.to_str().unwrap()]);
     super::assert_one_line_error(&not_dir, "is not a folder");
 }
+
+/// Without the `replay` feature, asking for a replay says how to get one, before the run.
+#[cfg(not(feature = "replay"))]
+#[test]
+fn a_replay_without_the_feature_says_how_to_build_it() {
+    let dir = scratch("no_replay_feature");
+    let out = dir.join("out");
+    let o = deorbit(&["simulate", "--out", out.to_str().unwrap(), "--replay"]);
+    assert_one_line_error(&o, "--features replay");
+    assert!(!out.join("summary.json").exists());
+    let o = deorbit(&["replay", out.to_str().unwrap()]);
+    assert_one_line_error(&o, "--features replay");
+    // The default run writes no replay and does not mention it.
+    let o = deorbit_ok(&["simulate", "--out", out.to_str().unwrap()]);
+    assert!(!out.join("replay.rrd").exists());
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("replay.rrd"));
+}

@@ -10,7 +10,7 @@ fn paper_with(edit: &str, value: &str) -> deorbit::sim::Scenario {
         .unwrap()
         .build(std::path::Path::new("."), "t.toml")
         .unwrap();
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     s
 }
 

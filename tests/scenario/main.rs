@@ -35,6 +35,7 @@ fn round_trip_through_toml_is_bit_identical() {
         s.duration = 101.5;
         s.trace = TraceOptions {
             interval: Some(0.05),
+            ..TraceOptions::default()
         };
     }
     let (ra, rb) = (simulate(&a, |_| {}).unwrap(), simulate(&b, |_| {}).unwrap());
@@ -72,7 +73,7 @@ fn spatial_examples_keep_contact_and_match_the_theory() {
 
 fn spatial_case(file: &str) {
     let mut s = deorbit::scenario::load(std::path::Path::new(file)).unwrap();
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     let r = simulate(&s, |_| {}).unwrap().summary;
     let d = r.design;
     assert!(r.contact_made && !r.contact_lost, "{file}");
@@ -103,7 +104,7 @@ fn ten_minute_spatial_push_keeps_w_well_conditioned_with_the_null_space_posture(
         let mut s =
             deorbit::scenario::load(std::path::Path::new("examples/ur5_sustained_push.toml"))
                 .unwrap();
-        s.trace = TraceOptions { interval: None };
+        s.trace = TraceOptions::default();
         if !posture {
             s.controller.posture = None;
         }
@@ -128,7 +129,7 @@ fn a_tumbling_target_needs_its_angular_acceleration_in_the_feed_forward() {
     let run = |mass_only: bool| {
         let mut s =
             deorbit::scenario::load(std::path::Path::new("examples/moving_target.toml")).unwrap();
-        s.trace = TraceOptions { interval: None };
+        s.trace = TraceOptions::default();
         if mass_only {
             s.controller.target_attitude_estimate = Some(deorbit::contact::AttitudeMode::Held);
         }

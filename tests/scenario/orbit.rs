@@ -166,7 +166,7 @@ fn large_offsets_equal_the_difference_of_two_kepler_orbits() {
 
 fn leo() -> Scenario {
     let mut s = deorbit::scenario::load(std::path::Path::new("examples/leo_deorbit.toml")).unwrap();
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     s
 }
 
@@ -335,6 +335,7 @@ fn hours_of_flight_stay_accurate_and_recentring_changes_nothing() {
     let mut s = leo();
     s.trace = TraceOptions {
         interval: Some(10.0),
+        ..TraceOptions::default()
     };
     let e_ss = deorbit::control::ImpedanceDesign::new(s.design)
         .unwrap()
@@ -386,7 +387,7 @@ fn the_controller_needs_the_gravity_gradient_at_small_forces() {
             .unwrap()
             .build(std::path::Path::new("examples"), "small.toml")
             .unwrap();
-        s.trace = TraceOptions { interval: None };
+        s.trace = TraceOptions::default();
         s
     };
     let s = build(&text);

@@ -11,7 +11,7 @@ const HEAVY: &str = "examples/kinova300_heavy_oblique.toml";
 
 fn peak_base_force(s: &deorbit::sim::Scenario) -> (f64, deorbit::sim::Summary) {
     let mut s = s.clone();
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     let r = simulate(&s, |_| {}).unwrap().summary;
     (r.peak_base_force.iter().copied().fold(0.0, f64::max), r)
 }

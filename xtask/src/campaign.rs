@@ -214,7 +214,7 @@ fn run_one(
     seed: u64,
 ) -> anyhow::Result<Summary> {
     let mut s = base.clone();
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     s.limits = RunLimits {
         stop_at_first_loss: true,
         max_steps: Some(300_000),

@@ -509,6 +509,7 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
         let mut s = p.case.scenario()?;
         s.trace = TraceOptions {
             interval: Some((s.duration / 4000.0).max(1e-4)),
+            ..TraceOptions::default()
         };
         let r = simulate(&s, |_| {})?;
         let dir = a.out.join(format!("replay_{id}"));

@@ -143,7 +143,7 @@ impl PlanarCase {
                 max_step: 0.5,
             },
             duration,
-            trace: TraceOptions { interval: None },
+            trace: TraceOptions::default(),
             limits: crate::RunLimits::default(),
             error_scales: Some(self.error_scales(&design)),
             orbit: None,

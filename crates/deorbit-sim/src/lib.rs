@@ -150,6 +150,15 @@ pub enum SimError {
         /// The scenario keys that set it.
         keys: &'static str,
     },
+    /// An observer attached with `Simulation::add_observer` failed (e.g. a replay could not be
+    /// written); the run stops there.
+    #[error("the run stopped at t = {time:.6} s: {what}")]
+    Observer {
+        /// Simulation time (s).
+        time: f64,
+        /// What failed.
+        what: String,
+    },
     /// The run produced NaN or infinity, or the step size collapsed (kept for callers matching
     /// on it; the engine reports [`SimError::NonFinite`], [`SimError::StepSizeUnderflow`] and
     /// [`SimError::StepBudget`]).
@@ -178,6 +187,7 @@ impl SimError {
             | SimError::NonFinite { .. }
             | SimError::StepSizeUnderflow { .. }
             | SimError::StepBudget { .. }
+            | SimError::Observer { .. }
             | SimError::Diverged { .. }) => e,
             other => SimError::AtTime {
                 time: t,
@@ -193,6 +203,7 @@ impl SimError {
             | SimError::NonFinite { time, .. }
             | SimError::StepSizeUnderflow { time, .. }
             | SimError::StepBudget { time, .. }
+            | SimError::Observer { time, .. }
             | SimError::Diverged { time, .. } => Some(*time),
             _ => None,
         }

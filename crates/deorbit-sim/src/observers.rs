@@ -121,6 +121,22 @@ impl Dense<'_> {
     pub fn root(&self) -> RootJoint {
         self.plant.model.root()
     }
+
+    /// The frame of a run in orbit (re-centred as the run goes), or `None`.
+    pub fn orbit(&self) -> Option<&deorbit_dynamics::OrbitFrame> {
+        self.plant.orbit.as_ref()
+    }
+
+    /// In orbit, the rotation from world axes to the target's LVLH axes at time `t` for the
+    /// target state of the last [`Dense::contact_at`] (`None` out of orbit).
+    pub fn world_to_lvlh(&self, t: f64) -> Option<UnitQuaternion<f64>> {
+        let frame = self.plant.orbit.as_ref()?;
+        let st = &self.state.target;
+        let (r, v) = frame.absolute(&frame.reference_at(t), &st.position, &st.velocity);
+        let lvlh_to_eci = deorbit_orbit::lvlh_rotation(&r, &v);
+        let m = lvlh_to_eci.transpose() * frame.world_to_eci;
+        Some(UnitQuaternion::from_matrix(&m))
+    }
 }
 
 /// One accepted step, as observers see it.
@@ -419,6 +435,7 @@ impl Observer for AttitudeDisturbance {
 
 /// Trace rows at a fixed interval, on the dense output, into a [`TraceSink`].
 pub struct TraceRows<'s> {
+    configuration: bool,
     interval: f64,
     t_end: f64,
     next: f64,
@@ -437,6 +454,7 @@ impl<'s> TraceRows<'s> {
     ) -> Result<Self, SimError> {
         sink.begin(schema).map_err(|e| SimError::at(0.0, e))?;
         Ok(Self {
+            configuration: schema.has_configuration(),
             interval,
             t_end,
             next: 0.0,
@@ -507,6 +525,15 @@ impl Observer for TraceRows<'_> {
                         el.apogee_radius() - radius,
                     ]),
                     Err(_) => row.extend_from_slice(&[f64::NAN; 3]),
+                }
+            }
+            if self.configuration {
+                let st = s.dense.state();
+                row.extend_from_slice(&st.q);
+                let a = st.target.attitude;
+                row.extend_from_slice(&[a.w, a.i, a.j, a.k]);
+                if let Some(l) = s.dense.world_to_lvlh(tt) {
+                    row.extend_from_slice(&[l.w, l.i, l.j, l.k]);
                 }
             }
             self.sink.write_row(row).map_err(|e| SimError::at(tt, e))?;

@@ -3,7 +3,7 @@
 use crate::plant::PlantState;
 use crate::simulation::{Simulation, Step};
 use crate::summary::Summary;
-use crate::trace::{Trace, TraceSchema};
+use crate::trace::Trace;
 use crate::{Scenario, SimError};
 
 /// The result of a run.
@@ -21,9 +21,7 @@ pub struct RunResult {
 /// (if the scenario asks for one). `progress(t)` is called after every accepted step.
 pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<RunResult, SimError> {
     let mut trace = Trace {
-        columns: TraceSchema::of(scenario.chaser.num_joints(), scenario.orbit.is_some())
-            .names()
-            .to_vec(),
+        columns: scenario.trace_schema().names().to_vec(),
         data: Vec::new(),
     };
     let (summary, final_state) = {

@@ -102,10 +102,13 @@ pub struct TrajectoryOptions {
 }
 
 /// Trace recording.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TraceOptions {
     /// Time between trace rows (s); `None`: no trace.
     pub interval: Option<f64>,
+    /// Whether rows carry the configuration (`q_1 ... q_nq`, the target's attitude and, in
+    /// orbit, the LVLH attitude) that a replay is rebuilt from ([`TraceSchema::of`]).
+    pub configuration: bool,
 }
 
 /// A complete simulation scenario.
@@ -301,6 +304,18 @@ pub fn paper_initial_configuration(
 }
 
 impl Scenario {
+    /// The trace columns of this scenario's runs: its joints, the orbit columns in orbit, the
+    /// configuration columns when `trace.configuration` asks for them.
+    pub fn trace_schema(&self) -> crate::TraceSchema {
+        let orbit = self.orbit.is_some();
+        let schema = crate::TraceSchema::of(self.chaser.num_joints(), orbit);
+        if self.trace.configuration {
+            schema.with_configuration(self.chaser.nq(), orbit)
+        } else {
+            schema
+        }
+    }
+
     /// The paper's planar example (section V): the Table I chaser, target 100 kg / 50 kg m^2 at
     /// rest at (2.5, 2.5) m, l0 = 0.1 m, k_e = 10 kN/m, k_d = 100 N/m, F_d = 0.1 N, zeta_f = 1,
     /// omega_nf = 0.6 rad/s, end-effector from (0.1, 0.1) m at 60 deg to the contact pose at 0 deg
@@ -351,6 +366,7 @@ impl Scenario {
             duration: 130.0,
             trace: TraceOptions {
                 interval: Some(0.01),
+                ..TraceOptions::default()
             },
             steady_state: None,
             limits: RunLimits::default(),

@@ -344,7 +344,7 @@ impl<'s> Simulation<'s> {
                 target_reference,
             ),
             trace: None,
-            schema: TraceSchema::of(nj, scenario.orbit.is_some()),
+            schema: scenario.trace_schema(),
             orbit: scenario
                 .orbit
                 .clone()

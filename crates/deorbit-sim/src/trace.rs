@@ -172,11 +172,60 @@ const ORBIT: [Column; 3] = [
     },
 ];
 
+/// Appended with the configuration (`simulation.trace_configuration`), after `q_1 ... q_nq`.
+const CONFIGURATION: [Column; 4] = [
+    Column {
+        name: "target_qw",
+        unit: "1",
+        meaning: "target attitude quaternion, w (simulation.trace_configuration only)",
+    },
+    Column {
+        name: "target_qx",
+        unit: "1",
+        meaning: "target attitude quaternion, x",
+    },
+    Column {
+        name: "target_qy",
+        unit: "1",
+        meaning: "target attitude quaternion, y",
+    },
+    Column {
+        name: "target_qz",
+        unit: "1",
+        meaning: "target attitude quaternion, z",
+    },
+];
+
+/// Appended with the configuration in orbit: the rotation from world axes to the target's LVLH.
+const LVLH: [Column; 4] = [
+    Column {
+        name: "lvlh_qw",
+        unit: "1",
+        meaning: "rotation from world axes to the target's LVLH axes, w (in orbit, with the configuration)",
+    },
+    Column {
+        name: "lvlh_qx",
+        unit: "1",
+        meaning: "the same, x",
+    },
+    Column {
+        name: "lvlh_qy",
+        unit: "1",
+        meaning: "the same, y",
+    },
+    Column {
+        name: "lvlh_qz",
+        unit: "1",
+        meaning: "the same, z",
+    },
+];
+
 /// The trace columns of a chaser with `num_joints` joints: the head, `tau_1 ... tau_n` (N m or N),
 /// then the tail. Defined once; the recorder, the CSV writer and the plotter use it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct TraceSchema {
     names: Vec<String>,
+    configuration: bool,
 }
 
 impl TraceSchema {
@@ -185,7 +234,10 @@ impl TraceSchema {
         let mut names: Vec<String> = HEAD.iter().map(|c| c.name.to_string()).collect();
         names.extend((1..=num_joints).map(|i| format!("tau_{i}")));
         names.extend(TAIL.iter().map(|c| c.name.to_string()));
-        Self { names }
+        Self {
+            names,
+            configuration: false,
+        }
     }
 
     /// The schema of a run with `num_joints` joints, in orbit or not (then the orbit columns
@@ -196,6 +248,26 @@ impl TraceSchema {
             s.names.extend(ORBIT.iter().map(|c| c.name.to_string()));
         }
         s
+    }
+
+    /// The same with the configuration columns appended (`simulation.trace_configuration`):
+    /// `q_1 ... q_nq` (the chaser's `nq` configuration coordinates, a free base's position and
+    /// quaternion `x, y, z, w` first), the target's attitude `target_qw ... target_qz` and, in
+    /// orbit, the rotation from world to the target's LVLH axes `lvlh_qw ... lvlh_qz`.
+    pub fn with_configuration(mut self, nq: usize, orbit: bool) -> Self {
+        self.names.extend((1..=nq).map(|i| format!("q_{i}")));
+        self.names
+            .extend(CONFIGURATION.iter().map(|c| c.name.to_string()));
+        if orbit {
+            self.names.extend(LVLH.iter().map(|c| c.name.to_string()));
+        }
+        self.configuration = true;
+        self
+    }
+
+    /// Whether rows carry the configuration columns ([`TraceSchema::with_configuration`]).
+    pub fn has_configuration(&self) -> bool {
+        self.configuration
     }
 
     /// Column names in order.
@@ -223,6 +295,13 @@ impl TraceSchema {
         });
         c.extend(TAIL);
         c.extend(ORBIT);
+        c.push(Column {
+            name: "q_i",
+            unit: "m or 1 or rad",
+            meaning: "configuration coordinate i (simulation.trace_configuration only)",
+        });
+        c.extend(CONFIGURATION);
+        c.extend(LVLH);
         c
     }
 }
@@ -310,7 +389,7 @@ mod tests {
         assert_eq!(s.names()[8], "tau_1");
         assert_eq!(s.names()[10], "tau_3");
         assert_eq!(s.names()[11], "base_force_x");
-        assert_eq!(TraceSchema::documented().len(), 8 + 1 + 18 + 3);
+        assert_eq!(TraceSchema::documented().len(), 8 + 1 + 18 + 3 + 1 + 4 + 4);
     }
 
     #[test]

@@ -98,7 +98,7 @@ impl Integrator for Heun {
 #[test]
 fn a_method_defined_outside_the_engine_runs_the_paper_example() {
     let mut s = Scenario::paper_planar().unwrap();
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     s.integrator = IntegratorKind::Custom(Arc::new(HeunMethod { dt: 2e-3 }));
     let r = simulate(&s, |_| {}).unwrap().summary;
     let d = r.design;

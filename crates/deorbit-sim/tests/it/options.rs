@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 fn short() -> Scenario {
     let mut s = Scenario::paper_planar().unwrap();
     s.duration = 106.0;
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     s
 }
 
@@ -135,7 +135,7 @@ fn a_drifting_rotating_free_target_is_met_on_its_turned_face() {
     // through the CoM.
     let mut s = Scenario::paper_planar().unwrap();
     s.duration = 112.0;
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     s.target.attitude_mode = deorbit_contact::AttitudeMode::Free;
     s.target.contact_point = Vector3::new(-0.5, 0.1, 0.0);
     s.target_state.velocity = Vector3::new(1e-3, -5e-4, 0.0);
@@ -164,7 +164,7 @@ fn a_force_deadband_is_the_remedy_for_sensor_noise() {
     // in free space the blend moves x_d by a sizeable fraction of the remaining approach.
     let noisy = |deadband: f64| {
         let mut s = Scenario::paper_planar().unwrap();
-        s.trace = TraceOptions { interval: None };
+        s.trace = TraceOptions::default();
         s.duration = 106.0;
         s.limits.stop_at_first_loss = true;
         s.controller.period = Some(1e-3);

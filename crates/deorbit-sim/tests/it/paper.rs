@@ -12,6 +12,7 @@ fn contact_error_follows_the_analytic_response_and_impact_is_at_v_d() {
     s.duration = 104.0;
     s.trace = TraceOptions {
         interval: Some(0.002),
+        ..TraceOptions::default()
     };
     let r = simulate(&s, |_| {}).unwrap();
     let sum = &r.summary;
@@ -60,7 +61,7 @@ fn contact_error_follows_the_analytic_response_and_impact_is_at_v_d() {
 fn free_space_tracking_error_stays_below_1e_8_m_at_tolerance_1e_10() {
     let mut s = paper();
     s.duration = 100.0;
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     s.integrator = IntegratorKind::Dopri5 {
         rtol: 1e-10,
         atol: 1e-10,
@@ -101,7 +102,7 @@ fn envelope_edges_keep_and_lose_contact_as_predicted() {
     for (factor, keeps) in [(0.9, true), (1.2, false)] {
         let mut s = base.clone();
         s.duration = 106.0;
-        s.trace = TraceOptions { interval: None };
+        s.trace = TraceOptions::default();
         s.trajectory.impact_velocity = Some(factor * v_max);
         let r = simulate(&s, |_| {}).unwrap();
         let sum = &r.summary;
@@ -130,6 +131,7 @@ fn same_inputs_give_bit_identical_traces() {
     s.duration = 102.0;
     s.trace = TraceOptions {
         interval: Some(0.05),
+        ..TraceOptions::default()
     };
     let a = simulate(&s, |_| {}).unwrap();
     let b = simulate(&s, |_| {}).unwrap();
@@ -153,6 +155,7 @@ fn sharing_the_plants_dynamics_with_the_controller_changes_no_bit() {
     s.duration = 102.0;
     s.trace = TraceOptions {
         interval: Some(0.05),
+        ..TraceOptions::default()
     };
     let shared = simulate(&s, |_| {}).unwrap();
     s.controller.model = Some(s.chaser.clone());
@@ -173,7 +176,7 @@ fn sharing_the_plants_dynamics_with_the_controller_changes_no_bit() {
 fn rk4_agrees_with_dormand_prince() {
     let mut s = paper();
     s.duration = 103.0;
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     let dp = simulate(&s, |_| {}).unwrap().summary;
     s.integrator = IntegratorKind::Rk4 { dt: 2e-3 };
     let rk = simulate(&s, |_| {}).unwrap().summary;
@@ -268,7 +271,7 @@ fn a_diverging_run_stops_with_the_time() {
     // Inside RK4's stability limit for the contact (dt sqrt(k_e / m_t) = 2 < 2.83), so the run
     // starts; the 200 rad/s free-space response then blows up.
     s.integrator = IntegratorKind::Rk4 { dt: 0.2 };
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     match simulate(&s, |_| {}) {
         Err(
             e @ (SimError::NonFinite { .. } | SimError::AtTime { .. } | SimError::Diverged { .. }),
@@ -295,7 +298,7 @@ fn blend_derivative_choices_both_keep_contact_and_converge() {
     // world origin round-off decided the outcome (contact was lost).
     let mut s = paper();
     s.duration = 110.0;
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     let frozen = simulate(&s, |_| {}).unwrap().summary;
     s.controller.derivatives = deorbit_control::BlendDerivatives::WithForceRate;
     let rate = simulate(&s, |_| {}).unwrap().summary;
@@ -340,7 +343,7 @@ fn blend_derivative_choices_both_keep_contact_and_converge() {
 #[test]
 fn run_until_keeps_the_step_sequence_of_an_uninterrupted_run() {
     let mut s = paper();
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     let whole = simulate(&s, |_| {}).unwrap().summary;
     let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
     for t in [1.0, 50.0, 100.0, 100.5, 129.0] {
@@ -366,7 +369,7 @@ fn run_until_keeps_the_step_sequence_of_an_uninterrupted_run() {
 fn hunt_crossley_force_rate_matches_a_finite_difference() {
     let mut s = paper();
     s.contact.hunt_crossley = 2e6;
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
     sim.run_until(100.3).unwrap();
     assert!(sim.in_contact());
@@ -428,7 +431,7 @@ fn a_step_far_too_large_is_refused_before_the_run() {
     // (dt sqrt(k_e / m_t) = 2000 > 2 sqrt 2), so the run is refused naming the step.
     let mut s = paper();
     s.integrator = IntegratorKind::Rk4 { dt: 200.0 };
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     match simulate(&s, |_| {}) {
         Err(SimError::Invalid { key, message }) => {
             println!("{key}: {message}");
@@ -446,7 +449,7 @@ fn a_step_far_too_large_is_refused_before_the_run() {
 fn warnings_name_an_impact_far_from_the_plan_or_outside_the_envelope() {
     let mut s = paper();
     s.duration = 102.0;
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     let mut r = simulate(&s, |_| {}).unwrap().summary;
     assert_eq!(r.warnings(), Vec::<String>::new());
     let planned = r.planned_impact_velocity;

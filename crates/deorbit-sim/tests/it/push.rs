@@ -7,7 +7,7 @@ use deorbit_sim::{Scenario, TraceOptions, simulate};
 pub fn sustained(posture: bool) -> deorbit_sim::Summary {
     let mut s = Scenario::paper_planar().unwrap();
     s.duration = 700.0;
-    s.trace = TraceOptions { interval: None };
+    s.trace = TraceOptions::default();
     if posture {
         s.controller.posture = Some(PostureControl::uniform(3, 200.0, 400.0, 400.0, 400.0));
     }
