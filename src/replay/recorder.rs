@@ -9,6 +9,9 @@ use rerun::{RecordingStream, RecordingStreamBuilder};
 use super::{ReplayError, Scene};
 use crate::visuals::Shape;
 
+/// Frames between waits for the SDK's writer (constant memory; see [`Recorder::frame`]).
+const FLUSH_FRAMES: usize = 256;
+
 /// The most points kept for the end-effector's path (older ones thinned two to one).
 const PATH_POINTS: usize = 4096;
 
@@ -332,6 +335,12 @@ impl Recorder {
         self.log_base(f, &rel)?;
         self.log_plots(f)?;
         self.frames += 1;
+        // The SDK encodes and writes on its own threads, and its queues grow without bound when
+        // a run logs faster than they write: waiting for them every few hundred frames keeps
+        // the memory of a long recording constant.
+        if self.frames.is_multiple_of(FLUSH_FRAMES) {
+            self.rec.flush_blocking().map_err(|e| self.err(e))?;
+        }
         Ok(())
     }
 
