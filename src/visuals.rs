@@ -3,8 +3,8 @@
 //! viewer reads: glTF, GLB, OBJ, STL), or else a simple shape along the link; the spacecraft
 //! base and the target as boxes.
 //!
-//! **Fallbacks (documented, never an error):** a mesh that is not found, not readable or in
-//! another format (the example-robot-data models ship without meshes, and their visual meshes
+//! **Fallbacks (documented, never an error):** a mesh that is not found, not readable, whose
+//! bytes fail [`check_mesh`] (a corrupt file, a Git LFS pointer) or in another format (the example-robot-data models ship without meshes, and their visual meshes
 //! are COLLADA `.dae`) becomes a capsule from the link's body origin to its first child's joint
 //! (radius from the body's mass, 2 to 8 cm), or a sphere for a body without children; the
 //! [`Visual::note`] says why. A link without visuals gets the same. A body of known mass and
@@ -151,11 +151,83 @@ fn mesh_shape(
     }
     let path =
         resolve_mesh(filename, urdf_dir).ok_or_else(|| format!("mesh {filename}: not found"))?;
-    std::fs::File::open(&path).map_err(|e| format!("mesh {}: unreadable: {e}", path.display()))?;
+    let bytes =
+        std::fs::read(&path).map_err(|e| format!("mesh {}: unreadable: {e}", path.display()))?;
+    check_mesh(&ext, &bytes)
+        .map_err(|why| format!("mesh {}: unreadable: {why}", path.display()))?;
     Ok(Shape::Mesh {
         path,
         scale: scale.map_or([1.0; 3], |s| [s[0], s[1], s[2]]),
     })
+}
+
+/// Whether `bytes` look like a mesh of format `ext` (one of [`MESH_FORMATS`]): the checks a
+/// viewer's loader would fail on first, so that a broken file falls back to a stand-in rather
+/// than showing as an error inside the viewer.
+///
+/// - STL: binary (an 84-byte header whose triangle count gives the file's length exactly,
+///   `84 + 50 n`, with `n > 0`) or ASCII (`solid` then at least one `facet`);
+/// - OBJ: UTF-8 text with at least one vertex (`v`) and one face (`f`) line;
+/// - GLB: the `glTF` magic, version 2 and the header's length equal to the file's;
+/// - glTF: a JSON object with an `asset` member.
+pub fn check_mesh(ext: &str, bytes: &[u8]) -> Result<(), String> {
+    let text = || std::str::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string());
+    match ext {
+        "stl" => {
+            if bytes.len() >= 84 {
+                let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+                if n > 0 && n.checked_mul(50).and_then(|b| b.checked_add(84)) == Some(bytes.len()) {
+                    return Ok(());
+                }
+            }
+            let ascii = std::str::from_utf8(bytes).ok().map(str::trim_start);
+            match ascii {
+                Some(t) if t.starts_with("solid") && t.contains("facet") => Ok(()),
+                _ => Err(format!(
+                    "not an STL file ({} bytes: neither binary, 84 + 50 x triangles, nor ASCII \
+                     `solid ... facet`)",
+                    bytes.len()
+                )),
+            }
+        }
+        "obj" => {
+            let t = text()?;
+            let has = |k: &str| t.lines().any(|l| l.split_whitespace().next() == Some(k));
+            if has("v") && has("f") {
+                Ok(())
+            } else {
+                Err("not an OBJ file (no `v` vertex and `f` face lines)".to_string())
+            }
+        }
+        "glb" => {
+            let word = |i: usize| {
+                bytes
+                    .get(i..i + 4)
+                    .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+            };
+            if bytes.get(..4) != Some(b"glTF".as_slice()) {
+                return Err("not a GLB file (no `glTF` magic)".to_string());
+            }
+            match (word(4), word(8)) {
+                (Some(2), Some(len)) if len == bytes.len() => Ok(()),
+                (Some(2), Some(len)) => Err(format!(
+                    "GLB header says {len} bytes, the file has {}",
+                    bytes.len()
+                )),
+                (v, _) => Err(format!("GLB version {v:?}, not 2")),
+            }
+        }
+        "gltf" => {
+            let v: serde_json::Value =
+                serde_json::from_str(text()?).map_err(|e| format!("not glTF JSON: {e}"))?;
+            if v.get("asset").is_some() {
+                Ok(())
+            } else {
+                Err("not glTF JSON (no `asset` member)".to_string())
+            }
+        }
+        other => Err(format!("not a mesh format the viewer reads: .{other}")),
+    }
 }
 
 /// The fallback shape of `body`: a capsule to its first child's joint, or a sphere.

@@ -2,7 +2,7 @@
 //! missing, unreadable or in a format viewers do not read, inertia boxes.
 
 use deorbit::scenario::ScenarioFile;
-use deorbit::visuals::{Shape, chaser_visuals, inertia_box, resolve_mesh, target_box};
+use deorbit::visuals::{Shape, chaser_visuals, check_mesh, inertia_box, resolve_mesh, target_box};
 use std::path::Path;
 
 #[test]
@@ -68,7 +68,18 @@ fn meshes_are_found_read_or_replaced() {
     std::fs::create_dir_all(&pkg).unwrap();
     let urdf_dir = dir.join("mypkg").join("urdf");
     std::fs::create_dir_all(&urdf_dir).unwrap();
-    std::fs::write(pkg.join("link.stl"), b"solid x\nendsolid x\n").unwrap();
+    std::fs::write(
+        pkg.join("link.stl"),
+        b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n\
+          endloop\nendfacet\nendsolid x\n",
+    )
+    .unwrap();
+    // Bytes that are no STL at all (a mesh exported wrong, a Git LFS pointer).
+    std::fs::write(
+        pkg.join("corrupt.stl"),
+        b"version https://git-lfs.github.com/spec/v1\noid sha256:00\nsize 12\n",
+    )
+    .unwrap();
     // package:// found above the URDF's folder, a relative path, and a missing one.
     assert_eq!(
         resolve_mesh("package://mypkg/meshes/link.stl", &urdf_dir),
@@ -76,14 +87,15 @@ fn meshes_are_found_read_or_replaced() {
     );
     assert!(resolve_mesh("../meshes/link.stl", &urdf_dir).is_some());
     assert!(resolve_mesh("package://mypkg/meshes/none.stl", &urdf_dir).is_none());
-    // A chaser whose links have a found STL, a missing GLB, a DAE and a box.
+    // A chaser whose links have a found STL, a missing GLB, a DAE, a corrupt STL and a box.
     let urdf = r#"<robot name="r">
       <link name="base"><inertial><mass value="10"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial>
         <visual><geometry><box size="0.2 0.3 0.4"/></geometry></visual></link>
       <link name="a"><inertial><mass value="2"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial>
         <visual><geometry><mesh filename="package://mypkg/meshes/link.stl"/></geometry></visual>
         <visual><geometry><mesh filename="package://mypkg/meshes/gone.glb"/></geometry></visual>
-        <visual><geometry><mesh filename="package://mypkg/meshes/link.dae"/></geometry></visual></link>
+        <visual><geometry><mesh filename="package://mypkg/meshes/link.dae"/></geometry></visual>
+        <visual><geometry><mesh filename="package://mypkg/meshes/corrupt.stl"/></geometry></visual></link>
       <joint name="j" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.5"/><axis xyz="0 0 1"/>
         <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
     </robot>"#;
@@ -100,7 +112,7 @@ fn meshes_are_found_read_or_replaced() {
     .unwrap();
     let v = chaser_visuals(&file, Path::new("."), &model);
     let on_a: Vec<_> = v.iter().filter(|x| x.link == "a").collect();
-    assert_eq!(on_a.len(), 3);
+    assert_eq!(on_a.len(), 4);
     assert!(
         matches!(&on_a[0].shape, Shape::Mesh { path, .. } if path.ends_with("link.stl"))
             && on_a[0].note.is_none()
@@ -115,12 +127,64 @@ fn meshes_are_found_read_or_replaced() {
         "{:?}",
         on_a[2]
     );
+    let corrupt = on_a[3].note.as_deref().unwrap();
+    assert!(
+        corrupt.contains("corrupt.stl") && corrupt.contains("unreadable: not an STL file"),
+        "{corrupt}"
+    );
+    assert!(matches!(
+        on_a[3].shape,
+        Shape::Capsule { .. } | Shape::Sphere { .. }
+    ));
     assert!(v.iter().any(|x| x.link == "base"
         && x.shape
             == Shape::Box {
                 size: [0.2, 0.3, 0.4]
             }));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn mesh_bytes_are_checked_before_they_are_trusted() {
+    // Binary STL: the header's triangle count must give the length exactly.
+    let mut stl = vec![0u8; 84 + 50];
+    stl[80] = 1;
+    assert_eq!(check_mesh("stl", &stl), Ok(()));
+    assert!(check_mesh("stl", &stl[..120]).is_err());
+    stl[80] = 0;
+    assert!(check_mesh("stl", &stl[..84]).is_err(), "zero triangles");
+    assert!(check_mesh("stl", b"solid empty\nendsolid empty\n").is_err());
+    // OBJ needs a vertex and a face.
+    assert_eq!(
+        check_mesh("obj", b"# tri\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+        Ok(())
+    );
+    assert!(check_mesh("obj", b"v 0 0 0\n").is_err());
+    assert!(
+        check_mesh("obj", &[0xff, 0xfe, 0x00])
+            .unwrap_err()
+            .contains("UTF-8")
+    );
+    // GLB: magic, version 2, length.
+    let mut glb = b"glTF".to_vec();
+    glb.extend(2u32.to_le_bytes());
+    glb.extend(12u32.to_le_bytes());
+    assert_eq!(check_mesh("glb", &glb), Ok(()));
+    glb.push(0);
+    assert!(check_mesh("glb", &glb).unwrap_err().contains("12 bytes"));
+    assert!(check_mesh("glb", b"GLTF").is_err());
+    // glTF: JSON with an asset member.
+    assert_eq!(
+        check_mesh("gltf", br#"{"asset": {"version": "2.0"}}"#),
+        Ok(())
+    );
+    assert!(
+        check_mesh("gltf", br#"{"scenes": []}"#)
+            .unwrap_err()
+            .contains("asset")
+    );
+    assert!(check_mesh("gltf", b"<xml/>").unwrap_err().contains("JSON"));
+    assert!(check_mesh("dae", b"<COLLADA/>").is_err());
 }
 
 /// The rest of a scenario file around a chaser (the visuals read only the chaser table).
