@@ -435,7 +435,6 @@ fn a_mesh_that_is_found_is_logged_as_an_asset_and_one_that_is_not_falls_back() {
         .to_string();
     assert!(err.contains("tri.obj"), "{err}");
     assert!(!dir.join("gone.rrd").exists());
-    let _ = Vector3::<f64>::zeros();
 }
 
 #[test]
