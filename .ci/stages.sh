@@ -4,6 +4,8 @@
 #   stage_bg NAME FUNCTION       starts FUNCTION beside what follows, its output kept in a log
 #   stage_wait NAME              waits for a background stage, then prints its log
 #
+# A background stage that ended while a foreground stage ran is collected when that stage ends
+# (its log printed, its failure ending the run then, not at its stage_wait).
 # Each stage runs in its own shell with `set -euo pipefail`, so the first failing command ends
 # it. A stage's wall time is printed as it ends; `stage_table` prints every stage with its
 # seconds and the wall time since the start of the run at its end ("at"). The first stage that
@@ -50,7 +52,15 @@ _ci_body() { # FUNCTION: in a fresh process group so a failure can stop all of i
     "$1"
 }
 
+_ci_poll() { # a background stage that has already ended is waited for now, so a failure shows early
+    local name
+    for name in "${!CI_PID[@]}"; do
+        kill -0 "${CI_PID[$name]}" 2>/dev/null || stage_wait "$name"
+    done
+}
+
 stage() { # NAME FUNCTION
+    _ci_poll
     local begin; begin=$(_ci_now)
     printf '\n=== stage %s\n' "$1"
     (_ci_body "$2") &
@@ -61,6 +71,7 @@ stage() { # NAME FUNCTION
         _ci_fail "$1" "$status"
     fi
     _ci_record "$1" "$begin" ok
+    _ci_poll
 }
 
 stage_bg() { # NAME FUNCTION
@@ -72,7 +83,8 @@ stage_bg() { # NAME FUNCTION
     set +m
 }
 
-stage_wait() { # NAME
+stage_wait() { # NAME (a stage already waited for by _ci_poll is not waited for again)
+    [ -n "${CI_PID[$1]:-}" ] || return 0
     local pid=${CI_PID[$1]} status=0
     wait "$pid" || status=$?
     unset "CI_PID[$1]"

@@ -13,7 +13,8 @@
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
-XTASK="$ROOT/target/release/xtask"
+# The xtask to test (default the one `cargo xtask` builds, in the dev profile).
+XTASK="${DEORBIT_XTASK:-$ROOT/target/debug/xtask}"
 PORT="${DEORBIT_SLURM_PORT:-16817}"
 TIMEOUT="${DEORBIT_SLURM_TIMEOUT:-300}"
 started=$(date +%s)
@@ -27,7 +28,7 @@ if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
     apt-get update -qq || die "apt-get update"
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >/dev/null || die "apt-get install slurm-wlm munge"
 fi
-[ -x "$XTASK" ] || (cd "$ROOT" && cargo build --release -p xtask) || die "building xtask"
+[ -x "$XTASK" ] || (cd "$ROOT" && cargo build -p xtask) || die "building xtask"
 
 T="$(mktemp -d /tmp/deorbit-slurm.XXXXXX)"
 chmod 700 "$T"

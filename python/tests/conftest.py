@@ -1,5 +1,6 @@
 """Shared fixtures: the repository root and the `deorbit` binary the Python results are compared
-with (built by `cargo build --release --bin deorbit`; `DEORBIT_BIN` overrides)."""
+with (`target/debug/deorbit`, built by `cargo build --bin deorbit` or `cargo test`; `DEORBIT_BIN`
+overrides, e.g. with `target/release/deorbit`)."""
 
 import os
 import pathlib
@@ -17,10 +18,10 @@ def root() -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def cli() -> pathlib.Path:
-    path = pathlib.Path(os.environ.get("DEORBIT_BIN", ROOT / "target" / "release" / "deorbit"))
+    path = pathlib.Path(os.environ.get("DEORBIT_BIN", ROOT / "target" / "debug" / "deorbit"))
     if not path.exists():
         raise RuntimeError(
-            f"{path} is missing: run `cargo build --release --bin deorbit` first (the tests compare with it)"
+            f"{path} is missing: run `cargo build --bin deorbit` first (the tests compare with it)"
         )
     return path
 

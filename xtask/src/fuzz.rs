@@ -1,5 +1,5 @@
-//! `cargo xtask fuzz [--seconds N] [--mutants N] [--seed S] [--out DIR] [--bin PATH] [--only
-//! NAME,..]`: mutates the example scenarios key by key (zero, negative, tiny, huge, NaN,
+//! `cargo xtask fuzz [--seconds N] [--mutants N] [--seed S] [--jobs J] [--out DIR] [--bin PATH]
+//! [--only NAME,..]`: mutates the example scenarios key by key (zero, negative, tiny, huge, NaN,
 //! infinity, wrong type, missing, an extra array element; and three physical extremes: a
 //! million times smaller or larger, an angle of 180)
 //! and runs `deorbit check` and `deorbit simulate` on each mutant as a separate process, with a
@@ -12,13 +12,16 @@
 //!   `multi_line` (an error of more than one line): the failures.
 //!
 //! Mutants are drawn at random (seeded) until `--seconds` are up or `--mutants` are done (a
-//! fixed count gives the same mutants on every machine; default 60 s). It writes `report.md`,
+//! fixed count gives the same mutants on every machine; default 60 s), in the order they are
+//! drawn, and run by `--jobs` workers at once (default: one per core); the report lists them in
+//! that order, so it does not depend on the number of workers. It writes `report.md`,
 //! `summary.json` and every failing mutant (`failures/`) into DIR (default `target/fuzz/`), and
 //! exits non-zero if anything failed.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
@@ -210,9 +213,11 @@ struct FuzzArgs {
     mutants: usize,
     seed: u64,
     out: PathBuf,
-    /// The binary to try (default the release build of this checkout): an older build for
-    /// before/after counts.
+    /// The binary to try (default the `deorbit` beside this xtask, i.e. of the same build): an
+    /// older build for before/after counts.
     bin: Option<PathBuf>,
+    /// How many mutants run at once.
+    jobs: usize,
     /// Only these examples (file stems); default all.
     only: Vec<String>,
 }
@@ -224,6 +229,7 @@ fn parse_args(args: &[String]) -> anyhow::Result<FuzzArgs> {
         seed: 1,
         out: crate::target_dir().join("fuzz"),
         bin: None,
+        jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
         only: Vec::new(),
     };
     let mut i = 0;
@@ -233,12 +239,19 @@ fn parse_args(args: &[String]) -> anyhow::Result<FuzzArgs> {
             "--seconds" => a.seconds = value.parse().context("--seconds takes a number")?,
             "--mutants" => a.mutants = value.parse().context("--mutants takes a whole number")?,
             "--seed" => a.seed = value.parse().context("--seed takes a whole number")?,
+            "--jobs" => {
+                a.jobs = value
+                    .parse()
+                    .ok()
+                    .filter(|&j| j > 0)
+                    .context("--jobs takes a whole number of at least 1")?
+            }
             "--out" => a.out = PathBuf::from(value),
             "--bin" => a.bin = Some(PathBuf::from(value)),
             "--only" => a.only = value.split(',').map(str::to_string).collect(),
             other => {
                 bail!(
-                    "unknown fuzz option '{other}' (--seconds N --mutants N --seed S --out DIR --bin PATH --only NAME,NAME)"
+                    "unknown fuzz option '{other}' (--seconds N --mutants N --seed S --jobs J --out DIR --bin PATH --only NAME,NAME)"
                 )
             }
         }
@@ -311,30 +324,109 @@ fn run_mutant(
     Ok((class, sim.stderr.trim().to_string()))
 }
 
+/// One drawn mutant: its number in drawing order, what was changed, and its TOML.
+struct Mutant {
+    n: usize,
+    label: String,
+    text: String,
+}
+
+/// What a mutant did: its class and the stderr that explains it.
+struct Outcome {
+    n: usize,
+    label: String,
+    class: &'static str,
+    stderr: String,
+    text: String,
+}
+
+/// The seeded stream of mutants: the same sequence whatever the number of workers.
+struct Draw {
+    bases: Vec<Base>,
+    g: SplitMix64,
+    drawn: usize,
+    mutants: usize,
+    seconds: f64,
+    start: Instant,
+}
+
+impl Draw {
+    fn next(&mut self) -> anyhow::Result<Option<Mutant>> {
+        while self.start.elapsed().as_secs_f64() < self.seconds && self.drawn < self.mutants {
+            let g = &mut self.g;
+            let (name, base, paths) =
+                &self.bases[(g.next_u64() % self.bases.len() as u64) as usize];
+            let path = &paths[(g.next_u64() % paths.len() as u64) as usize];
+            let how = MUTATIONS[(g.next_u64() % MUTATIONS.len() as u64) as usize];
+            let leaf = path
+                .iter()
+                .try_fold(base, |v, k| v.get(k))
+                .expect("leaf exists");
+            let Ok(value) = mutate(leaf, how) else {
+                continue;
+            };
+            let mut v = base.clone();
+            set(&mut v, path, value);
+            let n = self.drawn;
+            self.drawn += 1;
+            return Ok(Some(Mutant {
+                n,
+                label: format!("{name}: {} {how}", path.join(".")),
+                text: toml::to_string(&v)?,
+            }));
+        }
+        Ok(None)
+    }
+}
+
+/// Runs mutants from `draw` until it is empty (one worker).
+fn work(
+    bin: &Path,
+    dir: &Path,
+    draw: &Mutex<Draw>,
+    done: &Mutex<Vec<Outcome>>,
+) -> anyhow::Result<()> {
+    let limit = Duration::from_secs(60);
+    loop {
+        let next = draw.lock().expect("no worker panics").next()?;
+        let Some(m) = next else { return Ok(()) };
+        let file = dir.join("examples").join(format!("m{}.toml", m.n));
+        std::fs::write(&file, &m.text)?;
+        let (class, stderr) = run_mutant(bin, &file, &dir.join(format!("run{}", m.n)), limit)?;
+        let _ = std::fs::remove_file(&file);
+        done.lock().expect("no worker panics").push(Outcome {
+            n: m.n,
+            label: m.label,
+            class,
+            stderr,
+            text: m.text,
+        });
+    }
+}
+
 /// `cargo xtask fuzz`.
 pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
     let a = parse_args(args)?;
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("workspace root")
-        .to_path_buf();
-    let bin = a
-        .bin
-        .clone()
-        .unwrap_or_else(|| crate::target_dir().join("release").join("deorbit"));
+    let root = crate::root();
+    let bin = match &a.bin {
+        Some(bin) => bin.clone(),
+        None => std::env::current_exe()
+            .context("locating the running binary")?
+            .with_file_name("deorbit"),
+    };
     if !bin.exists() {
         bail!(
-            "{} is missing: run `cargo build --release` first",
+            "{} is missing: build it with `cargo build --bin deorbit` (or give --bin PATH)",
             bin.display()
         );
     }
     // Mutants live in OUT/work/examples so the examples' relative URDF paths resolve.
-    let (out, work) = (&a.out, a.out.join("work"));
+    let (out, work_dir) = (&a.out, a.out.join("work"));
     let _ = std::fs::remove_dir_all(out);
-    std::fs::create_dir_all(work.join("examples"))?;
+    std::fs::create_dir_all(work_dir.join("examples"))?;
     std::fs::create_dir_all(out.join("failures"))?;
     #[cfg(unix)]
-    std::os::unix::fs::symlink(root.join("models"), work.join("models"))?;
+    std::os::unix::fs::symlink(root.join("models"), work_dir.join("models"))?;
     let mut bases = load_examples(&root)?;
     if !a.only.is_empty() {
         bases.retain(|b| a.only.contains(&b.0));
@@ -342,40 +434,39 @@ pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
             bail!("--only {}: no such example", a.only.join(","));
         }
     }
-    let mut g = SplitMix64::new(a.seed);
+    let start = Instant::now();
+    let draw = Mutex::new(Draw {
+        bases,
+        g: SplitMix64::new(a.seed),
+        drawn: 0,
+        mutants: a.mutants,
+        seconds: a.seconds,
+        start,
+    });
+    let done = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        let workers: Vec<_> = (0..a.jobs)
+            .map(|_| s.spawn(|| work(&bin, &work_dir, &draw, &done)))
+            .collect();
+        workers
+            .into_iter()
+            .try_for_each(|w| w.join().expect("no worker panics"))
+    })?;
+    let mut outcomes = done.into_inner().expect("no worker panics");
+    outcomes.sort_by_key(|o| o.n);
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     let mut failures = Vec::new();
-    let limit = Duration::from_secs(60);
-    let start = Instant::now();
-    let mut n = 0usize;
-    while start.elapsed().as_secs_f64() < a.seconds && n < a.mutants {
-        let (name, base, paths) = &bases[(g.next_u64() % bases.len() as u64) as usize];
-        let path = &paths[(g.next_u64() % paths.len() as u64) as usize];
-        let how = MUTATIONS[(g.next_u64() % MUTATIONS.len() as u64) as usize];
-        let leaf = path
-            .iter()
-            .try_fold(base, |v, k| v.get(k))
-            .expect("leaf exists");
-        let Ok(value) = mutate(leaf, how) else {
-            continue;
-        };
-        let mut v = base.clone();
-        set(&mut v, path, value);
-        let file = work.join("examples").join(format!("m{n}.toml"));
-        std::fs::write(&file, toml::to_string(&v)?)?;
-        let (class, stderr) = run_mutant(&bin, &file, &work.join(format!("run{n}")), limit)?;
-        if !matches!(class, "finite" | "refused") {
-            failures.push((format!("{name}: {} {how}", path.join(".")), class, stderr));
-            std::fs::copy(&file, out.join("failures").join(format!("m{n}.toml")))?;
+    for o in &outcomes {
+        *counts.entry(o.class).or_default() += 1;
+        if !matches!(o.class, "finite" | "refused") {
+            failures.push((o.label.clone(), o.class, o.stderr.clone()));
+            std::fs::write(out.join("failures").join(format!("m{}.toml", o.n)), &o.text)?;
         }
-        let _ = std::fs::remove_file(&file);
-        *counts.entry(class).or_default() += 1;
-        n += 1;
     }
     write_report(
         out,
         a.seed,
-        n,
+        outcomes.len(),
         start.elapsed().as_secs_f64(),
         &counts,
         &failures,

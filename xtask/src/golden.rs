@@ -16,14 +16,7 @@ use deorbit::sim::simulate;
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
 
-use crate::sweep;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("workspace root")
-        .to_path_buf()
-}
+use crate::{root, sweep};
 
 /// The example scenario files, sorted by name.
 fn example_files() -> anyhow::Result<Vec<PathBuf>> {

@@ -1,4 +1,5 @@
-//! Project automation, run as `cargo xtask <task>` (release build):
+//! Project automation, run as `cargo xtask <task>` (the dev profile, optimised like a release
+//! build: `.cargo/config.toml`):
 //! - `validate [planar|spatial|moving|all]`: the paper's planar example checked against the
 //!   paper, and the spatial cases (the UR5 case of `examples/ur5_spatial.toml`; the drifting,
 //!   tumbling target of `examples/moving_target.toml`) against the theory; writes
@@ -9,13 +10,19 @@
 //!   `--slurm --shards N [--partition P] [--time T] [--cpus-per-task C] [--array-throttle K]
 //!   [--sbatch-line LINE]... [--dry-run]` submits it to Slurm as a job array and a merge job
 //!   (see `slurm.rs`).
-//! - `fuzz [--seconds N | --mutants N] [--seed S] [--out DIR] [--bin PATH] [--only NAME,..]`:
+//! - `fuzz [--seconds N | --mutants N] [--seed S] [--jobs J] [--out DIR] [--bin PATH]
+//!   [--only NAME,..]`:
 //!   mutated example scenarios through `check` and
 //!   `simulate`, each outcome classified (see `fuzz.rs`).
 //! - `golden [--write] [--no-sweep]`: compares every example's summary and the default sweep's
 //!   with `tests/golden/` bit for bit (see `golden.rs`).
+//! - `ci [--quick]`: the lint gates, the tests and the golden examples, timed (`--quick`, the
+//!   development loop), or the whole of `.ci/run` (see `ci.rs`).
+//! - `locks`: `python/Cargo.lock` and `fuzz/Cargo.lock` hold the workspace's versions of the
+//!   packages they share with it, so the one target directory builds each once (see `ci.rs`).
 
 mod campaign;
+mod ci;
 mod fuzz;
 mod golden;
 mod slurm;
@@ -28,15 +35,18 @@ use anyhow::Context;
 use deorbit::output::{summary_json, write_run};
 use deorbit::sim::simulate;
 
+/// The repository root (the workspace's).
+pub(crate) fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .to_path_buf()
+}
+
 pub(crate) fn target_dir() -> PathBuf {
     std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .parent()
-                .expect("workspace root")
-                .join("target")
-        })
+        .unwrap_or_else(|| root().join("target"))
 }
 
 struct Check {
@@ -208,11 +218,7 @@ fn validate_spatial(case: &str) -> anyhow::Result<bool> {
         .iter()
         .find(|c| c.0 == case)
         .expect("a spatial case");
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("workspace root")
-        .to_path_buf();
-    let scenario = deorbit::scenario::load(&root.join(file))?;
+    let scenario = deorbit::scenario::load(&root().join(file))?;
     let result = simulate(&scenario, |_| {}).with_context(|| format!("simulating {file}"))?;
     let s = &result.summary;
     let d = &s.design;
@@ -333,15 +339,17 @@ fn main() -> ExitCode {
             )),
         },
         Some("golden") => golden::run(&args[1..]),
+        Some("ci") => ci::run(&args[1..]),
+        Some("locks") => ci::locks(),
         Some("fuzz") => fuzz::fuzz(&args[1..]),
         Some("sweep") => {
             sweep::parse(&args[1..], target_dir().join("sweep")).and_then(|a| sweep::run(&a))
         }
         Some(other) => Err(anyhow::anyhow!(
-            "unknown task '{other}'; tasks: validate, sweep, golden, fuzz"
+            "unknown task '{other}'; tasks: validate, sweep, golden, fuzz, ci, locks"
         )),
         None => Err(anyhow::anyhow!(
-            "usage: cargo xtask validate [planar|spatial|moving|all] | cargo xtask sweep [--cases N ...] | cargo xtask golden [--write] [--no-sweep] | cargo xtask fuzz [--seconds N] [--seed S]"
+            "usage: cargo xtask validate [planar|spatial|moving|all] | cargo xtask sweep [--cases N ...] | cargo xtask golden [--write] [--no-sweep] | cargo xtask fuzz [--seconds N] [--seed S] | cargo xtask ci [--quick]"
         )),
     };
     match result {
