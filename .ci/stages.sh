@@ -20,8 +20,8 @@ declare -A CI_PID CI_BEGIN
 
 _ci_now() { date +%s; }
 
-_ci_record() { # NAME BEGIN STATUS
-    local end; end=$(_ci_now)
+_ci_record() { # NAME BEGIN STATUS [END]
+    local end=${4:-$(_ci_now)}
     local secs=$((end - $2)) at=$((end - CI_START))
     CI_ROWS+=("$1|$secs|$at|$3")
     printf '=== stage %s: %s after %d s (%d s into the run)\n' "$1" "$3" "$secs" "$at"
@@ -30,10 +30,9 @@ _ci_record() { # NAME BEGIN STATUS
 stage_table() {
     printf '\n%-28s %8s %8s  %s\n' "stage" "seconds" "at" "status"
     local row name secs at status
-    for row in "${CI_ROWS[@]}"; do
-        IFS='|' read -r name secs at status <<<"$row"
+    while IFS='|' read -r name secs at status; do
         printf '%-28s %8d %8d  %s\n' "$name" "$secs" "$at" "$status"
-    done
+    done < <(printf '%s\n' "${CI_ROWS[@]}" | sort -t'|' -k3,3n)
     printf '%-28s %8s %8d\n' "total (wall)" "" "$(($(_ci_now) - CI_START))"
 }
 
@@ -78,7 +77,9 @@ stage_bg() { # NAME FUNCTION
     printf '\n=== stage %s (in the background; log %s/%s.log)\n' "$1" "$CI_LOGS" "$1"
     CI_BEGIN[$1]=$(_ci_now)
     set -m
-    (_ci_body "$2") >"$CI_LOGS/$1.log" 2>&1 </dev/null &
+    rm -f "$CI_LOGS/$1.end"
+    local end_file="$CI_LOGS/$1.end"
+    (trap '_ci_now > "$end_file"' EXIT; _ci_body "$2") >"$CI_LOGS/$1.log" 2>&1 </dev/null &
     CI_PID[$1]=$!
     set +m
 }
@@ -88,11 +89,12 @@ stage_wait() { # NAME (a stage already waited for by _ci_poll is not waited for 
     local pid=${CI_PID[$1]} status=0
     wait "$pid" || status=$?
     unset "CI_PID[$1]"
+    local end; end=$(cat "$CI_LOGS/$1.end" 2>/dev/null || _ci_now)
     printf '\n=== stage %s (background) output:\n' "$1"
     cat "$CI_LOGS/$1.log"
     if [ "$status" -ne 0 ]; then
-        _ci_record "$1" "${CI_BEGIN[$1]}" "FAILED ($status)"
+        _ci_record "$1" "${CI_BEGIN[$1]}" "FAILED ($status)" "$end"
         _ci_fail "$1" "$status"
     fi
-    _ci_record "$1" "${CI_BEGIN[$1]}" ok
+    _ci_record "$1" "${CI_BEGIN[$1]}" ok "$end"
 }
