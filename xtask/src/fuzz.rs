@@ -3,7 +3,8 @@
 //! infinity, wrong type, missing, an extra array element; and three physical extremes: a
 //! million times smaller or larger, an angle of 180)
 //! and runs `deorbit check` and `deorbit simulate` on each mutant as a separate process, with a
-//! time limit, classifying every outcome:
+//! time limit (60 s of processor time, so that a loaded machine does not turn a slow run into a
+//! timeout; 600 s of wall time at most), classifying every outcome:
 //!
 //! - `refused`: a non-zero exit with one line on stderr (a clean refusal);
 //! - `finite`: a run that finished with a summary whose numbers are all finite (or `null`);
@@ -127,7 +128,26 @@ struct Ran {
     timed_out: bool,
 }
 
-fn run(bin: &Path, args: &[&str], limit: Duration) -> anyhow::Result<Ran> {
+/// How long a mutant may run: `cpu` of processor time (user and system, read from `/proc`, so the
+/// limit means the same on a loaded machine as on an idle one), and `wall` of wall-clock time at
+/// most (a process that waits instead of computing; the only limit where `/proc` is missing).
+#[derive(Clone, Copy)]
+struct Limit {
+    cpu: Duration,
+    wall: Duration,
+}
+
+/// The processor time a process has used so far (Linux `/proc/PID/stat`: utime and stime, fields
+/// 14 and 15 of proc(5), in ticks of USER_HZ = 100), or `None` where it cannot be read.
+fn cpu_time(pid: u32) -> Option<Duration> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The fields after the command name, which is in parentheses and may hold spaces.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let tick = |i: usize| fields.get(i)?.parse::<u64>().ok();
+    Some(Duration::from_millis((tick(11)? + tick(12)?) * 10))
+}
+
+fn run(bin: &Path, args: &[&str], limit: Limit) -> anyhow::Result<Ran> {
     let mut child = Command::new(bin)
         .args(args)
         .stdout(Stdio::null())
@@ -148,7 +168,8 @@ fn run(bin: &Path, args: &[&str], limit: Duration) -> anyhow::Result<Ran> {
                 timed_out: false,
             });
         }
-        if start.elapsed() > limit {
+        let over_cpu = cpu_time(child.id()).is_some_and(|t| t > limit.cpu);
+        if over_cpu || start.elapsed() > limit.wall {
             let _ = child.kill();
             let _ = child.wait();
             return Ok(Ran {
@@ -291,7 +312,7 @@ fn run_mutant(
     bin: &Path,
     file: &Path,
     run_dir: &Path,
-    limit: Duration,
+    limit: Limit,
 ) -> anyhow::Result<(&'static str, String)> {
     let check = run(bin, &["check", file.to_str().unwrap()], limit)?;
     let class = classify(&check);
@@ -386,7 +407,10 @@ fn work(
     draw: &Mutex<Draw>,
     done: &Mutex<Vec<Outcome>>,
 ) -> anyhow::Result<()> {
-    let limit = Duration::from_secs(60);
+    let limit = Limit {
+        cpu: Duration::from_secs(60),
+        wall: Duration::from_secs(600),
+    };
     loop {
         let next = draw.lock().expect("no worker panics").next()?;
         let Some(m) = next else { return Ok(()) };
@@ -509,6 +533,18 @@ fn write_report(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn processor_time_grows_while_this_process_computes() {
+        let before = cpu_time(std::process::id()).expect("/proc/PID/stat on Linux");
+        let start = Instant::now();
+        let mut x = 0u64;
+        while start.elapsed() < Duration::from_millis(300) {
+            x = std::hint::black_box(x.wrapping_add(1));
+        }
+        let after = cpu_time(std::process::id()).expect("/proc/PID/stat on Linux");
+        assert!(after > before, "{before:?} -> {after:?}");
+    }
 
     #[test]
     fn mutations_change_what_they_say() {
