@@ -1,7 +1,7 @@
 //! `cargo xtask ci --quick`: the development loop. The lint gates (rustfmt on the workspace and
-//! the Python crate, clippy with warnings denied), the README's test command (whose `golden`
-//! test compares every example's summary with `tests/golden/summaries.json` bit for bit) and the
-//! golden examples through `cargo xtask golden --no-sweep`, each timed, with a table at the end.
+//! the Python crate, clippy with warnings denied) and the README's test command, whose `golden`
+//! test is the golden examples (every example's summary against `tests/golden/summaries.json`,
+//! bit for bit), each timed, with a table at the end.
 //! On a built tree it takes a few minutes; the full gate is `bash .ci/run` (the replay, the
 //! Python package, the sweep, fuzzing and Slurm as well), which `cargo xtask ci` without
 //! `--quick` runs.
@@ -19,7 +19,7 @@ struct Stage {
     args: &'static [&'static str],
 }
 
-const QUICK: [Stage; 5] = [
+const QUICK: [Stage; 4] = [
     Stage {
         name: "fmt",
         program: "cargo",
@@ -46,11 +46,6 @@ const QUICK: [Stage; 5] = [
         name: "tests",
         program: "cargo",
         args: &["test", "--workspace"],
-    },
-    Stage {
-        name: "golden examples",
-        program: "cargo",
-        args: &["xtask", "golden", "--no-sweep"],
     },
 ];
 
