@@ -7,7 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use deorbit::sim::{TraceOptions, simulate};
 
 fn bench(c: &mut Criterion) {
-    let mut scenario = deorbit::scenario::paper_planar().unwrap();
+    let mut scenario = deorbit::scenario::paper_planar().unwrap().into_scenario();
     scenario.trace = TraceOptions::default();
     let mut group = c.benchmark_group("simulate");
     group.sample_size(30);

@@ -9,7 +9,7 @@
 //! Run: `cargo run --release --example own_controller`
 
 use deorbit::control::{ImpedanceController, Measurement};
-use deorbit::sim::{ControlReport, Controller, SimError, Simulation, Step, controller_for};
+use deorbit::sim::{ControlReport, Controller, RunModel, SimError, Simulation, Step};
 use nalgebra::Vector3;
 
 /// The impedance law behind a first-order filter on the measured contact force.
@@ -39,17 +39,18 @@ impl Controller for FilteredForce {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut scenario = deorbit::scenario::paper_planar()?;
+    let mut scenario = deorbit::scenario::paper_planar()?.into_scenario();
     scenario.controller.period = Some(1e-3);
     scenario.trace.interval = None;
-    let (inner, _plan) = controller_for(&scenario)?;
+    let model = RunModel::compile(scenario)?;
+    let inner = model.impedance_controller()?;
     let controller = FilteredForce {
         inner,
         time_constant: 5e-3,
         filtered: Vector3::zeros(),
         last_t: None,
     };
-    let mut sim = Simulation::with_controller(&scenario, Box::new(controller))?;
+    let mut sim = Simulation::with_controller(&model, Box::new(controller))?;
     while let Step::Accepted(step) = sim.step()? {
         if let Some(event) = step.event {
             println!("t = {:.4} s: {event:?}", step.t1);

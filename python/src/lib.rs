@@ -13,7 +13,7 @@ use deorbit::control::{DesignParams, ImpedanceDesign, Measurement};
 use deorbit::dynamics::DynamicsWorkspace;
 use deorbit::kinematics::{ChaserModel, EndEffector, RootJoint};
 use deorbit::scenario::ScenarioFile;
-use deorbit::sim::{ControlReport, Controller, SimError, Step};
+use deorbit::sim::{ControlReport, Controller, RunModel, SimError, Step};
 use faer::Mat;
 use numpy::ndarray::Array2;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1};
@@ -216,23 +216,19 @@ struct Scenario {
     file: ScenarioFile,
     base_dir: PathBuf,
     label: String,
+    /// The file compiled (shared by every run of it).
+    model: RunModel,
 }
 
 impl Scenario {
-    fn build(&self) -> PyResult<deorbit::sim::Scenario> {
-        self.file
-            .build(&self.base_dir, &self.label)
-            .map_err(scenario_err)
-    }
-
     fn checked(file: ScenarioFile, base_dir: PathBuf, label: String) -> PyResult<Self> {
-        let s = Self {
+        let model = file.build(&base_dir, &label).map_err(scenario_err)?;
+        Ok(Self {
             file,
             base_dir,
             label,
-        };
-        s.build()?;
-        Ok(s)
+            model,
+        })
     }
 }
 
@@ -308,8 +304,8 @@ impl Scenario {
 
     /// The scenario's chaser (with its end-effector frame).
     fn chaser(&self) -> PyResult<Chaser> {
-        let s = self.build()?;
-        Ok(Chaser::new(s.chaser, Some(s.ee)))
+        let s = self.model.scenario();
+        Ok(Chaser::new(s.chaser.clone(), Some(s.ee.clone())))
     }
 
     fn __repr__(&self) -> String {
@@ -393,14 +389,18 @@ fn simulate(
     trace: bool,
     callback: Option<Py<PyAny>>,
 ) -> PyResult<RunResult> {
-    let mut s = scenario.build()?;
-    if !trace {
+    let model = if trace {
+        scenario.model.clone()
+    } else {
+        let mut s = scenario.model.scenario().clone();
         s.trace.interval = None;
-    }
+        deorbit::scenario::compile(s, &scenario.label).map_err(scenario_err)?
+    };
+    let name = &model.scenario().name;
     let mut last = Instant::now();
     let mut interrupt: Option<PyErr> = None;
     let outcome = py.detach(|| {
-        deorbit::sim::simulate(&s, |t| {
+        deorbit::sim::simulate(&model, |t| {
             if interrupt.is_some() || last.elapsed() < Duration::from_millis(200) {
                 return;
             }
@@ -419,7 +419,7 @@ fn simulate(
     if let Some(e) = interrupt {
         return Err(e);
     }
-    let r = outcome.map_err(|e| SimulationError::new_err(format!("simulating {}: {e}", s.name)))?;
+    let r = outcome.map_err(|e| SimulationError::new_err(format!("simulating {name}: {e}")))?;
     // The last word of the progress display is the run's end, however short the run was.
     if let Some(f) = &callback {
         f.call1(py, (r.summary.end_time,))?;
@@ -535,10 +535,11 @@ impl Simulation {
     #[new]
     #[pyo3(signature = (scenario, controller = None))]
     fn new(scenario: &Scenario, controller: Option<Py<PyAny>>) -> PyResult<Self> {
-        let s = scenario.build()?;
+        let model = &scenario.model;
+        let s = model.scenario();
         let error = Rc::new(RefCell::new(None));
         let sim = match controller {
-            None => deorbit::sim::Simulation::new(&s),
+            None => deorbit::sim::Simulation::new(model),
             Some(f) => {
                 if s.controller.period.is_none() {
                     return Err(ScenarioError::new_err(
@@ -550,14 +551,14 @@ impl Simulation {
                     nv: s.chaser.nv(),
                     error: error.clone(),
                 };
-                deorbit::sim::Simulation::with_controller(&s, Box::new(ctl))
+                deorbit::sim::Simulation::with_controller(model, Box::new(ctl))
             }
         }
         .map_err(|e| SimulationError::new_err(format!("setting up {}: {e}", s.name)))?;
         Ok(Self {
             sim,
             controller_error: error,
-            name: s.name,
+            name: s.name.clone(),
         })
     }
 
@@ -920,7 +921,7 @@ fn joint_pd_simulation(
     kd: f64,
     q_ref: &Bound<'_, PyAny>,
 ) -> PyResult<Simulation> {
-    let s = scenario.build()?;
+    let s = scenario.model.scenario();
     if s.controller.period.is_none() {
         return Err(ScenarioError::new_err(
             "controller.period: a joint PD controller is sampled; give a control period",
@@ -934,12 +935,12 @@ fn joint_pd_simulation(
         nb: root.base_dofs(),
         nbq: root.base_coords(),
     };
-    let sim = deorbit::sim::Simulation::with_controller(&s, Box::new(ctl))
+    let sim = deorbit::sim::Simulation::with_controller(&scenario.model, Box::new(ctl))
         .map_err(|e| SimulationError::new_err(format!("setting up {}: {e}", s.name)))?;
     Ok(Simulation {
         sim,
         controller_error: Rc::new(RefCell::new(None)),
-        name: s.name,
+        name: s.name.clone(),
     })
 }
 

@@ -12,8 +12,8 @@ pub struct CheckArgs {
 
 /// Runs `check`.
 pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
-    let s = deorbit::scenario::load(&args.scenario)?;
-    let d = deorbit::control::ImpedanceDesign::new(s.design)?;
+    let model = deorbit::scenario::load(&args.scenario)?;
+    let (s, d) = (model.scenario(), model.design());
     say!(
         "ok: {} ({}): {} root, {} joints, nv = {}, target {} kg; v_d = {:.4e} m/s, T = {} s, run to {} s",
         args.scenario.display(),

@@ -41,7 +41,7 @@ fn chaser(args: &InspectArgs) -> anyhow::Result<(ChaserModel, Option<EndEffector
         if args.root.is_some() {
             bail!("--root comes from the scenario (chaser.root); leave it out with --scenario");
         }
-        let s = deorbit::scenario::load(path)?;
+        let s = deorbit::scenario::load(path)?.into_scenario();
         return Ok((s.chaser, Some(s.ee)));
     }
     let Some(root) = args.root else {

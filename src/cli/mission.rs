@@ -68,7 +68,7 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
         goal,
         max_time: args.max_days * 86_400.0,
     };
-    let (m, r) = size(&scenario, &request)?;
+    let (m, r) = size(scenario.scenario(), &request)?;
     if args.json {
         say!("{}", serde_json::to_string_pretty(&mission_json(&m, &r))?);
         return Ok(());
@@ -76,7 +76,7 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
     let km = |v: f64| v / 1e3;
     say!(
         "{}: push {:.4} N (F_ss = F_d k_e / (k_d + k_e)) on a {} kg target by a {:.1} kg chaser, {}",
-        scenario.name,
+        scenario.scenario().name,
         m.force,
         m.target_mass,
         m.chaser_mass,

@@ -7,7 +7,7 @@ use deorbit::kinematics::TaskSpace;
 use deorbit::output::{ensure_dir, write_atomic};
 use deorbit::plot::plot_plan;
 
-fn load(path: &Option<PathBuf>) -> anyhow::Result<deorbit::sim::Scenario> {
+fn load(path: &Option<PathBuf>) -> anyhow::Result<deorbit::sim::RunModel> {
     Ok(match path {
         None => deorbit::scenario::paper_planar()?,
         Some(p) => deorbit::scenario::load(p)?,
@@ -26,8 +26,8 @@ pub struct PlanArgs {
 
 /// Runs `plan`.
 pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
-    let scenario = load(&args.scenario)?;
-    let (_, plan) = deorbit::sim::controller_for(&scenario)?;
+    let model = load(&args.scenario)?;
+    let (scenario, plan) = (model.scenario(), model.plan());
     let labels: &[&str] = match scenario.space {
         TaskSpace::Planar => &["x_n (m)", "y_n (m)", "theta (rad)"],
         TaskSpace::Spatial => &[

@@ -32,13 +32,14 @@ pub struct SimulateArgs {
 
 /// Runs the verb.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let (scenario, copy) = match &args.scenario {
+    let (model, copy) = match &args.scenario {
         None => (
             deorbit::scenario::paper_planar()?,
             deorbit::scenario::PAPER_PLANAR_TOML.to_string(),
         ),
         Some(path) => deorbit::scenario::load_with_copy(path)?,
     };
+    let scenario = model.scenario();
     let name = scenario.name.clone();
     // The output folder is checked and locked before the run, not after it; the run writes
     // into a private staging folder inside it, moved into place only when everything is written.
@@ -53,10 +54,10 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         super::replay::simulate_replay_path(&args.replay, args.no_replay, out.staging())?;
     #[cfg(feature = "replay")]
     let mut recorder = match &replay_path {
-        Some(p) => Some(replay_recorder(p, &args.rate, &scenario, &copy)?),
+        Some(p) => Some(replay_recorder(p, &args.rate, &model, &copy)?),
         None => None,
     };
-    let mut sim = Simulation::new(&scenario).with_context(|| format!("setting up {name}"))?;
+    let mut sim = Simulation::new(&model).with_context(|| format!("setting up {name}"))?;
     if let (Some(dt), Some(file)) = (scenario.trace.interval, trace.as_mut()) {
         sim.set_trace_sink(dt, Box::new(file))?;
     }
@@ -137,7 +138,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
 fn replay_recorder(
     path: &std::path::Path,
     rate: &super::replay::RateArgs,
-    scenario: &deorbit::sim::Scenario,
+    model: &deorbit::sim::RunModel,
     copy: &str,
 ) -> anyhow::Result<(deorbit::replay::Recorder, f64)> {
     use deorbit::replay::{Recorder, ReplayOptions, Scene};
@@ -146,9 +147,9 @@ fn replay_recorder(
         frame_rate: rate.replay_rate,
         max_frames: rate.replay_max_frames,
     };
-    let interval = options.interval(scenario.duration)?;
+    let interval = options.interval(model.scenario().duration)?;
     // The resolved copy: its paths are absolute, the built-in models embedded.
     let file = deorbit::scenario::ScenarioFile::parse(copy, "scenario.toml")?;
-    let scene = Scene::new(&file, std::path::Path::new("."), scenario)?;
+    let scene = Scene::new(&file, std::path::Path::new("."), model)?;
     Ok((Recorder::create(path, scene)?, interval))
 }

@@ -142,11 +142,11 @@ pub fn rebuild(run_dir: &Path, options: &ReplayOptions) -> Result<(PathBuf, usiz
     })?;
     let name = scenario_path.display().to_string();
     let file = ScenarioFile::parse(&text, &name).map_err(|e| run_err(&scenario_path, e))?;
-    let scenario = file
+    let model = file
         .build(run_dir, &name)
         .map_err(|e| run_err(&scenario_path, e))?;
-    let scene = Scene::new(&file, run_dir, &scenario)?;
-    let interval = options.interval(scenario.duration)?;
+    let scene = Scene::new(&file, run_dir, &model)?;
+    let interval = options.interval(model.scenario().duration)?;
     let trace_path = run_dir.join("traces.csv");
     if !trace_path.is_file() {
         return Err(run_err(

@@ -9,7 +9,7 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use super::{ARROW_LENGTH, ReplayError};
 use crate::scenario::ScenarioFile;
-use crate::sim::Scenario;
+use crate::sim::RunModel;
 use crate::visuals::{Visual, chaser_visuals, target_box};
 
 /// Points on the planned path.
@@ -70,17 +70,14 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// The scene of `scenario`, drawn from its scenario file `file` (paths in it relative to
-    /// `base_dir`).
+    /// The scene of the compiled run `model`, drawn from its scenario file `file` (paths in it
+    /// relative to `base_dir`).
     pub fn new(
         file: &ScenarioFile,
         base_dir: &Path,
-        scenario: &Scenario,
+        model: &RunModel,
     ) -> Result<Self, ReplayError> {
-        let (_, plan) = deorbit_sim::controller_for(scenario).map_err(|e| ReplayError::Run {
-            path: scenario.name.clone(),
-            message: format!("planning the approach: {e}"),
-        })?;
+        let (scenario, plan) = (model.scenario(), model.plan());
         let ts = &scenario.target_state;
         let rt0 = ts.attitude.to_rotation_matrix().into_inner();
         let frame_body = rt0.transpose() * scenario.contact_attitude;

@@ -1,11 +1,9 @@
 //! `[design]` and `[trajectory]`: the gain design inputs with the blends, and the approach.
 
-use deorbit_control::{BlendDerivatives, BlendParams, ControlError, DesignParams, ImpedanceDesign};
+use deorbit_control::{BlendDerivatives, DesignParams};
 use deorbit_planner::PolynomialOrder;
-use deorbit_sim::TrajectoryOptions;
+use deorbit_sim::{BlendOptions, TrajectoryOptions};
 use serde::{Deserialize, Serialize};
-
-use super::common::{Keys, ScenarioError};
 
 /// `design.blend_derivatives`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -76,13 +74,13 @@ pub struct TrajectoryFile {
 /// What the design table gives the controller.
 pub(crate) struct BuiltDesign {
     pub design: DesignParams,
-    pub blend: Option<BlendParams>,
+    pub blend: BlendOptions,
     pub derivatives: BlendDerivatives,
 }
 
 impl DesignFile {
     /// The design inputs (with the contact stiffness `k_e`) and the blends.
-    pub(crate) fn build(&self, k_e: f64, k: &Keys) -> Result<BuiltDesign, ScenarioError> {
+    pub(crate) fn build(&self, k_e: f64) -> BuiltDesign {
         let d = self;
         let design = DesignParams {
             zeta_f: d.zeta_f,
@@ -91,31 +89,16 @@ impl DesignFile {
             k_e,
             f_d: d.f_d,
         };
-        let defaults = BlendParams::for_design(&ImpedanceDesign::new(design).map_err(|e| {
-            let key = match &e {
-                ControlError::InvalidParameter { name: "k_e", .. } => "contact.k_e".to_string(),
-                ControlError::InvalidParameter { name, .. }
-                    if ["zeta_f", "omega_nf", "k_d", "f_d"].contains(name) =>
-                {
-                    format!("design.{name}")
-                }
-                _ => "design".to_string(),
-            };
-            k.invalid(&key, e.to_string())
-        })?);
-        let blend = (d.a.is_some() || d.a2.is_some()).then(|| BlendParams {
-            a: d.a.unwrap_or(defaults.a),
-            a2: d.a2.unwrap_or(defaults.a2),
-        });
+        let blend = BlendOptions { a: d.a, a2: d.a2 };
         let derivatives = match d.blend_derivatives {
             None | Some(BlendDerivativesFile::Frozen) => BlendDerivatives::Frozen,
             Some(BlendDerivativesFile::ForceRate) => BlendDerivatives::WithForceRate,
         };
-        Ok(BuiltDesign {
+        BuiltDesign {
             design,
             blend,
             derivatives,
-        })
+        }
     }
 }
 

@@ -18,8 +18,8 @@ mod target;
 
 use std::path::Path;
 
-use deorbit_control::ImpedanceDesign;
-use deorbit_sim::Scenario;
+use deorbit_control::ControlError;
+use deorbit_sim::{RunModel, Scenario};
 use serde::{Deserialize, Serialize};
 
 use common::Keys;
@@ -221,9 +221,17 @@ impl ScenarioFile {
         toml::to_string_pretty(self).expect("a scenario file serialises")
     }
 
-    /// Builds the simulator's scenario; relative paths resolve against `base_dir`. Runs every
-    /// check the simulator runs before it steps, each error under its key.
-    pub fn build(&self, base_dir: &Path, path: &str) -> Result<Scenario, ScenarioError> {
+    /// Builds the simulator's scenario and compiles it ([`RunModel::compile`]); relative paths
+    /// resolve against `base_dir`. Every check the simulator runs before it steps is made here
+    /// once, each error under its key.
+    pub fn build(&self, base_dir: &Path, path: &str) -> Result<RunModel, ScenarioError> {
+        let scenario = self.scenario(base_dir, path)?;
+        compile(scenario, path)
+    }
+
+    /// The simulator's scenario, with the checks of the file's own (types, finiteness, paths,
+    /// tables that go together), not compiled: for a caller that changes it before it runs.
+    pub fn scenario(&self, base_dir: &Path, path: &str) -> Result<Scenario, ScenarioError> {
         let k = Keys { path };
         if let Some((key, v)) = self.first_non_finite() {
             return Err(k.invalid(
@@ -253,7 +261,7 @@ impl ScenarioFile {
             None => None,
         };
         let contact = self.contact.build(&k)?;
-        let design = self.design.build(self.contact.k_e, &k)?;
+        let design = self.design.build(self.contact.k_e);
         let (normal, contact_attitude) =
             target::contact_geometry(self.target.normal, &self.trajectory, &target_state.attitude)
                 .map_err(|(key, m)| k.invalid(key, m))?;
@@ -264,17 +272,8 @@ impl ScenarioFile {
             &design,
             &k,
         )?;
-        let (mut integrator, trace) = self.simulation.integrator_and_trace(&k)?;
-        let error_scales = match ImpedanceDesign::new(design.design) {
-            Ok(d) => self.simulation.error_scales(
-                &mut integrator,
-                &d,
-                (&chaser.model, &chaser.ee, &chaser.q0),
-                &k,
-            )?,
-            // Refused below with its key (the design's own check).
-            Err(_) => None,
-        };
+        let (integrator, trace) = self.simulation.integrator_and_trace(&k)?;
+        let accuracy = self.simulation.accuracy(&integrator, &k)?;
         let scenario = Scenario {
             name: self.name.clone(),
             chaser: chaser.model,
@@ -295,26 +294,45 @@ impl ScenarioFile {
             trace,
             steady_state: None,
             limits: self.simulation.limits(),
-            error_scales,
+            accuracy,
             orbit,
         };
-        let invalid = |key: &str, m: String| k.invalid(key, m);
-        // Everything the simulator checks before it steps, each error under its key.
-        let sim_error = |e: deorbit_sim::SimError| match e {
-            deorbit_sim::SimError::Invalid { key, message } => invalid(&key, message),
-            e @ deorbit_sim::SimError::TooLarge { what: "steps", .. } => {
-                invalid("simulation.max_steps", e.to_string())
-            }
-            e @ deorbit_sim::SimError::TooLarge { .. } => {
-                invalid("simulation.max_trace_rows", e.to_string())
-            }
-            other => invalid("scenario", other.to_string()),
-        };
-        deorbit_sim::validate(&scenario).map_err(sim_error)?;
-        deorbit_sim::RunBudget::of(&scenario).map_err(sim_error)?;
-        deorbit_sim::controller_for(&scenario).map_err(sim_error)?;
         Ok(scenario)
     }
+}
+
+/// The design parameters' keys by the names the design's errors give them.
+const DESIGN_KEYS: [(&str, &str); 5] = [
+    ("zeta_f", "design.zeta_f"),
+    ("omega_nf", "design.omega_nf"),
+    ("k_d", "design.k_d"),
+    ("k_e", "contact.k_e"),
+    ("f_d", "design.f_d"),
+];
+
+/// Compiles `scenario` ([`RunModel::compile`]), the simulator's errors under the keys of the
+/// scenario file `path`.
+pub fn compile(scenario: Scenario, path: &str) -> Result<RunModel, ScenarioError> {
+    let k = Keys { path };
+    RunModel::compile(scenario).map_err(|e| match e {
+        deorbit_sim::SimError::Invalid { key, message } => k.invalid(&key, message),
+        deorbit_sim::SimError::Control(e @ ControlError::InvalidParameter { name, .. })
+            if DESIGN_KEYS.iter().any(|(n, _)| *n == name) =>
+        {
+            let key = DESIGN_KEYS
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, key)| *key);
+            k.invalid(key.unwrap_or("design"), e.to_string())
+        }
+        e @ deorbit_sim::SimError::TooLarge { what: "steps", .. } => {
+            k.invalid("simulation.max_steps", e.to_string())
+        }
+        e @ deorbit_sim::SimError::TooLarge { .. } => {
+            k.invalid("simulation.max_trace_rows", e.to_string())
+        }
+        other => k.invalid("scenario", other.to_string()),
+    })
 }
 
 /// Reads and parses a scenario file: the file, its name and its folder.
@@ -330,20 +348,20 @@ fn read_file(path: &Path) -> Result<(ScenarioFile, String, &Path), ScenarioError
 
 /// Loads and builds a scenario file, and gives its resolved copy
 /// ([`ScenarioFile::resolved`]) as TOML text.
-pub fn load_with_copy(path: &Path) -> Result<(Scenario, String), ScenarioError> {
+pub fn load_with_copy(path: &Path) -> Result<(RunModel, String), ScenarioError> {
     let (file, name, dir) = read_file(path)?;
     let scenario = file.build(dir, &name)?;
     Ok((scenario, file.resolved(dir).to_toml()))
 }
 
-/// Loads and builds a scenario file.
-pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+/// Loads, builds and compiles a scenario file.
+pub fn load(path: &Path) -> Result<RunModel, ScenarioError> {
     let (file, name, dir) = read_file(path)?;
     file.build(dir, &name)
 }
 
-/// The embedded paper example.
-pub fn paper_planar() -> Result<Scenario, ScenarioError> {
+/// The embedded paper example, compiled.
+pub fn paper_planar() -> Result<RunModel, ScenarioError> {
     ScenarioFile::parse(PAPER_PLANAR_TOML, "examples/paper_planar.toml")?
         .build(Path::new("."), "examples/paper_planar.toml")
 }

@@ -1,6 +1,6 @@
 //! `[simulation]`: the integrator, the end time, the trace and the run budgets.
 
-use deorbit_sim::{IntegratorKind, TraceOptions};
+use deorbit_sim::{Accuracy, IntegratorKind, TraceOptions};
 use serde::{Deserialize, Serialize};
 
 use super::common::{Keys, ScenarioError};
@@ -62,21 +62,16 @@ pub struct SimulationFile {
 const DEFAULT_RTOL: f64 = 1e-8;
 
 impl SimulationFile {
-    /// The error scales of an adaptive run, from the design (`None` for a fixed step): each
-    /// step's error is about `step_tolerance` of e_ss at the default rtol, and scales with rtol.
-    /// Without `simulation.atol`, the absolute tolerance becomes 1e-3 of the step's error
-    /// (so it never dominates, however small e_ss).
-    pub(crate) fn error_scales(
+    /// How the run measures its integration error: for dopri5 (or whenever
+    /// `simulation.step_tolerance` is given) scales from the design, derived when the scenario is
+    /// compiled: each step's error is about `step_tolerance` of e_ss at the default rtol, and
+    /// scales with rtol; without `simulation.atol`, the absolute tolerance becomes 1e-3 of the
+    /// step's error (so it never dominates, however small e_ss).
+    pub(crate) fn accuracy(
         &self,
-        integrator: &mut IntegratorKind,
-        design: &deorbit_control::ImpedanceDesign,
-        chaser: (
-            &deorbit_kinematics::ChaserModel,
-            &deorbit_kinematics::EndEffector,
-            &[f64],
-        ),
+        integrator: &IntegratorKind,
         k: &Keys,
-    ) -> Result<Option<deorbit_sim::ErrorScales>, ScenarioError> {
+    ) -> Result<Accuracy, ScenarioError> {
         if integrator.tolerances().is_none() {
             if self.step_tolerance.is_some() {
                 return Err(k.invalid(
@@ -84,33 +79,15 @@ impl SimulationFile {
                     "applies to dopri5 only (rk4 takes a fixed dt)".into(),
                 ));
             }
-            return Ok(None);
+            return Ok(Accuracy::StateRelative);
         }
-        let tol = self
-            .step_tolerance
-            .unwrap_or(deorbit_sim::SCENARIO_STEP_TOLERANCE);
-        if !(tol.is_finite() && tol > 0.0) {
-            return Err(k.invalid(
-                "simulation.step_tolerance",
-                format!("{tol} must be positive and finite"),
-            ));
-        }
-        let (es, atol_default) =
-            deorbit_sim::ErrorScales::default_for(design, tol, DEFAULT_RTOL, chaser);
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        if !(positive(es.length) && positive(es.velocity) && positive(atol_default)) {
-            return Err(k.invalid(
-                "simulation.step_tolerance",
-                format!(
-                    "{tol} of e_ss = {:e} m gives error scales {:e} m, {:e} m/s: not positive and finite",
-                    design.e_ss, es.length, es.velocity
-                ),
-            ));
-        }
-        if let (None, IntegratorKind::Dopri5 { atol, .. }) = (self.atol, &mut *integrator) {
-            *atol = atol_default;
-        }
-        Ok(Some(es))
+        Ok(Accuracy::Design {
+            step_tolerance: self
+                .step_tolerance
+                .unwrap_or(deorbit_sim::SCENARIO_STEP_TOLERANCE),
+            reference_rtol: DEFAULT_RTOL,
+            derive_atol: self.atol.is_none(),
+        })
     }
 
     /// The integrator and the trace options.

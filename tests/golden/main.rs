@@ -13,9 +13,11 @@ use serde_json::Value;
 fn summary_of(name: &str) -> Value {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut scenario = if name == "default" {
-        deorbit::scenario::paper_planar().unwrap()
+        deorbit::scenario::paper_planar().unwrap().into_scenario()
     } else {
-        deorbit::scenario::load(&root.join("examples").join(format!("{name}.toml"))).unwrap()
+        deorbit::scenario::load(&root.join("examples").join(format!("{name}.toml")))
+            .unwrap()
+            .into_scenario()
     };
     scenario.trace.interval = None;
     let mut v = summary_json(&simulate(&scenario, |_| {}).unwrap().summary);

@@ -9,7 +9,7 @@ use deorbit::kinematics::KinematicsWorkspace;
 use deorbit::replay::read::{LoggedPose, Recording, read};
 use deorbit::replay::{Recorder, ReplayObserver, ReplayOptions, Scene};
 use deorbit::scenario::ScenarioFile;
-use deorbit::sim::{Scenario, Simulation, Step, Trace, TraceOptions};
+use deorbit::sim::{RunModel, Scenario, Simulation, Step, Trace, TraceOptions};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 fn scratch(name: &str) -> PathBuf {
@@ -31,7 +31,10 @@ fn deorbit(args: &[&str]) -> Output {
 fn short(example: &str, duration: f64, dt: f64) -> (ScenarioFile, Scenario) {
     let text = std::fs::read_to_string(example).unwrap();
     let file = ScenarioFile::parse(&text, example).unwrap();
-    let mut s = file.build(Path::new("examples"), example).unwrap();
+    let mut s = file
+        .build(Path::new("examples"), example)
+        .unwrap()
+        .into_scenario();
     s.duration = duration;
     s.trace = TraceOptions {
         interval: Some(dt),
@@ -42,7 +45,8 @@ fn short(example: &str, duration: f64, dt: f64) -> (ScenarioFile, Scenario) {
 
 /// Runs `s` with a live replay at `path` (`rate` frames per second); the trace in memory.
 fn run_with_replay(file: &ScenarioFile, s: &Scenario, path: &Path, rate: f64) -> Trace {
-    let scene = Scene::new(file, Path::new("examples"), s).unwrap();
+    let model = RunModel::compile(s.clone()).unwrap();
+    let scene = Scene::new(file, Path::new("examples"), &model).unwrap();
     let mut rec = Recorder::create(path, scene).unwrap();
     let options = ReplayOptions {
         frame_rate: rate,
@@ -413,7 +417,7 @@ fn a_mesh_that_is_found_is_logged_as_an_asset_and_one_that_is_not_falls_back() {
     let rec = Recorder::create(&path, scene).unwrap();
     rec.finish().unwrap();
     let r = read(&path).unwrap();
-    let n = s.chaser.bodies()[1].name.clone();
+    let n = s.scenario().chaser.bodies()[1].name.clone();
     let k = Scene::new(&file, Path::new("examples"), &s)
         .unwrap()
         .visuals

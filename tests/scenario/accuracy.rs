@@ -9,7 +9,8 @@ fn paper_with(edit: &str, value: &str) -> deorbit::sim::Scenario {
     let mut s = ScenarioFile::parse(&text, "t.toml")
         .unwrap()
         .build(std::path::Path::new("."), "t.toml")
-        .unwrap();
+        .unwrap()
+        .into_scenario();
     s.trace = TraceOptions::default();
     s
 }

@@ -32,7 +32,9 @@ fn steps_allocate(scenario: &deorbit::sim::Scenario, warm_up: usize, measured: u
 #[test]
 fn sampled_control_with_delay_noise_and_streamed_trace_does_not_allocate() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut s = deorbit::scenario::load(&root.join("examples/sampled_control.toml")).unwrap();
+    let mut s = deorbit::scenario::load(&root.join("examples/sampled_control.toml"))
+        .unwrap()
+        .into_scenario();
     assert!(s.controller.period.is_some() && s.controller.delay_periods > 0);
     s.controller.noise = NoiseOptions {
         force: 1e-9,
@@ -47,7 +49,7 @@ fn sampled_control_with_delay_noise_and_streamed_trace_does_not_allocate() {
 
 #[test]
 fn continuous_control_steps_do_not_allocate() {
-    let s = deorbit::scenario::paper_planar().unwrap();
+    let s = deorbit::scenario::paper_planar().unwrap().into_scenario();
     // Through onset (about step 600 of 860) and the first contact periods.
     assert_eq!(steps_allocate(&s, 50, 700), 0);
 }

@@ -13,7 +13,9 @@ fn ur5_text() -> String {
 
 fn build(text: &str) -> Result<deorbit::sim::Scenario, ScenarioError> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    ScenarioFile::parse(text, "s.toml")?.build(&root, "s.toml")
+    Ok(ScenarioFile::parse(text, "s.toml")?
+        .build(&root, "s.toml")?
+        .into_scenario())
 }
 
 fn key_of(r: Result<deorbit::sim::Scenario, ScenarioError>) -> String {

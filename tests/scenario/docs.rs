@@ -19,7 +19,7 @@ fn documented(text: &str, key: &str) -> bool {
 
 #[test]
 fn every_summary_key_is_documented() {
-    let mut s = deorbit::scenario::paper_planar().unwrap();
+    let mut s = deorbit::scenario::paper_planar().unwrap().into_scenario();
     s.trace.interval = None;
     s.duration = 101.0;
     let v = summary_json(&simulate(&s, |_| {}).unwrap().summary);
@@ -35,7 +35,9 @@ fn every_summary_key_is_documented() {
 
 #[test]
 fn every_orbit_summary_key_is_documented() {
-    let mut s = deorbit::scenario::load(Path::new("examples/leo_deorbit.toml")).unwrap();
+    let mut s = deorbit::scenario::load(Path::new("examples/leo_deorbit.toml"))
+        .unwrap()
+        .into_scenario();
     s.trace.interval = None;
     s.duration = 40.0;
     let v = summary_json(&simulate(&s, |_| {}).unwrap().summary);

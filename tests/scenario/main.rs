@@ -3,6 +3,7 @@
 
 mod accuracy;
 mod alloc;
+mod compiled;
 mod contact_geometry;
 mod docs;
 mod orbit;
@@ -18,9 +19,16 @@ use deorbit::sim::{Scenario, TraceOptions, simulate};
 
 #[test]
 fn embedded_default_equals_the_programmatic_paper_example() {
-    let from_toml = paper_planar().unwrap();
+    // As written (the accuracy still to be derived from the design) and as compiled.
+    let file = ScenarioFile::parse(PAPER_PLANAR_TOML, "paper").unwrap();
     let programmatic = Scenario::paper_planar().unwrap();
-    assert_eq!(from_toml, programmatic);
+    assert_eq!(
+        file.scenario(std::path::Path::new("."), "paper").unwrap(),
+        programmatic
+    );
+    let from_toml = paper_planar().unwrap().into_scenario();
+    let compiled = deorbit::sim::RunModel::compile(programmatic).unwrap();
+    assert_eq!(&from_toml, compiled.scenario());
 }
 
 #[test]
@@ -29,8 +37,14 @@ fn round_trip_through_toml_is_bit_identical() {
     let text = file.to_toml();
     let back = ScenarioFile::parse(&text, "round trip").unwrap();
     assert_eq!(file, back);
-    let mut a = file.build(std::path::Path::new("."), "a").unwrap();
-    let mut b = back.build(std::path::Path::new("."), "b").unwrap();
+    let mut a = file
+        .build(std::path::Path::new("."), "a")
+        .unwrap()
+        .into_scenario();
+    let mut b = back
+        .build(std::path::Path::new("."), "b")
+        .unwrap()
+        .into_scenario();
     for s in [&mut a, &mut b] {
         s.duration = 101.5;
         s.trace = TraceOptions {
@@ -72,7 +86,9 @@ fn spatial_examples_keep_contact_and_match_the_theory() {
 }
 
 fn spatial_case(file: &str) {
-    let mut s = deorbit::scenario::load(std::path::Path::new(file)).unwrap();
+    let mut s = deorbit::scenario::load(std::path::Path::new(file))
+        .unwrap()
+        .into_scenario();
     s.trace = TraceOptions::default();
     let r = simulate(&s, |_| {}).unwrap().summary;
     let d = r.design;
@@ -103,7 +119,8 @@ fn ten_minute_spatial_push_keeps_w_well_conditioned_with_the_null_space_posture(
     let run = |posture: bool| {
         let mut s =
             deorbit::scenario::load(std::path::Path::new("examples/ur5_sustained_push.toml"))
-                .unwrap();
+                .unwrap()
+                .into_scenario();
         s.trace = TraceOptions::default();
         if !posture {
             s.controller.posture = None;
@@ -127,8 +144,9 @@ fn a_tumbling_target_needs_its_angular_acceleration_in_the_feed_forward() {
     // the same run with a controller that models the target's attitude as held, i.e. feeds
     // forward F_ext / m_t alone.
     let run = |mass_only: bool| {
-        let mut s =
-            deorbit::scenario::load(std::path::Path::new("examples/moving_target.toml")).unwrap();
+        let mut s = deorbit::scenario::load(std::path::Path::new("examples/moving_target.toml"))
+            .unwrap()
+            .into_scenario();
         s.trace = TraceOptions::default();
         if mass_only {
             s.controller.target_attitude_estimate = Some(deorbit::contact::AttitudeMode::Held);

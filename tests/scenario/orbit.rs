@@ -54,6 +54,7 @@ fn free_flight(
         .unwrap()
         .build(std::path::Path::new("examples"), "free.toml")
         .unwrap()
+        .into_scenario()
 }
 
 fn column(trace: &deorbit::sim::Trace, name: &str) -> Vec<f64> {
@@ -165,7 +166,9 @@ fn large_offsets_equal_the_difference_of_two_kepler_orbits() {
 }
 
 fn leo() -> Scenario {
-    let mut s = deorbit::scenario::load(std::path::Path::new("examples/leo_deorbit.toml")).unwrap();
+    let mut s = deorbit::scenario::load(std::path::Path::new("examples/leo_deorbit.toml"))
+        .unwrap()
+        .into_scenario();
     s.trace = TraceOptions::default();
     s
 }
@@ -342,11 +345,11 @@ fn hours_of_flight_stay_accurate_and_recentring_changes_nothing() {
         .e_ss;
     let (base, e0) = contact_errors(&s);
     let mut tight = s.clone();
-    tight.error_scales = tight.error_scales.map(|mut es| {
-        es.length /= 10.0;
-        es.velocity /= 10.0;
-        es
-    });
+    let deorbit::sim::Accuracy::Scales(es) = &mut tight.accuracy else {
+        panic!("a compiled scenario's accuracy is its error scales");
+    };
+    es.length /= 10.0;
+    es.velocity /= 10.0;
     let (_, e1) = contact_errors(&tight);
     let mut fixed_origin = s.clone();
     fixed_origin.orbit.as_mut().unwrap().recentre_distance = 1e12;
@@ -386,7 +389,8 @@ fn the_controller_needs_the_gravity_gradient_at_small_forces() {
         let mut s = ScenarioFile::parse(text, "small.toml")
             .unwrap()
             .build(std::path::Path::new("examples"), "small.toml")
-            .unwrap();
+            .unwrap()
+            .into_scenario();
         s.trace = TraceOptions::default();
         s
     };

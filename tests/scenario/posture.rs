@@ -18,7 +18,9 @@ fn peak_base_force(s: &deorbit::sim::Scenario) -> (f64, deorbit::sim::Summary) {
 
 #[test]
 fn the_default_posture_term_removes_the_heavy_kinova_thrust_spike() {
-    let with = deorbit::scenario::load(Path::new(HEAVY)).unwrap();
+    let with = deorbit::scenario::load(Path::new(HEAVY))
+        .unwrap()
+        .into_scenario();
     let mut without = with.clone();
     without.controller.posture = None;
     let (f_with, r_with) = peak_base_force(&with);
@@ -46,7 +48,9 @@ fn the_default_posture_term_removes_the_heavy_kinova_thrust_spike() {
 
 #[test]
 fn default_gains_are_omega_nf_squared_times_the_joint_inertia() {
-    let s = deorbit::scenario::load(Path::new(HEAVY)).unwrap();
+    let s = deorbit::scenario::load(Path::new(HEAVY))
+        .unwrap()
+        .into_scenario();
     let p = s.controller.posture.as_ref().expect("on by default");
     let mut dy = DynamicsWorkspace::new(&s.chaser);
     dy.update(&s.chaser, &s.q0, &vec![0.0; s.chaser.nv()])
@@ -67,6 +71,7 @@ fn default_gains_are_omega_nf_squared_times_the_joint_inertia() {
     assert!(
         deorbit::scenario::paper_planar()
             .unwrap()
+            .into_scenario()
             .controller
             .posture
             .is_none()
@@ -76,6 +81,7 @@ fn default_gains_are_omega_nf_squared_times_the_joint_inertia() {
 fn build(text: &str) -> Result<deorbit::sim::Scenario, String> {
     ScenarioFile::parse(text, "t.toml")
         .and_then(|f| f.build(Path::new("examples"), "t.toml"))
+        .map(deorbit::sim::RunModel::into_scenario)
         .map_err(|e| e.to_string())
 }
 

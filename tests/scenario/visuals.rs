@@ -27,7 +27,10 @@ fn the_examples_draw_every_body_and_say_why_they_fall_back() {
     ] {
         let text = std::fs::read_to_string(example).unwrap();
         let file = ScenarioFile::parse(&text, example).unwrap();
-        let s = file.build(Path::new("examples"), example).unwrap();
+        let s = file
+            .build(Path::new("examples"), example)
+            .unwrap()
+            .into_scenario();
         let v = chaser_visuals(&file, Path::new("examples"), &s.chaser);
         assert_eq!(s.chaser.bodies().len(), bodies, "{example}");
         for b in 0..bodies {
@@ -220,7 +223,7 @@ fn the_target_is_its_size_or_its_inertia_box() {
     let sized = text.replace("mass = 100.0", "mass = 100.0\nsize = [1.0, 1.2, 0.8]");
     let f = ScenarioFile::parse(&sized, "t").unwrap();
     assert_eq!(target_box(&f), [1.0, 1.2, 0.8]);
-    f.build(Path::new("examples"), "t").unwrap();
+    f.build(Path::new("examples"), "t").unwrap().into_scenario();
     let bad = text.replace("mass = 100.0", "mass = 100.0\nsize = [1.0, 0.0, 0.8]");
     let err = ScenarioFile::parse(&bad, "t")
         .unwrap()

@@ -233,7 +233,7 @@ fn run_one(
 pub fn run(name: Campaign, cases: u64, seed: u64, out: &Path) -> anyhow::Result<bool> {
     let all = series(name);
     let start = Instant::now();
-    let paper = deorbit::scenario::paper_planar()?;
+    let paper = deorbit::scenario::paper_planar()?.into_scenario();
     let random: Vec<(u64, Scenario)> = (0..)
         .map(|i| DesignSpace::draw(seed, i))
         .filter(|c| c.on_design)
@@ -405,7 +405,7 @@ mod tests {
 
     #[test]
     fn disturbances_reach_the_scenario() {
-        let paper = deorbit::scenario::paper_planar().unwrap();
+        let paper = deorbit::scenario::paper_planar().unwrap().into_scenario();
         let mut s = paper.clone();
         apply(Campaign::Delay, 1, 0.05, &mut s, 0, 1, None).unwrap();
         assert_eq!(

@@ -56,7 +56,8 @@ pub fn scenario_summaries() -> anyhow::Result<Value> {
             let mut scenario = match file {
                 None => deorbit::scenario::paper_planar()?,
                 Some(f) => deorbit::scenario::load(f)?,
-            };
+            }
+            .into_scenario();
             scenario.trace.interval = None;
             let r = simulate(&scenario, |_| {}).with_context(|| format!("simulating {name}"))?;
             Ok((name.clone(), stable(summary_json(&r.summary))))

@@ -166,6 +166,56 @@ pub struct ControllerConfig {
     pub orbit: Option<deorbit_dynamics::OrbitFrame>,
 }
 
+impl ControllerConfig {
+    /// Checks the configuration for a chaser of `joints` joints: the plan's dimension, the
+    /// target model, the posture gains, the deadband, the blends and the frames.
+    pub fn validate(&self, joints: usize) -> Result<(), ControlError> {
+        let m = self.space.dim();
+        if self.plan.components.len() != m {
+            return Err(ControlError::Dimension {
+                what: "approach plan components",
+                expected: m,
+                got: self.plan.components.len(),
+            });
+        }
+        self.target.validate()?;
+        if let Some(p) = &self.posture {
+            p.validate(joints)?;
+        }
+        if !(self.force_deadband.is_finite() && self.force_deadband >= 0.0) {
+            return Err(ControlError::InvalidParameter {
+                name: "force deadband",
+                value: self.force_deadband,
+                reason: "must be finite and non-negative",
+            });
+        }
+        for (name, v) in [("blend a", self.blend.a), ("blend a2", self.blend.a2)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ControlError::InvalidParameter {
+                    name,
+                    value: v,
+                    reason: "must be positive and finite",
+                });
+            }
+        }
+        for (name, r) in [
+            ("contact frame determinant", &self.contact_frame),
+            ("body contact frame determinant", &self.contact_frame_body),
+        ] {
+            if (r.transpose() * r - Matrix3::identity()).norm() > 1e-9
+                || (r.determinant() - 1.0).abs() > 1e-9
+            {
+                return Err(ControlError::InvalidParameter {
+                    name,
+                    value: r.determinant(),
+                    reason: "must be a rotation matrix",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The controller's inputs at one instant: its sensors.
 #[derive(Clone, Copy, Debug)]
 pub struct Measurement<'a> {
@@ -255,48 +305,7 @@ impl ImpedanceController {
         model: ChaserModel,
         ee: EndEffector,
     ) -> Result<Self, ControlError> {
-        let m = config.space.dim();
-        if config.plan.components.len() != m {
-            return Err(ControlError::Dimension {
-                what: "approach plan components",
-                expected: m,
-                got: config.plan.components.len(),
-            });
-        }
-        config.target.validate()?;
-        if let Some(p) = &config.posture {
-            p.validate(model.num_joints())?;
-        }
-        if !(config.force_deadband.is_finite() && config.force_deadband >= 0.0) {
-            return Err(ControlError::InvalidParameter {
-                name: "force deadband",
-                value: config.force_deadband,
-                reason: "must be finite and non-negative",
-            });
-        }
-        for (name, v) in [("blend a", config.blend.a), ("blend a2", config.blend.a2)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ControlError::InvalidParameter {
-                    name,
-                    value: v,
-                    reason: "must be positive and finite",
-                });
-            }
-        }
-        for (name, r) in [
-            ("contact frame determinant", &config.contact_frame),
-            ("body contact frame determinant", &config.contact_frame_body),
-        ] {
-            if (r.transpose() * r - Matrix3::identity()).norm() > 1e-9
-                || (r.determinant() - 1.0).abs() > 1e-9
-            {
-                return Err(ControlError::InvalidParameter {
-                    name,
-                    value: r.determinant(),
-                    reason: "must be a rotation matrix",
-                });
-            }
-        }
+        config.validate(model.num_joints())?;
         let nv = model.nv();
         Ok(Self {
             dynamics: DynamicsWorkspace::new(&model),

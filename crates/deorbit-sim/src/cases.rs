@@ -145,7 +145,7 @@ impl PlanarCase {
             duration,
             trace: TraceOptions::default(),
             limits: crate::RunLimits::default(),
-            error_scales: Some(self.error_scales(&design)),
+            accuracy: crate::Accuracy::Scales(self.error_scales(&design)),
             orbit: None,
             steady_state: Some(SteadyStateOptions {
                 max_settle_periods: self.settle_periods,

@@ -1,10 +1,10 @@
 //! What drives the plant: the [`Controller`] trait, called with the sensors' [`Measurement`] and
 //! writing the generalized actuator force, and its default implementation, the impedance
-//! controller of eq. (24) built from a scenario ([`controller_for`]).
+//! controller of eq. (24), configured from a scenario when it is compiled (module `model`).
 
 use deorbit_control::{ControllerConfig, ImpedanceController, ImpedanceDesign, Measurement};
 use deorbit_dynamics::DynamicsWorkspace;
-use deorbit_kinematics::{TaskSpace, check_configuration, check_velocity};
+use deorbit_kinematics::TaskSpace;
 use deorbit_planner::ApproachPlan;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
 
@@ -113,12 +113,13 @@ impl Controller for ImpedanceController {
     }
 }
 
-/// Builds the controller configuration and plan of a scenario.
-pub fn controller_for(
+/// The impedance controller's configuration for `scenario` with `design`, its approach planned
+/// for the impact velocity `impact` (module `model` calls it once per compiled run).
+pub(crate) fn controller_config(
     scenario: &Scenario,
-) -> Result<(ImpedanceController, ApproachPlan), SimError> {
-    let design = ImpedanceDesign::new(scenario.design)?;
-    let impact = scenario.trajectory.impact_velocity.unwrap_or(design.v_d);
+    design: ImpedanceDesign,
+    impact: f64,
+) -> Result<ControllerConfig, SimError> {
     let (start, start_v) = plan_start(scenario)?;
     let plan = ApproachPlan::new(
         scenario.trajectory.order,
@@ -127,51 +128,38 @@ pub fn controller_for(
         &start_v,
         impact,
     )?;
-    let model = &scenario.chaser;
     let ts = &scenario.target_state;
     let rn = scenario.contact_attitude;
-    let ctl_model = scenario
-        .controller
-        .model
-        .clone()
-        .unwrap_or_else(|| model.clone());
-    let config = ControllerConfig {
+    let c = &scenario.controller;
+    Ok(ControllerConfig {
         design,
-        blend: scenario
-            .controller
-            .blend
-            .unwrap_or(deorbit_control::BlendParams::for_design(&design)),
-        derivatives: scenario.controller.derivatives,
-        force_deadband: scenario.controller.force_deadband,
+        blend: c.blend.resolve(&design),
+        derivatives: c.derivatives,
+        force_deadband: c.force_deadband,
         orbit: scenario.orbit.as_ref().and_then(|o| o.controller_frame),
         // The posture holds the initial joints unless a reference is given.
-        posture: scenario.controller.posture.clone().map(|mut p| {
+        posture: c.posture.clone().map(|mut p| {
             if p.joint_reference.is_empty() {
-                p.joint_reference = scenario.q0[model.root().base_coords()..].to_vec();
+                p.joint_reference = scenario.q0[scenario.chaser.root().base_coords()..].to_vec();
             }
             p
         }),
-        limits: scenario.controller.limits,
+        limits: c.limits,
         target: target_model(scenario),
         target_reference: ts.attitude,
         natural_length: scenario.contact.natural_length,
         contact_frame: expected_contact_frame(scenario),
         contact_frame_body: ts.attitude.to_rotation_matrix().matrix().transpose() * rn,
-        plan: plan.clone(),
-        space: scenario.space,
-    };
-    Ok((
-        ImpedanceController::new(config, ctl_model, scenario.ee.clone())?,
         plan,
-    ))
+        space: scenario.space,
+    })
 }
 
 /// The approach plan's start: the end-effector's pose and velocity relative to the target's
-/// contact frame at t = 0 (which turns with the target), per task coordinate.
+/// contact frame at t = 0 (which turns with the target), per task coordinate; `q0` and `u0` are
+/// checked already (module `model`).
 fn plan_start(scenario: &Scenario) -> Result<(Vec<f64>, Vec<f64>), SimError> {
     let model = &scenario.chaser;
-    check_configuration(model, &scenario.q0)?;
-    check_velocity(model, &scenario.u0, "initial velocity u0")?;
     let rn = scenario.contact_attitude;
     let normal_world = scenario.target_state.attitude * scenario.normal_body.normalize();
     if (rn.column(0) - normal_world).norm() > 1e-6 {

@@ -25,6 +25,7 @@ mod cases;
 mod controller;
 pub mod events;
 mod integrator;
+mod model;
 mod observers;
 mod orbit;
 mod plant;
@@ -39,15 +40,14 @@ mod trace;
 
 pub use budget::{
     DEFAULT_MAX_STEPS_CEILING, DEFAULT_MAX_STEPS_FLOOR, DEFAULT_MAX_TRACE_ROWS, MAX_DELAY_PERIODS,
-    RunBudget, validate,
+    RunBudget,
 };
 pub use cases::{DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
-pub use controller::{
-    ControlReport, Controller, controller_for, expected_contact_frame, target_model,
-};
+pub use controller::{ControlReport, Controller, expected_contact_frame, target_model};
 pub use integrator::{
     Dopri5, Integrator, IntegratorKind, IntegratorMethod, RateFn, Rk4, Trial, hermite_offset,
 };
+pub use model::{IntoRunModel, RunModel};
 pub use observers::{
     AttitudeDisturbance, ContactEvent, Dense, Observer, Peaks, SteadyState, StepView, TraceRows,
     Undershoot, continuous_measurement,
@@ -57,8 +57,9 @@ pub use plant::{ContactState, Plant, PlantState, TangentLayout};
 pub use random::SplitMix64;
 pub use run::{RunResult, simulate};
 pub use scenario::{
-    ControllerOptions, ErrorScales, NoiseOptions, OrbitOptions, RunLimits, SCENARIO_STEP_TOLERANCE,
-    Scenario, SteadyStateOptions, TraceOptions, TrajectoryOptions, paper_initial_configuration,
+    Accuracy, BlendOptions, ControllerOptions, ErrorScales, NoiseOptions, OrbitOptions, RunLimits,
+    SCENARIO_STEP_TOLERANCE, Scenario, SteadyStateOptions, TraceOptions, TrajectoryOptions,
+    paper_initial_configuration,
 };
 pub use simulation::{RunUntil, Simulation, Step, StepInfo};
 pub use summary::Summary;

@@ -4,7 +4,7 @@ use crate::plant::PlantState;
 use crate::simulation::{Simulation, Step};
 use crate::summary::Summary;
 use crate::trace::Trace;
-use crate::{Scenario, SimError};
+use crate::{IntoRunModel, SimError};
 
 /// The result of a run.
 #[derive(Clone, Debug)]
@@ -17,16 +17,20 @@ pub struct RunResult {
     pub final_state: PlantState,
 }
 
-/// Runs a scenario to its end time with its impedance controller, recording the trace in memory
+/// Runs a compiled model (or a scenario, compiled here) to its end time with its impedance controller, recording the trace in memory
 /// (if the scenario asks for one). `progress(t)` is called after every accepted step.
-pub fn simulate(scenario: &Scenario, mut progress: impl FnMut(f64)) -> Result<RunResult, SimError> {
+pub fn simulate(
+    model: impl IntoRunModel,
+    mut progress: impl FnMut(f64),
+) -> Result<RunResult, SimError> {
+    let model = model.into_run_model()?;
     let mut trace = Trace {
-        columns: scenario.trace_schema().names().to_vec(),
+        columns: model.schema().names().to_vec(),
         data: Vec::new(),
     };
     let (summary, final_state) = {
-        let mut sim = Simulation::new(scenario)?;
-        if let Some(dt) = scenario.trace.interval {
+        let mut sim = Simulation::new(&model)?;
+        if let Some(dt) = model.scenario().trace.interval {
             sim.set_trace_sink(dt, Box::new(&mut trace))?;
         }
         while let Step::Accepted(_) = sim.step()? {

@@ -61,8 +61,8 @@ pub struct ControllerOptions {
     pub target_attitude_estimate: Option<deorbit_contact::AttitudeMode>,
     /// Actuator limits.
     pub limits: ActuatorLimits,
-    /// Blend parameters (44)-(45); `None`: `BlendParams::for_design`.
-    pub blend: Option<BlendParams>,
+    /// Blend parameters (44)-(45); each one not given is `BlendParams::for_design`'s.
+    pub blend: BlendOptions,
     /// Blend-derivative handling.
     pub derivatives: BlendDerivatives,
     /// Force deadband of the blends (N), see `ControllerConfig::force_deadband`.
@@ -82,12 +82,64 @@ impl Default for ControllerOptions {
             target_inertia_estimate: None,
             target_attitude_estimate: None,
             limits: ActuatorLimits::default(),
-            blend: None,
+            blend: BlendOptions::default(),
             derivatives: BlendDerivatives::Frozen,
             force_deadband: 0.0,
             posture: None,
         }
     }
+}
+
+/// The blend parameters `a`, `a2` of (44)-(45) a scenario sets; the others are the design's
+/// (`BlendParams::for_design`), filled in when the scenario is compiled.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BlendOptions {
+    /// `a` (N), or the design's.
+    pub a: Option<f64>,
+    /// `a2` (N), or the design's.
+    pub a2: Option<f64>,
+}
+
+impl From<BlendParams> for BlendOptions {
+    fn from(b: BlendParams) -> Self {
+        Self {
+            a: Some(b.a),
+            a2: Some(b.a2),
+        }
+    }
+}
+
+impl BlendOptions {
+    /// The blend parameters for `design`: the ones given, the design's defaults for the others.
+    pub fn resolve(&self, design: &deorbit_control::ImpedanceDesign) -> BlendParams {
+        let defaults = BlendParams::for_design(design);
+        BlendParams {
+            a: self.a.unwrap_or(defaults.a),
+            a2: self.a2.unwrap_or(defaults.a2),
+        }
+    }
+}
+
+/// How the adaptive integrator measures its error (`simulation.step_tolerance`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Accuracy {
+    /// Tolerances relative to the state's own magnitudes (module `scales`), with the
+    /// integrator's rtol and atol.
+    StateRelative,
+    /// Constant physical scales ([`ErrorScales`]): `atol + rtol * scale`.
+    Scales(ErrorScales),
+    /// Scales from the design, derived when the scenario is compiled
+    /// ([`ErrorScales::default_for`]): each step's error is about `step_tolerance` of e_ss at
+    /// the relative tolerance `reference_rtol` (and scales with the integrator's rtol); with
+    /// `derive_atol` the integrator's absolute tolerance becomes 1e-3 of that error.
+    Design {
+        /// Error per step as a fraction of e_ss.
+        step_tolerance: f64,
+        /// The relative tolerance the step tolerance is defined at.
+        reference_rtol: f64,
+        /// Whether the absolute tolerance is derived too.
+        derive_atol: bool,
+    },
 }
 
 /// The approach trajectory.
@@ -155,9 +207,8 @@ pub struct Scenario {
     pub steady_state: Option<SteadyStateOptions>,
     /// Run limits (defaults: run to the end).
     pub limits: RunLimits,
-    /// Physical error scales of the adaptive integrator; `None`: the default scaling (module
-    /// `run`, `fill_scale`).
-    pub error_scales: Option<ErrorScales>,
+    /// How the adaptive integrator measures its error.
+    pub accuracy: Accuracy,
     /// The orbit (`None`: an inertial void without gravity, as in the paper).
     pub orbit: Option<OrbitOptions>,
 }
@@ -329,16 +380,9 @@ impl Scenario {
             100.0,
             Matrix3::from_diagonal(&Vector3::new(50.0, 50.0, 50.0)),
         )?;
-        let design = DesignParams::default();
-        let IntegratorKind::Dopri5 { rtol, max_step, .. } = IntegratorKind::default() else {
+        let IntegratorKind::Dopri5 { rtol, .. } = IntegratorKind::default() else {
             unreachable!("the default integrator is adaptive")
         };
-        let (error_scales, atol) = ErrorScales::default_for(
-            &deorbit_control::ImpedanceDesign::new(design)?,
-            SCENARIO_STEP_TOLERANCE,
-            rtol,
-            (&chaser, &ee, &q0),
-        );
         Ok(Self {
             name: "paper_planar".into(),
             chaser,
@@ -358,11 +402,7 @@ impl Scenario {
             },
             contact_attitude: Matrix3::identity(),
             controller: ControllerOptions::default(),
-            integrator: IntegratorKind::Dopri5 {
-                rtol,
-                atol,
-                max_step,
-            },
+            integrator: IntegratorKind::default(),
             duration: 130.0,
             trace: TraceOptions {
                 interval: Some(0.01),
@@ -370,7 +410,11 @@ impl Scenario {
             },
             steady_state: None,
             limits: RunLimits::default(),
-            error_scales: Some(error_scales),
+            accuracy: Accuracy::Design {
+                step_tolerance: SCENARIO_STEP_TOLERANCE,
+                reference_rtol: rtol,
+                derive_atol: true,
+            },
             orbit: None,
         })
     }

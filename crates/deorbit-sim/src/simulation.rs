@@ -12,20 +12,20 @@ use deorbit_control::ImpedanceDesign;
 use deorbit_kinematics::TaskSpace;
 
 use crate::OrbitObserver;
-use crate::budget::RunBudget;
-use crate::controller::{ControlReport, Controller, controller_for};
+use crate::SimError;
+use crate::controller::{ControlReport, Controller};
 use crate::events::{self, golden_minimum};
 use crate::integrator::{Integrator, Trial};
+use crate::model::{IntoRunModel, RunModel};
 use crate::observers::{
     AttitudeDisturbance, ContactEvent, Dense, Observer, Peaks, SteadyState, StepView, TraceRows,
     Undershoot, continuous_measurement,
 };
 use crate::plant::{ContactState, Plant, PlantState};
-use crate::scales::{fill_physical_scale, fill_scale};
+use crate::scales::fill_scale;
 use crate::sensing::{DelayLine, NoiseModel, SampleClock, WhiteNoise};
 use crate::summary::{Summary, total_momentum};
 use crate::trace::{TraceSchema, TraceSink};
-use crate::{Scenario, SimError};
 
 /// What one call of [`Simulation::step`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -157,14 +157,11 @@ impl StageRecord {
 
 /// The closed loop as a stepping engine.
 pub struct Simulation<'s> {
+    model: RunModel,
     space: TaskSpace,
     t_end: f64,
-    design: ImpedanceDesign,
-    planned_impact_velocity: f64,
     share_dynamics: bool,
     adaptive_scale: Option<(f64, f64)>,
-    stop_at_first_loss: bool,
-    budget: RunBudget,
     pub(crate) plant: Plant,
     controller: Box<dyn Controller + 's>,
     integrator: Box<dyn Integrator>,
@@ -177,7 +174,6 @@ pub struct Simulation<'s> {
     xi: Vec<f64>,
     probe: PlantState,
     scratch: PlantState,
-    pub(crate) init: PlantState,
     t: f64,
     pub(crate) steps: usize,
     pub(crate) rejected: usize,
@@ -193,7 +189,6 @@ pub struct Simulation<'s> {
     pub(crate) peaks: Peaks,
     pub(crate) disturbance: AttitudeDisturbance,
     trace: Option<TraceRows<'s>>,
-    schema: TraceSchema,
     pub(crate) orbit: Option<OrbitObserver>,
     observers: Vec<Box<dyn Observer + 's>>,
     pub(crate) started: Instant,
@@ -235,65 +230,46 @@ fn check_physical(s: &PlantState, translations: usize, t: f64) -> Result<(), Sim
     Ok(())
 }
 
-/// The plant of `scenario` at its initial state.
-fn plant_of(scenario: &Scenario) -> (Plant, PlantState) {
-    let init = PlantState {
-        q: scenario.q0.clone(),
-        u: scenario.u0.clone(),
-        target: scenario.target_state,
-        impulse: [0.0; 6],
-    };
+/// The plant of `model` at its initial state.
+fn plant_of(model: &RunModel) -> Plant {
+    let scenario = model.scenario();
     let mut plant = Plant::new(
         scenario.chaser.clone(),
         scenario.ee.clone(),
         scenario.target.clone(),
         scenario.contact,
         scenario.normal_body,
-        init.clone(),
+        model.initial_state().clone(),
     );
     plant.orbit = scenario.orbit.as_ref().map(|o| o.frame);
-    (plant, init)
-}
-
-/// The integrator's error scales: constant ones from the scenario's physical scales (filled into
-/// `scale`), or `Some((rtol, atol))` when they follow the state (filled at every attempt).
-fn error_scales(scenario: &Scenario, plant: &Plant, scale: &mut [f64]) -> Option<(f64, f64)> {
-    let (rtol, atol) = scenario.integrator.tolerances()?;
-    if let Some(es) = &scenario.error_scales {
-        fill_physical_scale(&plant.model, es, rtol, atol, scale);
-        None
-    } else {
-        Some((rtol, atol))
-    }
+    plant
 }
 
 impl<'s> Simulation<'s> {
-    /// A run of `scenario` with its impedance controller: validated, bounded (its step and trace
-    /// budgets, module `run`), at t = 0. No trace is recorded until a sink is attached.
-    pub fn new(scenario: &Scenario) -> Result<Self, SimError> {
-        // Checked before the controller is built, so its errors name the scenario's keys.
-        crate::budget::validate(scenario)?;
-        let (ctl, _) = controller_for(scenario)?;
-        Self::with_controller(scenario, Box::new(ctl))
+    /// A run of `model` (a [`RunModel`], or a [`Scenario`](crate::Scenario) compiled here) with its impedance
+    /// controller, at t = 0. No trace is recorded until a sink is attached.
+    pub fn new(model: impl IntoRunModel) -> Result<Self, SimError> {
+        let model = model.into_run_model()?;
+        let controller = model.impedance_controller()?;
+        Self::with_controller(model, Box::new(controller))
     }
 
     /// The same with a controller of the caller's (called at each control sample under sampled
-    /// control, at every right-hand-side evaluation otherwise). The scenario's design still
+    /// control, at every right-hand-side evaluation otherwise). The model's design still
     /// names the figures of the summary (v_d, e_ss, ...).
     pub fn with_controller(
-        scenario: &Scenario,
+        model: impl IntoRunModel,
         controller: Box<dyn Controller + 's>,
     ) -> Result<Self, SimError> {
         let started = Instant::now();
-        crate::budget::validate(scenario)?;
-        let budget = RunBudget::of(scenario)?;
-        let design = ImpedanceDesign::new(scenario.design)?;
-        let planned_impact_velocity = scenario.trajectory.impact_velocity.unwrap_or(design.v_d);
-        let model = scenario.chaser.clone();
-        let (nq, nv, nj) = (model.nq(), model.nv(), model.num_joints());
-        let root = model.root();
-        let (mut plant, init) = plant_of(scenario);
-        let nt = Plant::tangent_dim(&plant.model);
+        let model = model.into_run_model()?;
+        let scenario = model.scenario();
+        let chaser = &scenario.chaser;
+        let (nq, nv, nj) = (chaser.nq(), chaser.nv(), chaser.num_joints());
+        let root = chaser.root();
+        let mut plant = plant_of(&model);
+        let init = model.initial_state();
+        let nt = Plant::tangent_dim(chaser);
         let integrator = scenario.integrator.build(nt);
         let opts = &scenario.controller;
         let sensors = opts.period.map(|p| Sensors {
@@ -301,19 +277,14 @@ impl<'s> Simulation<'s> {
             delay: DelayLine::new(opts.delay_periods, nq, nv),
             noise: Box::new(WhiteNoise::new(opts.noise)),
         });
-        let mut scale = vec![0.0; nt];
-        let adaptive_scale = error_scales(scenario, &plant, &mut scale);
-        let end_contact = plant.contact_state(&init);
+        let (scale, adaptive_scale) = model.error_scales();
+        let end_contact = plant.contact_state(init);
         let target_reference = plant.target_reference;
         Ok(Self {
             space: scenario.space,
             t_end: scenario.duration,
-            design,
-            planned_impact_velocity,
             share_dynamics: opts.model.is_none(),
             adaptive_scale,
-            stop_at_first_loss: scenario.limits.stop_at_first_loss,
-            budget,
             controller,
             integrator,
             sensors,
@@ -321,7 +292,7 @@ impl<'s> Simulation<'s> {
             held_report: ControlReport::default(),
             rec: StageRecord::new(nv),
             command_buf: vec![0.0; nv],
-            scale,
+            scale: scale.to_vec(),
             xi: vec![0.0; nt],
             probe: init.clone(),
             scratch: init.clone(),
@@ -336,7 +307,7 @@ impl<'s> Simulation<'s> {
             losses: Vec::new(),
             finished: false,
             undershoot: Undershoot::default(),
-            steady: SteadyState::new(&design, scenario.duration, scenario.steady_state),
+            steady: SteadyState::new(model.design(), scenario.duration, scenario.steady_state),
             peaks: Peaks::new(root, nj),
             disturbance: AttitudeDisturbance::new(
                 scenario.target.clone(),
@@ -344,15 +315,14 @@ impl<'s> Simulation<'s> {
                 target_reference,
             ),
             trace: None,
-            schema: scenario.trace_schema(),
             orbit: scenario
                 .orbit
                 .clone()
                 .map(|o| OrbitObserver::new(o, root, scenario.target.mass)),
             observers: Vec::new(),
             plant,
-            init,
             started,
+            model,
         })
     }
 
@@ -372,16 +342,21 @@ impl<'s> Simulation<'s> {
             ));
         }
         let rows = (self.t_end / interval).floor() + 1.0;
-        if rows > self.budget.max_trace_rows as f64 {
+        if rows > self.model.budget().max_trace_rows as f64 {
             return Err(SimError::TooLarge {
                 what: "trace rows",
                 needed: rows,
-                cap: self.budget.max_trace_rows,
+                cap: self.model.budget().max_trace_rows,
                 keys: "simulation.duration, simulation.trace_interval; the cap is \
                        simulation.max_trace_rows",
             });
         }
-        self.trace = Some(TraceRows::new(&self.schema, interval, self.t_end, sink)?);
+        self.trace = Some(TraceRows::new(
+            self.model.schema(),
+            interval,
+            self.t_end,
+            sink,
+        )?);
         Ok(())
     }
 
@@ -404,7 +379,12 @@ impl<'s> Simulation<'s> {
 
     /// The trace schema of this run.
     pub fn schema(&self) -> &TraceSchema {
-        &self.schema
+        self.model.schema()
+    }
+
+    /// The compiled model this run steps.
+    pub fn model(&self) -> &RunModel {
+        &self.model
     }
 
     /// Simulation time (s).
@@ -469,11 +449,7 @@ impl<'s> Simulation<'s> {
 
     /// The design the summary's figures refer to.
     pub fn design(&self) -> &ImpedanceDesign {
-        &self.design
-    }
-
-    pub(crate) fn planned_impact_velocity(&self) -> f64 {
-        self.planned_impact_velocity
+        self.model.design()
     }
 
     /// Steps until the first accepted step end at or past `t` (or the end of the run). The steps
@@ -815,8 +791,8 @@ impl<'s> Simulation<'s> {
         self.prev_error = end.error;
         self.end_contact = end;
         check_physical(&plant.start, plant.model.root().base_translations(), self.t)?;
-        let stopped = self.stop_at_first_loss && !self.losses.is_empty();
-        if !stopped && self.steps >= self.budget.max_steps {
+        let stopped = self.model.scenario().limits.stop_at_first_loss && !self.losses.is_empty();
+        if !stopped && self.steps >= self.model.budget().max_steps {
             let mean_step = self.t / self.steps as f64;
             let why = match (self.contact, self.onset) {
                 (true, Some((onset, _))) => format!(
@@ -843,7 +819,7 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
     let design: ImpedanceDesign = *sim.design();
     let end_state = sim.state().clone();
     let m_end = total_momentum(&mut sim.plant, &end_state);
-    let m_start = total_momentum(&mut sim.plant, &sim.init);
+    let m_start = total_momentum(&mut sim.plant, sim.model.initial_state());
     let mut momentum_change = [0.0; 6];
     for k in 0..6 {
         momentum_change[k] = m_end[k] - m_start[k];
@@ -865,7 +841,7 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
     Summary {
         design,
         v_max: design.envelope_max(),
-        planned_impact_velocity: sim.planned_impact_velocity(),
+        planned_impact_velocity: sim.model.planned_impact_velocity(),
         contact_made: sim.onset.is_some(),
         contact_onset_time: sim.onset.map(|o| o.0),
         impact_velocity: sim.onset.map(|o| o.1),

@@ -69,7 +69,7 @@ proptest! {
 
 #[test]
 fn the_paper_case_with_a_short_approach() {
-    let r = simulate(&PlanarCase::paper().scenario().unwrap(), |_| {})
+    let r = simulate(PlanarCase::paper().scenario().unwrap(), |_| {})
         .unwrap()
         .summary;
     let d = r.design;

@@ -87,7 +87,7 @@ fn controller_model_errors_and_mass_estimate_are_used() {
     s.controller.model = Some(wrong);
     s.controller.target_mass_estimate = Some(150.0);
     let r = simulate(&s, |_| {}).unwrap().summary;
-    let exact = simulate(&short(), |_| {}).unwrap().summary;
+    let exact = simulate(short(), |_| {}).unwrap().summary;
     println!(
         "model errors: first undershoot {:.4e} vs exact model {:.4e}",
         r.first_undershoot.unwrap().0,
@@ -109,7 +109,7 @@ fn actuator_limits_clip_and_are_reported() {
         "{:?}",
         r.peak_joint_torques
     );
-    let free = simulate(&short(), |_| {}).unwrap().summary;
+    let free = simulate(short(), |_| {}).unwrap().summary;
     assert!(!free.saturated);
 }
 

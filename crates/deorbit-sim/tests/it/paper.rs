@@ -326,7 +326,7 @@ fn blend_derivative_choices_both_keep_contact_and_converge() {
         a: 1e-2 * 0.099,
         a2: 1e-2 * 0.099,
     };
-    s.controller.blend = Some(wide);
+    s.controller.blend = wide.into();
     s.controller.derivatives = deorbit_control::BlendDerivatives::Frozen;
     let wf = simulate(&s, |_| {}).unwrap().summary;
     s.controller.derivatives = deorbit_control::BlendDerivatives::WithForceRate;

@@ -1,0 +1,242 @@
+//! The compiled run: [`RunModel::compile`] turns a [`Scenario`] (from a file, from Python, from a
+//! `PlanarCase`, or written in Rust) into an immutable model of the run, or a set-up error. It is
+//! the only place a scenario is validated and the only place what a run derives from it is
+//! computed: the gain design, the approach plan, the step and trace budgets, the integrator's
+//! error scales, the trace schema, the controller's configuration (its model of the target, its
+//! references) and the initial state.
+//!
+//! A [`RunModel`] is a handle: cloning it shares the compiled model (an `Arc`), so sweep workers,
+//! a Python `Scenario` and every [`crate::Simulation`] stepped from it read one copy. What
+//! changes while a run steps (state, contact history, sample-and-hold, delay line, scratch) is
+//! the simulation's own.
+
+use std::cell::Cell;
+use std::sync::Arc;
+
+use deorbit_control::{ControllerConfig, ImpedanceController, ImpedanceDesign};
+use deorbit_kinematics::{check_configuration, check_velocity};
+use deorbit_planner::ApproachPlan;
+
+use crate::budget::RunBudget;
+use crate::plant::{Plant, PlantState};
+use crate::scales::fill_physical_scale;
+use crate::trace::TraceSchema;
+use crate::{Accuracy, ErrorScales, IntegratorKind, Scenario, SimError};
+
+/// A scenario compiled for running: validated, with everything derived from it (module docs).
+/// Cheap to clone (the compiled model is shared); `Send + Sync`.
+#[derive(Clone, Debug)]
+pub struct RunModel {
+    compiled: Arc<Compiled>,
+}
+
+/// The compiled model behind a [`RunModel`].
+#[derive(Debug)]
+struct Compiled {
+    scenario: Scenario,
+    design: ImpedanceDesign,
+    planned_impact_velocity: f64,
+    budget: RunBudget,
+    schema: TraceSchema,
+    controller: ControllerConfig,
+    init: PlantState,
+    scale: Vec<f64>,
+    adaptive_scale: Option<(f64, f64)>,
+}
+
+thread_local! {
+    static COMPILATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+impl RunModel {
+    /// Validates `scenario` and derives everything a run of it needs; a value that cannot run is
+    /// a [`SimError::Invalid`] (or a budget's [`SimError::TooLarge`]) before anything steps.
+    pub fn compile(mut scenario: Scenario) -> Result<Self, SimError> {
+        COMPILATIONS.with(|c| c.set(c.get() + 1));
+        let design = ImpedanceDesign::new(scenario.design)?;
+        check_configuration(&scenario.chaser, &scenario.q0)?;
+        check_velocity(&scenario.chaser, &scenario.u0, "initial velocity u0")?;
+        resolve_accuracy(&mut scenario, &design)?;
+        crate::budget::validate(&scenario)?;
+        let budget = RunBudget::of(&scenario)?;
+        let planned_impact_velocity = scenario.trajectory.impact_velocity.unwrap_or(design.v_d);
+        let controller =
+            crate::controller::controller_config(&scenario, design, planned_impact_velocity)?;
+        let own = scenario.controller.model.as_ref();
+        controller.validate(own.unwrap_or(&scenario.chaser).num_joints())?;
+        let init = PlantState {
+            q: scenario.q0.clone(),
+            u: scenario.u0.clone(),
+            target: scenario.target_state,
+            impulse: [0.0; 6],
+        };
+        let mut scale = vec![0.0; Plant::tangent_dim(&scenario.chaser)];
+        let tolerances = scenario.integrator.tolerances();
+        let adaptive_scale = match (tolerances, &scenario.accuracy) {
+            (Some((rtol, atol)), Accuracy::Scales(es)) => {
+                fill_physical_scale(&scenario.chaser, es, rtol, atol, &mut scale);
+                None
+            }
+            (tolerances, _) => tolerances,
+        };
+        Ok(Self {
+            compiled: Arc::new(Compiled {
+                schema: scenario.trace_schema(),
+                scenario,
+                design,
+                planned_impact_velocity,
+                budget,
+                controller,
+                init,
+                scale,
+                adaptive_scale,
+            }),
+        })
+    }
+
+    /// The scenario, as validated.
+    pub fn scenario(&self) -> &Scenario {
+        &self.compiled.scenario
+    }
+
+    /// The scenario, to change and compile again (a copy when the model is shared).
+    pub fn into_scenario(self) -> Scenario {
+        match Arc::try_unwrap(self.compiled) {
+            Ok(c) => c.scenario,
+            Err(shared) => shared.scenario.clone(),
+        }
+    }
+
+    /// The gain design (eqs. 29-30, 46, 49-50, 55) the controller runs and the summary reports.
+    pub fn design(&self) -> &ImpedanceDesign {
+        &self.compiled.design
+    }
+
+    /// The impact velocity the approach is planned for: `trajectory.impact_velocity`, or the
+    /// design's `v_d` (eq. 55).
+    pub fn planned_impact_velocity(&self) -> f64 {
+        self.compiled.planned_impact_velocity
+    }
+
+    /// The approach plan (relative to the target's contact frame).
+    pub fn plan(&self) -> &ApproachPlan {
+        &self.compiled.controller.plan
+    }
+
+    /// The step and trace-row budgets.
+    pub fn budget(&self) -> RunBudget {
+        self.compiled.budget
+    }
+
+    /// The trace columns of this run.
+    pub fn schema(&self) -> &TraceSchema {
+        &self.compiled.schema
+    }
+
+    /// The impedance controller's configuration (the plan, the target model, the references).
+    pub fn controller_config(&self) -> &ControllerConfig {
+        &self.compiled.controller
+    }
+
+    /// A fresh impedance controller of this run, with its own model of the chaser (the plant's
+    /// unless `controller.model` gives one).
+    pub fn impedance_controller(&self) -> Result<ImpedanceController, SimError> {
+        let s = &self.compiled.scenario;
+        let model = s.controller.model.as_ref().unwrap_or(&s.chaser);
+        Ok(ImpedanceController::new(
+            self.compiled.controller.clone(),
+            model.clone(),
+            s.ee.clone(),
+        )?)
+    }
+
+    /// The plant's state at t = 0.
+    pub fn initial_state(&self) -> &PlantState {
+        &self.compiled.init
+    }
+
+    /// The integrator's error scales: the constant ones (filled from the scenario's physical
+    /// scales, zeros for a fixed step), and `Some((rtol, atol))` when they follow the state
+    /// instead (filled at every attempt).
+    pub(crate) fn error_scales(&self) -> (&[f64], Option<(f64, f64)>) {
+        (&self.compiled.scale, self.compiled.adaptive_scale)
+    }
+
+    /// How many models this thread has compiled (for tests that a run validates once).
+    #[doc(hidden)]
+    pub fn compilations() -> usize {
+        COMPILATIONS.with(Cell::get)
+    }
+}
+
+/// Turns a design-derived accuracy into its error scales (and, if asked, the integrator's
+/// absolute tolerance): [`ErrorScales::default_for`] at the scenario's initial configuration.
+fn resolve_accuracy(scenario: &mut Scenario, design: &ImpedanceDesign) -> Result<(), SimError> {
+    let Accuracy::Design {
+        step_tolerance: tol,
+        reference_rtol,
+        derive_atol,
+    } = scenario.accuracy
+    else {
+        return Ok(());
+    };
+    // A fixed-step method has no error to measure.
+    if scenario.integrator.tolerances().is_none() {
+        return Ok(());
+    }
+    let key = "simulation.step_tolerance";
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(SimError::invalid(
+            key,
+            format!("{tol} must be positive and finite"),
+        ));
+    }
+    let chaser = (&scenario.chaser, &scenario.ee, scenario.q0.as_slice());
+    let (es, atol_default) = ErrorScales::default_for(design, tol, reference_rtol, chaser);
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if !(positive(es.length) && positive(es.velocity) && positive(atol_default)) {
+        return Err(SimError::invalid(
+            key,
+            format!(
+                "{tol} of e_ss = {:e} m gives error scales {:e} m, {:e} m/s: not positive and finite",
+                design.e_ss, es.length, es.velocity
+            ),
+        ));
+    }
+    if let (true, IntegratorKind::Dopri5 { atol, .. }) = (derive_atol, &mut scenario.integrator) {
+        *atol = atol_default;
+    }
+    scenario.accuracy = Accuracy::Scales(es);
+    Ok(())
+}
+
+/// What a run can be set up from: a compiled [`RunModel`] (shared) or a [`Scenario`] (compiled
+/// on the way).
+pub trait IntoRunModel {
+    /// The compiled model.
+    fn into_run_model(self) -> Result<RunModel, SimError>;
+}
+
+impl IntoRunModel for RunModel {
+    fn into_run_model(self) -> Result<RunModel, SimError> {
+        Ok(self)
+    }
+}
+
+impl IntoRunModel for &RunModel {
+    fn into_run_model(self) -> Result<RunModel, SimError> {
+        Ok(self.clone())
+    }
+}
+
+impl IntoRunModel for Scenario {
+    fn into_run_model(self) -> Result<RunModel, SimError> {
+        RunModel::compile(self)
+    }
+}
+
+impl IntoRunModel for &Scenario {
+    fn into_run_model(self) -> Result<RunModel, SimError> {
+        RunModel::compile(self.clone())
+    }
+}
