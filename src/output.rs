@@ -301,6 +301,11 @@ fn summary_lines(
     );
     line("steady-state error", f(s.steady_state_error, "m"));
     line("steady-state force", f(s.steady_state_force, "N"));
+    actuation_lines(s, line);
+}
+
+/// The summary's lines on actuation, the target's motion and the run's bookkeeping.
+fn actuation_lines(s: &Summary, line: &mut impl FnMut(&str, String)) {
     line(
         "peak joint torques",
         format!(

@@ -40,6 +40,7 @@ struct Panel<'a> {
     series: Vec<(String, Vec<f64>)>,
 }
 
+/// Draws `panels` one above the other under `title`, over the times `t`.
 fn draw_panels<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -58,84 +59,106 @@ fn draw_panels<DB: DrawingBackend>(
     );
     let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
     for (panel, part) in panels.iter().zip(parts.iter()) {
-        // Leave out series that are identically zero when others are not (planar runs have no
-        // out-of-plane force or moment).
-        let nonzero: Vec<&(String, Vec<f64>)> = panel
-            .series
-            .iter()
-            .filter(|(_, v)| v.iter().any(|x| *x != 0.0))
-            .collect();
-        let series: Vec<&(String, Vec<f64>)> = if nonzero.is_empty() {
-            panel.series.iter().collect()
-        } else {
-            nonzero
-        };
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for (_, v) in &series {
-            for &x in v.iter().filter(|x| x.is_finite()) {
-                lo = lo.min(x);
-                hi = hi.max(x);
-            }
-        }
-        if !lo.is_finite() {
-            (lo, hi) = (-1.0, 1.0);
-        }
-        let pad = if hi > lo {
-            0.08 * (hi - lo)
-        } else {
-            lo.abs().max(1e-12) * 0.1
-        };
-        let (lo, hi) = (lo - pad, hi + pad);
-        let zero = 1e-9 * lo.abs().max(hi.abs());
-        let mut chart = ChartBuilder::on(part)
-            .caption(&panel.title, ("sans-serif", 18))
-            .margin(8)
-            .margin_right(24)
-            .x_label_area_size(32)
-            .y_label_area_size(78)
-            .build_cartesian_2d(t0..t1, lo..hi)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(panel.y_label)
-            .y_label_formatter(&|v| {
-                if v.abs() <= zero {
-                    "0".to_string()
-                } else if v.abs() < 1e-2 {
-                    format!("{v:.1e}")
-                } else {
-                    format!("{v:.3}")
-                }
-            })
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(|e| e.to_string())?;
-        for (k, (label, v)) in series.iter().enumerate() {
-            let color = COLORS[k % COLORS.len()];
-            chart
-                .draw_series(LineSeries::new(
-                    t.iter().zip(v).map(|(&a, &b)| (a, b)),
-                    color.stroke_width(2),
-                ))
-                .map_err(|e| e.to_string())?
-                .label(label.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                });
-        }
-        if series.len() > 1 {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 13))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(|e| e.to_string())?;
-        }
+        draw_panel(part, panel, t, (t0, t1), x_label)?;
     }
     area.present().map_err(|e| e.to_string())
+}
+
+/// The series a panel draws: those that are not identically zero when others are not (planar
+/// runs have no out-of-plane force or moment).
+fn drawn_series<'p>(panel: &'p Panel<'_>) -> Vec<&'p (String, Vec<f64>)> {
+    let nonzero: Vec<&(String, Vec<f64>)> = panel
+        .series
+        .iter()
+        .filter(|(_, v)| v.iter().any(|x| *x != 0.0))
+        .collect();
+    if nonzero.is_empty() {
+        panel.series.iter().collect()
+    } else {
+        nonzero
+    }
+}
+
+/// The y range of `series`: their finite values' range, padded by 8% (or 10% of the value
+/// for a constant), or (-1, 1) when nothing is finite.
+fn y_range(series: &[&(String, Vec<f64>)]) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (_, v) in series {
+        for &x in v.iter().filter(|x| x.is_finite()) {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        }
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    let pad = if hi > lo {
+        0.08 * (hi - lo)
+    } else {
+        lo.abs().max(1e-12) * 0.1
+    };
+    (lo - pad, hi + pad)
+}
+
+/// Draws one panel into `part` over the time range `(t0, t1)`.
+fn draw_panel<DB: DrawingBackend>(
+    part: &DrawingArea<DB, Shift>,
+    panel: &Panel<'_>,
+    t: &[f64],
+    (t0, t1): (f64, f64),
+    x_label: &str,
+) -> Result<(), String> {
+    let series = drawn_series(panel);
+    let (lo, hi) = y_range(&series);
+    let zero = 1e-9 * lo.abs().max(hi.abs());
+    let mut chart = ChartBuilder::on(part)
+        .caption(&panel.title, ("sans-serif", 18))
+        .margin(8)
+        .margin_right(24)
+        .x_label_area_size(32)
+        .y_label_area_size(78)
+        .build_cartesian_2d(t0..t1, lo..hi)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(panel.y_label)
+        .y_label_formatter(&|v| {
+            if v.abs() <= zero {
+                "0".to_string()
+            } else if v.abs() < 1e-2 {
+                format!("{v:.1e}")
+            } else {
+                format!("{v:.3}")
+            }
+        })
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (k, (label, v)) in series.iter().enumerate() {
+        let color = COLORS[k % COLORS.len()];
+        chart
+            .draw_series(LineSeries::new(
+                t.iter().zip(v).map(|(&a, &b)| (a, b)),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?
+            .label(label.clone())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+    }
+    if series.len() > 1 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 /// Draws one figure to `<stem>.svg` and `<stem>.png` in `dir` (atomically).
@@ -365,14 +388,35 @@ pub fn plot_run_file(
 }
 
 /// Draws Fig. 4 (a)-(c) from the contact window's rows, the approach figure from the approach
-/// window's and the whole run's actuation from the whole run's.
+/// window's and the whole run's actuation (and, in orbit, the orbit) from the whole run's.
 fn plot_windows(
     dir: &Path,
     [contact, approach_rows, whole]: [Trace; 3],
     onset: Option<f64>,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let contact = &contact;
-    let approach_rows = &approach_rows;
+    let mut files = contact_figures(dir, &contact)?;
+    files.extend(approach_figure(dir, &approach_rows)?);
+    let wt = col(&whole, "t")?;
+    let title = match onset {
+        Some(t) => format!("Actuation over the whole run (contact at t = {t:.2} s)"),
+        None => "Actuation over the whole run (no contact)".to_string(),
+    };
+    files.extend(figure(
+        dir,
+        "actuation",
+        &title,
+        &wt,
+        &actuation_panels(&whole)?,
+        (900, 1000),
+    )?);
+    if whole.columns.iter().any(|c| c == "orbit_perigee_altitude") {
+        files.extend(orbit_figure(dir, &whole, &wt)?);
+    }
+    Ok(files)
+}
+
+/// Fig. 4 (a)-(c) from the contact window's rows.
+fn contact_figures(dir: &Path, contact: &Trace) -> Result<Vec<PathBuf>, OutputError> {
     let t = col(contact, "t")?;
     let pick = |name: &str| col(contact, name);
     let mut files = Vec::new();
@@ -408,26 +452,29 @@ fn plot_windows(
         (900, 900),
     )?);
     let [tau_panel, force_panel, moment_panel] = actuation_panels(contact)?;
-    let b = [tau_panel];
     files.extend(figure(
         dir,
         "fig4b_joint_torques",
         "Fig. 4(b): joint torques",
         &t,
-        &b,
+        &[tau_panel],
         (900, 450),
     )?);
-    let c = [force_panel, moment_panel];
     files.extend(figure(
         dir,
         "fig4c_base_wrench",
         "Fig. 4(c): force and moment on the chaser base",
         &t,
-        &c,
+        &[force_panel, moment_panel],
         (900, 700),
     )?);
-    let ft = col(approach_rows, "t")?;
-    let fpick = |name: &str| col(approach_rows, name);
+    Ok(files)
+}
+
+/// The free-space approach figure from the approach window's rows (none for a single row).
+fn approach_figure(dir: &Path, rows: &Trace) -> Result<Vec<PathBuf>, OutputError> {
+    let ft = col(rows, "t")?;
+    let fpick = |name: &str| col(rows, name);
     let approach = [
         Panel {
             title: "end-effector and target positions".into(),
@@ -450,57 +497,46 @@ fn plot_windows(
             series: vec![("e".into(), fpick("contact_error")?)],
         },
     ];
-    if ft.len() > 1 {
-        files.extend(figure(
-            dir,
-            "approach",
-            "Free-space approach",
-            &ft,
-            &approach,
-            (900, 900),
-        )?);
+    if ft.len() <= 1 {
+        return Ok(Vec::new());
     }
-    let wt = col(&whole, "t")?;
-    let title = match onset {
-        Some(t) => format!("Actuation over the whole run (contact at t = {t:.2} s)"),
-        None => "Actuation over the whole run (no contact)".to_string(),
-    };
-    files.extend(figure(
+    figure(
         dir,
-        "actuation",
-        &title,
-        &wt,
-        &actuation_panels(&whole)?,
-        (900, 1000),
-    )?);
-    if whole.columns.iter().any(|c| c == "orbit_perigee_altitude") {
-        let km = |name: &str| -> Result<Vec<f64>, OutputError> {
-            Ok(col(&whole, name)?.iter().map(|v| v / 1e3).collect())
-        };
-        let radius = deorbit_orbit::Earth::WGS84.radius / 1e3;
-        let mean_altitude: Vec<f64> = km("orbit_semi_major_axis")?
-            .iter()
-            .map(|a| a - radius)
-            .collect();
-        let orbit = [Panel {
-            title: "the target's osculating orbit".into(),
-            y_label: "altitude (km)",
-            series: vec![
-                ("apogee".into(), km("orbit_apogee_altitude")?),
-                ("a - R".into(), mean_altitude),
-                ("perigee".into(), km("orbit_perigee_altitude")?),
-            ],
-        }];
-        files.extend(figure(
-            dir,
-            "orbit",
-            "Perigee and apogee altitude of the target",
-            &wt,
-            &orbit,
-            (900, 500),
-        )?);
-    }
-    Ok(files)
+        "approach",
+        "Free-space approach",
+        &ft,
+        &approach,
+        (900, 900),
+    )
+}
+
+/// The target's perigee, apogee and mean altitude over the whole run's rows (times `wt`).
+fn orbit_figure(dir: &Path, whole: &Trace, wt: &[f64]) -> Result<Vec<PathBuf>, OutputError> {
+    let km = |name: &str| -> Result<Vec<f64>, OutputError> {
+        Ok(col(whole, name)?.iter().map(|v| v / 1e3).collect())
+    };
+    let radius = deorbit_orbit::Earth::WGS84.radius / 1e3;
+    let mean_altitude: Vec<f64> = km("orbit_semi_major_axis")?
+        .iter()
+        .map(|a| a - radius)
+        .collect();
+    let orbit = [Panel {
+        title: "the target's osculating orbit".into(),
+        y_label: "altitude (km)",
+        series: vec![
+            ("apogee".into(), km("orbit_apogee_altitude")?),
+            ("a - R".into(), mean_altitude),
+            ("perigee".into(), km("orbit_perigee_altitude")?),
+        ],
+    }];
+    figure(
+        dir,
+        "orbit",
+        "Perigee and apogee altitude of the target",
+        wt,
+        &orbit,
+        (900, 500),
+    )
 }
 
 /// Joint torques, base force and base moment from a trace's rows.

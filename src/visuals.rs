@@ -285,47 +285,8 @@ pub fn chaser_visuals(file: &ScenarioFile, base_dir: &Path, model: &ChaserModel)
             };
             for v in &link.visual {
                 let placement = frame.placement * pose(&v.origin);
-                let (placement, shape, note) = match &v.geometry {
-                    urdf_rs::Geometry::Box { size } => (
-                        placement,
-                        Shape::Box {
-                            size: [size[0], size[1], size[2]],
-                        },
-                        None,
-                    ),
-                    urdf_rs::Geometry::Cylinder { radius, length } => (
-                        placement,
-                        Shape::Cylinder {
-                            radius: *radius,
-                            length: *length,
-                        },
-                        None,
-                    ),
-                    urdf_rs::Geometry::Capsule { radius, length } => (
-                        placement,
-                        Shape::Capsule {
-                            radius: *radius,
-                            length: *length,
-                        },
-                        None,
-                    ),
-                    urdf_rs::Geometry::Sphere { radius } => {
-                        (placement, Shape::Sphere { radius: *radius }, None)
-                    }
-                    urdf_rs::Geometry::Mesh { filename, scale } => {
-                        match mesh_shape(filename, scale.as_ref(), &dir) {
-                            Ok(m) => (placement, m, None),
-                            Err(why) => {
-                                let (p, s) = stand_in(model, frame.body);
-                                (
-                                    p,
-                                    s,
-                                    Some(format!("{why}; drawn as a simple shape along the link")),
-                                )
-                            }
-                        }
-                    }
-                };
+                let (placement, shape, note) =
+                    geometry_shape(&v.geometry, placement, (model, frame.body), &dir);
                 drawn[frame.body] = true;
                 out.push(Visual {
                     link: link.name.clone(),
@@ -342,37 +303,73 @@ pub fn chaser_visuals(file: &ScenarioFile, base_dir: &Path, model: &ChaserModel)
         drawn[0] = false;
     }
     for (i, b) in model.bodies().iter().enumerate() {
-        if drawn[i] {
-            continue;
+        if !drawn[i] {
+            out.push(fallback_visual(model, i, b));
         }
-        let (placement, shape, note) = if i == 0 {
-            // The diagonal (body axes): exact for the principal inertias scenarios give.
-            let m = &b.inertia;
-            let d = [m.inertia[(0, 0)], m.inertia[(1, 1)], m.inertia[(2, 2)]];
-            (
-                Isometry3::from_parts(Translation3::from(m.com), UnitQuaternion::identity()),
-                Shape::Box {
-                    size: inertia_box(m.mass, &d),
-                },
-                Some("no visual: the base as the uniform box of its mass and inertia".to_string()),
-            )
-        } else {
-            let (p, s) = stand_in(model, i);
-            (
-                p,
-                s,
-                Some("no visual: a simple shape along the link".to_string()),
-            )
-        };
-        out.push(Visual {
-            link: b.name.clone(),
-            body: i,
-            placement,
-            shape,
-            note,
-        });
     }
     out
+}
+
+/// The shape of one URDF visual geometry at `placement` on `body`, with a note when a mesh that
+/// cannot be drawn falls back to a stand-in (meshes resolve against `dir`).
+fn geometry_shape(
+    geometry: &urdf_rs::Geometry,
+    placement: Isometry3<f64>,
+    (model, body): (&ChaserModel, usize),
+    dir: &Path,
+) -> (Isometry3<f64>, Shape, Option<String>) {
+    let shape = match geometry {
+        urdf_rs::Geometry::Box { size } => Shape::Box {
+            size: [size[0], size[1], size[2]],
+        },
+        urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+            radius: *radius,
+            length: *length,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
+            radius: *radius,
+            length: *length,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            match mesh_shape(filename, scale.as_ref(), dir) {
+                Ok(m) => m,
+                Err(why) => {
+                    let (p, s) = stand_in(model, body);
+                    let note = format!("{why}; drawn as a simple shape along the link");
+                    return (p, s, Some(note));
+                }
+            }
+        }
+    };
+    (placement, shape, None)
+}
+
+/// The visual of body `i` that has none of its own: the base as the uniform box of its mass and
+/// inertia, a link as a simple shape along it.
+fn fallback_visual(model: &ChaserModel, i: usize, b: &deorbit_kinematics::Body) -> Visual {
+    let (placement, shape, note) = if i == 0 {
+        // The diagonal (body axes): exact for the principal inertias scenarios give.
+        let m = &b.inertia;
+        let d = [m.inertia[(0, 0)], m.inertia[(1, 1)], m.inertia[(2, 2)]];
+        (
+            Isometry3::from_parts(Translation3::from(m.com), UnitQuaternion::identity()),
+            Shape::Box {
+                size: inertia_box(m.mass, &d),
+            },
+            "no visual: the base as the uniform box of its mass and inertia",
+        )
+    } else {
+        let (p, s) = stand_in(model, i);
+        (p, s, "no visual: a simple shape along the link")
+    };
+    Visual {
+        link: b.name.clone(),
+        body: i,
+        placement,
+        shape,
+        note: Some(note.to_string()),
+    }
 }
 
 /// The box drawn for the target: `target.size`, or the uniform box of its mass and inertia.

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use deorbit::mission::{MissionRequest, mission_json, size};
-use deorbit::orbit::{Goal, PushDirection, Schedule};
+use deorbit::orbit::{Goal, Mission, MissionResult, PushDirection, Schedule};
 
 /// Push direction on the command line.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -48,32 +48,11 @@ pub struct MissionArgs {
 /// Runs the verb.
 pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
     let scenario = deorbit::scenario::load(&args.scenario)?;
-    let goal = match (args.perigee_km, args.lifetime_years, args.duration) {
-        (Some(km), _, _) => Some(Goal::PerigeeAltitude(km * 1e3)),
-        (_, Some(y), _) => Some(Goal::Lifetime(y)),
-        (_, _, Some(s)) => Some(Goal::Duration(s)),
-        _ => None,
-    };
-    let request = MissionRequest {
-        direction: match args.direction {
-            Direction::RetrogradeLvlh => PushDirection::RetrogradeLvlh,
-            Direction::AntiVelocity => PushDirection::AntiVelocity,
-        },
-        schedule: match args.arc_deg {
-            Some(w) => Schedule::Arc {
-                width: w.to_radians(),
-            },
-            None => Schedule::Continuous,
-        },
-        goal,
-        max_time: args.max_days * 86_400.0,
-    };
-    let (m, r) = size(scenario.scenario(), &request)?;
+    let (m, r) = size(scenario.scenario(), &request_of(args))?;
     if args.json {
         say!("{}", serde_json::to_string_pretty(&mission_json(&m, &r))?);
         return Ok(());
     }
-    let km = |v: f64| v / 1e3;
     say!(
         "{}: push {:.4} N (F_ss = F_d k_e / (k_d + k_e)) on a {} kg target by a {:.1} kg chaser, {}",
         scenario.scenario().name,
@@ -91,6 +70,36 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
             args.max_days
         );
     }
+    print_figures(&m, &r)
+}
+
+/// The mission the arguments ask for.
+fn request_of(args: &MissionArgs) -> MissionRequest {
+    let goal = match (args.perigee_km, args.lifetime_years, args.duration) {
+        (Some(km), _, _) => Some(Goal::PerigeeAltitude(km * 1e3)),
+        (_, Some(y), _) => Some(Goal::Lifetime(y)),
+        (_, _, Some(s)) => Some(Goal::Duration(s)),
+        _ => None,
+    };
+    MissionRequest {
+        direction: match args.direction {
+            Direction::RetrogradeLvlh => PushDirection::RetrogradeLvlh,
+            Direction::AntiVelocity => PushDirection::AntiVelocity,
+        },
+        schedule: match args.arc_deg {
+            Some(w) => Schedule::Arc {
+                width: w.to_radians(),
+            },
+            None => Schedule::Continuous,
+        },
+        goal,
+        max_time: args.max_days * 86_400.0,
+    }
+}
+
+/// The sized mission's figures, one per line.
+fn print_figures(m: &Mission, r: &MissionResult) -> anyhow::Result<()> {
+    let km = |v: f64| v / 1e3;
     let line = |k: &str, v: String| format!("  {k:<24} {v}");
     say!(
         "{}",

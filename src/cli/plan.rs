@@ -72,6 +72,35 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
             k[5]
         );
     }
+    let sampled = sample(plan, labels);
+    ensure_dir(&args.out)?;
+    write_atomic(&args.out.join("plan.csv"), sampled.csv.as_bytes())?;
+    let files = plot_plan(
+        &args.out,
+        &sampled.t,
+        labels,
+        &sampled.values,
+        &sampled.rates,
+    )?;
+    say!(
+        "wrote plan.csv and {} plot files to {}",
+        files.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// The plan sampled over its duration: the times, each component's values and rates, and the
+/// CSV of them (a column pair per component, named from `labels`).
+struct Sampled {
+    t: Vec<f64>,
+    values: Vec<Vec<f64>>,
+    rates: Vec<Vec<f64>>,
+    csv: String,
+}
+
+/// The plan at 501 times over its duration.
+fn sample(plan: &deorbit::planner::ApproachPlan, labels: &[&str]) -> Sampled {
     let n = 501;
     let t: Vec<f64> = (0..n)
         .map(|i| plan.duration * i as f64 / (n - 1) as f64)
@@ -98,13 +127,10 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
         }
         csv.push('\n');
     }
-    ensure_dir(&args.out)?;
-    write_atomic(&args.out.join("plan.csv"), csv.as_bytes())?;
-    let files = plot_plan(&args.out, &t, labels, &values, &rates)?;
-    say!(
-        "wrote plan.csv and {} plot files to {}",
-        files.len(),
-        args.out.display()
-    );
-    Ok(())
+    Sampled {
+        t,
+        values,
+        rates,
+        csv,
+    }
 }

@@ -66,15 +66,39 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         let observer = deorbit::replay::ReplayObserver::new(rec, *interval, scenario.duration);
         sim.add_observer(Box::new(observer));
     }
+    run_with_progress(&mut sim, scenario).with_context(|| format!("simulating {name}"))?;
+    let summary = sim.summary();
+    drop(sim);
+    #[cfg(feature = "replay")]
+    let replay_path = match recorder {
+        Some((rec, _)) => Some(rec.finish()?),
+        None => None,
+    };
+    // The files first: a closed standard output must not lose the run.
+    write_streamed_run(out.staging(), &summary, trace)?;
+    let out_staging = out.staging().to_path_buf();
+    let files = out.commit(&name)?;
+    report(
+        &name,
+        &summary,
+        (files.len(), &args.out, &out_staging),
+        replay_path,
+    )
+}
+
+/// Steps `sim` to its end with a progress bar (in orbit it also counts the target's orbits).
+fn run_with_progress(
+    sim: &mut Simulation<'_>,
+    scenario: &deorbit::sim::Scenario,
+) -> Result<(), deorbit::sim::SimError> {
     let bar = ProgressBar::new((scenario.duration * 10.0).ceil() as u64);
     bar.set_style(
         ProgressStyle::with_template("{prefix} [{bar:40}] {msg} ({elapsed})")
             .expect("valid template")
             .progress_chars("=> "),
     );
-    bar.set_prefix(format!("simulating {name}"));
+    bar.set_prefix(format!("simulating {}", scenario.name));
     let duration = scenario.duration;
-    // In orbit the bar also counts orbits (of the target's initial orbit).
     let period = scenario
         .orbit
         .as_ref()
@@ -94,18 +118,17 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         }
     };
     bar.finish_and_clear();
-    outcome.with_context(|| format!("simulating {name}"))?;
-    let summary = sim.summary();
-    drop(sim);
-    #[cfg(feature = "replay")]
-    let replay_path = match recorder {
-        Some((rec, _)) => Some(rec.finish()?),
-        None => None,
-    };
-    // The files first: a closed standard output must not lose the run.
-    write_streamed_run(out.staging(), &summary, trace)?;
-    let out_staging = out.staging().to_path_buf();
-    let files = out.commit(&name)?;
+    outcome
+}
+
+/// Prints the run's outcome, its summary table, the files written (`count` into `out`, staged
+/// in `staging`) and where its replay is.
+fn report(
+    name: &str,
+    summary: &deorbit::sim::Summary,
+    (count, out, staging): (usize, &std::path::Path, &std::path::Path),
+    replay_path: Option<std::path::PathBuf>,
+) -> anyhow::Result<()> {
     say!(
         "{name}: {}",
         if summary.contact_lost {
@@ -116,12 +139,12 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             "no contact"
         }
     );
-    say_raw!("{}", summary_table(&summary));
-    say!("wrote {} files to {}", files.len(), args.out.display());
+    say_raw!("{}", summary_table(summary));
+    say!("wrote {count} files to {}", out.display());
     if let Some(p) = replay_path {
         // A replay in the folder was staged: name it where it now is.
-        let p = match p.strip_prefix(out_staging) {
-            Ok(rel) => args.out.join(rel),
+        let p = match p.strip_prefix(staging) {
+            Ok(rel) => out.join(rel),
             Err(_) => p,
         };
         say!(

@@ -215,48 +215,61 @@ pub(crate) fn contact_geometry(
                     format!("{roll} is not finite"),
                 ));
             }
-            let nw = target_attitude * n.normalize();
-            let mut y = Vector3::z().cross(&nw);
-            if y.norm() < 1e-9 {
-                // n along world z: the world x-axis made perpendicular to n gives y.
-                y = nw.cross(&Vector3::x());
-            }
-            let y = y.normalize();
-            let frame = Matrix3::from_columns(&[nw, y, nw.cross(&y)]);
-            let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), roll.to_radians());
-            Ok((n, frame * turn.matrix()))
+            Ok((n, frame_of_normal(&(target_attitude * n.normalize()), roll)))
         }
         (None, Some(r), None) => {
             let att = *rpy_deg(&r).to_rotation_matrix().matrix();
             let n = target_attitude.inverse() * Vector3::from(att.column(0));
             Ok((n, att))
         }
-        (Some(n), Some(r), None) => {
-            let att = *rpy_deg(&r).to_rotation_matrix().matrix();
-            let nw = target_attitude * n.normalize();
-            let x = Vector3::from(att.column(0));
-            let angle = x.dot(&nw).clamp(-1.0, 1.0).acos();
-            if angle > CONTACT_AXIS_TOLERANCE_RAD {
-                return Err((
-                    "trajectory.contact_rpy_deg",
-                    format!(
-                        "the attitude's x-axis {:?} is {angle:.3e} rad from the contact normal \
+        (Some(n), Some(r), None) => Ok((n, attitude_on_normal(n, &r, target_attitude)?)),
+    }
+}
+
+/// The contact frame of the world normal `nw` alone: its z-axis the world z made perpendicular
+/// to n (the world x when n is along z), turned by `roll` degrees about n.
+fn frame_of_normal(nw: &Vector3<f64>, roll: f64) -> Matrix3<f64> {
+    let mut y = Vector3::z().cross(nw);
+    if y.norm() < 1e-9 {
+        // n along world z: the world x-axis made perpendicular to n gives y.
+        y = nw.cross(&Vector3::x());
+    }
+    let y = y.normalize();
+    let frame = Matrix3::from_columns(&[*nw, y, nw.cross(&y)]);
+    let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), roll.to_radians());
+    frame * turn.matrix()
+}
+
+/// The contact attitude given as roll-pitch-yaw `r` (deg) on the body normal `n`: refused when
+/// its x-axis is farther than [`CONTACT_AXIS_TOLERANCE_RAD`] from the normal, turned onto it
+/// otherwise (its y-axis made perpendicular to n, Gram-Schmidt; only beyond round-off).
+fn attitude_on_normal(
+    n: Vector3<f64>,
+    r: &[f64; 3],
+    target_attitude: &UnitQuaternion<f64>,
+) -> Result<Matrix3<f64>, KeyError> {
+    let att = *rpy_deg(r).to_rotation_matrix().matrix();
+    let nw = target_attitude * n.normalize();
+    let x = Vector3::from(att.column(0));
+    let angle = x.dot(&nw).clamp(-1.0, 1.0).acos();
+    if angle > CONTACT_AXIS_TOLERANCE_RAD {
+        return Err((
+            "trajectory.contact_rpy_deg",
+            format!(
+                "the attitude's x-axis {:?} is {angle:.3e} rad from the contact normal \
                          {:?} (target.normal, in the world); they must agree within \
                          {CONTACT_AXIS_TOLERANCE_RAD:e} rad, or give only one",
-                        x.as_slice(),
-                        nw.as_slice()
-                    ),
-                ));
-            }
-            let att = if angle > 1e-12 {
-                // Gram-Schmidt from the normal: x = n, y the attitude's y made perpendicular.
-                let y0 = Vector3::from(att.column(1));
-                let y = (y0 - nw * nw.dot(&y0)).normalize();
-                Matrix3::from_columns(&[nw, y, nw.cross(&y)])
-            } else {
-                att
-            };
-            Ok((n, att))
-        }
+                x.as_slice(),
+                nw.as_slice()
+            ),
+        ));
     }
+    Ok(if angle > 1e-12 {
+        // Gram-Schmidt from the normal: x = n, y the attitude's y made perpendicular.
+        let y0 = Vector3::from(att.column(1));
+        let y = (y0 - nw * nw.dot(&y0)).normalize();
+        Matrix3::from_columns(&[nw, y, nw.cross(&y)])
+    } else {
+        att
+    })
 }

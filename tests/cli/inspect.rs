@@ -8,15 +8,7 @@ const TABLE1: &str = "models/planar_table1.urdf";
 
 #[test]
 fn summary_has_the_contract_fields() {
-    let out = deorbit_ok(&[
-        "inspect",
-        "--urdf",
-        TABLE1,
-        "--root",
-        "planar",
-        "--ee",
-        "end_effector",
-    ]);
+    let out = deorbit_ok(&INSPECT_TABLE1);
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["schema_version"], 1);
     assert_eq!(v["root"], "planar");
@@ -38,17 +30,7 @@ fn state_fields_are_consistent() {
         r#"{"q": [-2.0, 0.05, 0.0, 1.2, -1.0, 0.5], "u": [0.01, 0.0, 0.02, 0.1, 0.0, 0.0], "tau": [1.0, 0.0, 0.0], "base_wrench": [0.0, 2.0, 0.0]}"#,
     )
     .unwrap();
-    let out = deorbit_ok(&[
-        "inspect",
-        "--urdf",
-        TABLE1,
-        "--root",
-        "planar",
-        "--ee",
-        "end_effector",
-        "--state",
-        state.to_str().unwrap(),
-    ]);
+    let out = deorbit_ok(&inspect_state(&state));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     for key in [
         "nq",
@@ -116,60 +98,47 @@ fn error_paths_print_one_line_and_fail() {
         &deorbit(&["inspect", "--urdf", bad.to_str().unwrap(), "--root", "free"]),
         "could not be parsed",
     );
-    let state = dir.join("short.json");
-    std::fs::write(&state, r#"{"q": [0.0], "u": [0.0]}"#).unwrap();
-    assert_one_line_error(
-        &deorbit(&[
-            "inspect",
-            "--urdf",
-            TABLE1,
-            "--root",
-            "planar",
-            "--ee",
-            "end_effector",
-            "--state",
-            state.to_str().unwrap(),
-        ]),
-        "configuration q has 1 entries",
-    );
-    std::fs::write(
-        &state,
-        r#"{"q": [0,0,0,0,0,0], "u": [0,0,0,0,0,0], "extra": 1}"#,
-    )
-    .unwrap();
-    assert_one_line_error(
-        &deorbit(&[
-            "inspect",
-            "--urdf",
-            TABLE1,
-            "--root",
-            "planar",
-            "--ee",
-            "end_effector",
-            "--state",
-            state.to_str().unwrap(),
-        ]),
-        "unknown field",
-    );
-    std::fs::write(
-        &state,
-        r#"{"q": [0,0,0,0,0,0], "u": [0,0,0,0,0,0], "tau": [1]}"#,
-    )
-    .unwrap();
-    assert_one_line_error(
-        &deorbit(&[
-            "inspect",
-            "--urdf",
-            TABLE1,
-            "--root",
-            "planar",
-            "--ee",
-            "end_effector",
-            "--state",
-            state.to_str().unwrap(),
-        ]),
-        "tau has 1 entries",
-    );
+}
+
+/// `inspect` of the Table I chaser on its planar root.
+const INSPECT_TABLE1: [&str; 7] = [
+    "inspect",
+    "--urdf",
+    TABLE1,
+    "--root",
+    "planar",
+    "--ee",
+    "end_effector",
+];
+
+/// The same at the state file `state`.
+fn inspect_state(state: &std::path::Path) -> Vec<&str> {
+    let mut args = INSPECT_TABLE1.to_vec();
+    args.extend(["--state", state.to_str().unwrap()]);
+    args
+}
+
+#[test]
+fn bad_state_files_print_one_line_and_fail() {
+    let dir = scratch("inspect_state_errors");
+    let state = dir.join("state.json");
+    for (text, expected) in [
+        (
+            r#"{"q": [0.0], "u": [0.0]}"#,
+            "configuration q has 1 entries",
+        ),
+        (
+            r#"{"q": [0,0,0,0,0,0], "u": [0,0,0,0,0,0], "extra": 1}"#,
+            "unknown field",
+        ),
+        (
+            r#"{"q": [0,0,0,0,0,0], "u": [0,0,0,0,0,0], "tau": [1]}"#,
+            "tau has 1 entries",
+        ),
+    ] {
+        std::fs::write(&state, text).unwrap();
+        assert_one_line_error(&deorbit(&inspect_state(&state)), expected);
+    }
 }
 
 #[test]

@@ -64,9 +64,9 @@ fn the_examples_draw_every_body_and_say_why_they_fall_back() {
     }
 }
 
-#[test]
-fn meshes_are_found_read_or_replaced() {
-    let dir = std::env::temp_dir().join(format!("deorbit_visuals_{}", std::process::id()));
+/// A package under `dir` with a readable STL and a corrupt one (`mypkg/meshes/`) and an empty
+/// `mypkg/urdf/` folder, which it returns.
+fn mesh_package(dir: &Path) -> std::path::PathBuf {
     let pkg = dir.join("mypkg").join("meshes");
     std::fs::create_dir_all(&pkg).unwrap();
     let urdf_dir = dir.join("mypkg").join("urdf");
@@ -83,6 +83,13 @@ fn meshes_are_found_read_or_replaced() {
         b"version https://git-lfs.github.com/spec/v1\noid sha256:00\nsize 12\n",
     )
     .unwrap();
+    urdf_dir
+}
+
+#[test]
+fn meshes_are_found_read_or_replaced() {
+    let dir = std::env::temp_dir().join(format!("deorbit_visuals_{}", std::process::id()));
+    let urdf_dir = mesh_package(&dir);
     // package:// found above the URDF's folder, a relative path, and a missing one.
     assert_eq!(
         resolve_mesh("package://mypkg/meshes/link.stl", &urdf_dir),

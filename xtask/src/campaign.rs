@@ -229,10 +229,62 @@ fn run_one(
     Ok(simulate(&s, |_| {})?.summary)
 }
 
+/// One run of a campaign: series `k`, level `j`, the random design's id (`None`: the paper
+/// example) and its summary.
+type Outcome = (usize, usize, Option<u64>, anyhow::Result<Summary>);
+
 /// Runs campaign `name` with `cases` random designs per level; writes `out/<name>/`.
 pub fn run(name: Campaign, cases: u64, seed: u64, out: &Path) -> anyhow::Result<bool> {
     let all = series(name);
     let start = Instant::now();
+    let (designs, results) = run_levels(name, &all, cases, seed)?;
+    let dir = out.join(name.name());
+    ensure_dir(&dir)?;
+    let mut levels_json = Vec::new();
+    let mut plot_series = Vec::new();
+    let mut largest = Vec::new();
+    for (k, ser) in all.iter().enumerate() {
+        let (rates, paper_rates) = report_levels(ser, k, &results, &mut levels_json);
+        largest.push(tolerated(ser, &paper_rates));
+        plot_series.push((format!("{} (random designs)", ser.label), rates));
+        plot_series.push((format!("{} (paper example)", ser.label), paper_rates));
+    }
+    let json = json!({
+        "schema_version": 1,
+        "campaign": name.name(),
+        "seed": seed,
+        "random_designs_per_level": designs,
+        "largest_tolerated": largest,
+        "levels": levels_json,
+        "wall_time_s": start.elapsed().as_secs_f64(),
+    });
+    write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
+    )?;
+    plot_campaign(&dir, name, &all, plot_series)?;
+    for l in &largest {
+        println!(
+            "  tolerated on the paper example ({}): {} (first failing levels {})",
+            l["series"], l["tolerated_range_on_paper_example"], l["first_failing_levels"]
+        );
+    }
+    println!(
+        "wrote {} in {:.1} s",
+        dir.display(),
+        start.elapsed().as_secs_f64()
+    );
+    Ok(true)
+}
+
+/// Every level of every series on the paper example and on `cases` random on-design designs,
+/// in parallel: the number of random designs and the outcomes.
+fn run_levels(
+    name: Campaign,
+    all: &[Series],
+    cases: u64,
+    seed: u64,
+) -> anyhow::Result<(usize, Vec<Outcome>)> {
     let paper = deorbit::scenario::paper_planar()?.into_scenario();
     let random: Vec<(u64, Scenario)> = (0..)
         .map(|i| DesignSpace::draw(seed, i))
@@ -255,7 +307,7 @@ pub fn run(name: Campaign, cases: u64, seed: u64, out: &Path) -> anyhow::Result<
         all.iter().map(|s| s.levels.len()).sum::<usize>(),
         random.len()
     );
-    let results: Vec<(usize, usize, Option<u64>, anyhow::Result<Summary>)> = jobs
+    let results = jobs
         .par_iter()
         .map(|&(k, j, x, id)| {
             let base = match id {
@@ -270,93 +322,94 @@ pub fn run(name: Campaign, cases: u64, seed: u64, out: &Path) -> anyhow::Result<
             )
         })
         .collect();
-    let dir = out.join(name.name());
-    ensure_dir(&dir)?;
-    let mut levels_json = Vec::new();
-    let mut plot_series = Vec::new();
-    let mut largest = Vec::new();
-    for (k, ser) in all.iter().enumerate() {
-        let mut rates = Vec::new();
-        let mut paper_rates = Vec::new();
-        for (j, &x) in ser.levels.iter().enumerate() {
-            let here: Vec<&(usize, usize, Option<u64>, anyhow::Result<Summary>)> =
-                results.iter().filter(|r| r.0 == k && r.1 == j).collect();
-            let p = here.iter().find(|r| r.2.is_none()).expect("paper run");
-            let rnd: Vec<_> = here.iter().filter(|r| r.2.is_some()).collect();
-            let kept_n = rnd.iter().filter(|r| kept(&r.3)).count();
-            let rate = if rnd.is_empty() {
-                f64::NAN
-            } else {
-                kept_n as f64 / rnd.len() as f64
-            };
-            rates.push(rate);
-            let pk = kept(&p.3);
-            paper_rates.push(if pk { 1.0 } else { 0.0 });
-            let ps = p.3.as_ref().ok();
-            levels_json.push(json!({
-                "series": ser.label,
-                "level": x,
-                "paper": {
-                    "kept": pk,
-                    "error": p.3.as_ref().err().map(|e| format!("{e:#}")),
-                    "min_contact_error": ps.and_then(|s| s.min_contact_error),
-                    "first_undershoot": ps.and_then(|s| s.first_undershoot.map(|u| u.0)),
-                    "impact_velocity": ps.and_then(|s| s.impact_velocity),
-                    "contact_losses": ps.map(|s| s.contact_losses),
-                },
-                "random": {"cases": rnd.len(), "kept": kept_n, "retention_rate": rate},
-            }));
-            println!(
-                "  {:<28} {:>10.3e} {:<18} paper: {:<5} random: {}/{} kept",
-                ser.label,
-                x,
-                ser.unit,
-                if pk { "kept" } else { "LOST" },
-                kept_n,
-                rnd.len()
-            );
-        }
-        // The contiguous range of levels around the nominal one that keep contact on the paper example.
-        let (mut lo, mut hi) = (ser.nominal, ser.nominal);
-        let ok = |j: usize| paper_rates[j] == 1.0;
-        let range = if ok(ser.nominal) {
-            while lo > 0 && ok(lo - 1) {
-                lo -= 1;
-            }
-            while hi + 1 < ser.levels.len() && ok(hi + 1) {
-                hi += 1;
-            }
-            Some([ser.levels[lo], ser.levels[hi]])
+    Ok((random.len(), results))
+}
+
+/// Series `k`'s levels: each one's JSON (into `levels_json`) and printed line; the retention
+/// rate of the random designs and of the paper example (0 or 1) per level.
+fn report_levels(
+    ser: &Series,
+    k: usize,
+    results: &[Outcome],
+    levels_json: &mut Vec<serde_json::Value>,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut rates = Vec::new();
+    let mut paper_rates = Vec::new();
+    for (j, &x) in ser.levels.iter().enumerate() {
+        let here: Vec<&Outcome> = results.iter().filter(|r| r.0 == k && r.1 == j).collect();
+        let p = here.iter().find(|r| r.2.is_none()).expect("paper run");
+        let rnd: Vec<_> = here.iter().filter(|r| r.2.is_some()).collect();
+        let kept_n = rnd.iter().filter(|r| kept(&r.3)).count();
+        let rate = if rnd.is_empty() {
+            f64::NAN
         } else {
-            None
+            kept_n as f64 / rnd.len() as f64
         };
-        largest.push(json!({"series": ser.label, "unit": ser.unit, "tolerated_range_on_paper_example": range,
-            "first_failing_levels": [lo.checked_sub(1).map(|j| ser.levels[j]), ser.levels.get(hi + 1).copied()]}));
-        plot_series.push((format!("{} (random designs)", ser.label), rates));
-        plot_series.push((format!("{} (paper example)", ser.label), paper_rates));
+        rates.push(rate);
+        let pk = kept(&p.3);
+        paper_rates.push(if pk { 1.0 } else { 0.0 });
+        let ps = p.3.as_ref().ok();
+        levels_json.push(json!({
+            "series": ser.label,
+            "level": x,
+            "paper": {
+                "kept": pk,
+                "error": p.3.as_ref().err().map(|e| format!("{e:#}")),
+                "min_contact_error": ps.and_then(|s| s.min_contact_error),
+                "first_undershoot": ps.and_then(|s| s.first_undershoot.map(|u| u.0)),
+                "impact_velocity": ps.and_then(|s| s.impact_velocity),
+                "contact_losses": ps.map(|s| s.contact_losses),
+            },
+            "random": {"cases": rnd.len(), "kept": kept_n, "retention_rate": rate},
+        }));
+        println!(
+            "  {:<28} {:>10.3e} {:<18} paper: {:<5} random: {}/{} kept",
+            ser.label,
+            x,
+            ser.unit,
+            if pk { "kept" } else { "LOST" },
+            kept_n,
+            rnd.len()
+        );
     }
-    let json = json!({
-        "schema_version": 1,
-        "campaign": name.name(),
-        "seed": seed,
-        "random_designs_per_level": random.len(),
-        "largest_tolerated": largest,
-        "levels": levels_json,
-        "wall_time_s": start.elapsed().as_secs_f64(),
-    });
-    write_atomic(
-        &dir.join("summary.json"),
-        serde_json::to_string_pretty(&json)?.as_bytes(),
-    )?;
-    let x = &all[0].levels;
+    (rates, paper_rates)
+}
+
+/// The contiguous range of levels around the nominal one that keep contact on the paper
+/// example, and the first failing levels either side.
+fn tolerated(ser: &Series, paper_rates: &[f64]) -> serde_json::Value {
+    let (mut lo, mut hi) = (ser.nominal, ser.nominal);
+    let ok = |j: usize| paper_rates[j] == 1.0;
+    let range = if ok(ser.nominal) {
+        while lo > 0 && ok(lo - 1) {
+            lo -= 1;
+        }
+        while hi + 1 < ser.levels.len() && ok(hi + 1) {
+            hi += 1;
+        }
+        Some([ser.levels[lo], ser.levels[hi]])
+    } else {
+        None
+    };
+    json!({"series": ser.label, "unit": ser.unit, "tolerated_range_on_paper_example": range,
+        "first_failing_levels": [lo.checked_sub(1).map(|j| ser.levels[j]), ser.levels.get(hi + 1).copied()]})
+}
+
+/// The retention plot: the first series' levels on x (several series share it only when they
+/// share levels; else the first is plotted).
+fn plot_campaign(
+    dir: &Path,
+    name: Campaign,
+    all: &[Series],
+    plot_series: Vec<(String, Vec<f64>)>,
+) -> anyhow::Result<()> {
     let series_for_plot: Vec<(String, Vec<f64>)> = if all.len() == 1 {
         plot_series
     } else {
-        // Several series share the plot only when they share levels; else plot the first.
         plot_series.into_iter().take(2).collect()
     };
     plot_retention(
-        &dir,
+        dir,
         "retention",
         &format!("Robustness: {name}"),
         &if all[0].unit.is_empty() {
@@ -364,21 +417,10 @@ pub fn run(name: Campaign, cases: u64, seed: u64, out: &Path) -> anyhow::Result<
         } else {
             format!("{} ({})", all[0].label, all[0].unit)
         },
-        x,
+        &all[0].levels,
         &series_for_plot,
     )?;
-    for l in &largest {
-        println!(
-            "  tolerated on the paper example ({}): {} (first failing levels {})",
-            l["series"], l["tolerated_range_on_paper_example"], l["first_failing_levels"]
-        );
-    }
-    println!(
-        "wrote {} in {:.1} s",
-        dir.display(),
-        start.elapsed().as_secs_f64()
-    );
-    Ok(true)
+    Ok(())
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! `cargo xtask ci --quick`: the development loop. The lint gates (rustfmt on the workspace and
-//! the Python crate, clippy with warnings denied) and the README's test command, whose `golden`
-//! test is the golden examples (every example's summary against `tests/golden/summaries.json`,
-//! bit for bit), each timed, with a table at the end.
+//! the Python crate, clippy with warnings denied, the function lengths) and the README's test
+//! command, whose `golden` test is the golden examples (every example's summary against
+//! `tests/golden/summaries.json`, bit for bit), each timed, with a table at the end.
 //! On a built tree it takes a few minutes; the full gate is `bash .ci/run` (the replay, the
 //! Python package, the sweep, fuzzing and Slurm as well), which `cargo xtask ci` without
 //! `--quick` runs.
@@ -19,7 +19,7 @@ struct Stage {
     args: &'static [&'static str],
 }
 
-const QUICK: [Stage; 4] = [
+const QUICK: [Stage; 5] = [
     Stage {
         name: "fmt",
         program: "cargo",
@@ -46,6 +46,11 @@ const QUICK: [Stage; 4] = [
         name: "tests",
         program: "cargo",
         args: &["test", "--workspace"],
+    },
+    Stage {
+        name: "fn-lengths",
+        program: "cargo",
+        args: &["xtask", "fn-lengths"],
     },
 ];
 

@@ -20,9 +20,12 @@
 //!   development loop), or the whole of `.ci/run` (see `ci.rs`).
 //! - `locks`: `python/Cargo.lock` and `fuzz/Cargo.lock` hold the workspace's versions of the
 //!   packages they share with it, so the one target directory builds each once (see `ci.rs`).
+//! - `fn-lengths`: no function over 80 lines in the library crates and the root package (tests
+//!   included), none over 100 in `xtask/` and `python/src/` (see `fn_lengths.rs`).
 
 mod campaign;
 mod ci;
+mod fn_lengths;
 mod fuzz;
 mod golden;
 mod slurm;
@@ -56,10 +59,39 @@ struct Check {
     pass: bool,
 }
 
+/// The checks as a table: quantity, the reference (`reference` names its column), deorbit's
+/// figure and the verdict.
+fn print_checks(reference: &str, checks: &[Check]) {
+    println!(
+        "  {:<30} {:<36} {:<28} check",
+        "quantity", reference, "deorbit"
+    );
+    for c in checks {
+        println!(
+            "  {:<30} {:<36} {:<28} {}",
+            c.name,
+            c.paper,
+            c.measured,
+            if c.pass { "ok" } else { "FAIL" }
+        );
+    }
+}
+
 fn validate_planar() -> anyhow::Result<bool> {
     let scenario = deorbit::scenario::paper_planar()?;
     let result = simulate(&scenario, |_| {}).context("simulating the paper example")?;
     let s = &result.summary;
+    let checks = planar_checks(s);
+    println!("validate planar: the paper's example (Nanos et al., section V)");
+    print_checks("paper", &checks);
+    for (n, p, m) in planar_figures(s) {
+        println!("  {n:<30} {p:<36} {m:<28}");
+    }
+    write_validation("planar", &result, &checks)
+}
+
+/// The paper example's figures checked against the paper (section V) and the closed forms.
+fn planar_checks(s: &deorbit::sim::Summary) -> Vec<Check> {
     let d = &s.design;
     let e_ss = d.e_ss;
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
@@ -137,7 +169,14 @@ fn validate_planar() -> anyhow::Result<bool> {
             d.params.f_d * d.params.k_e / (d.params.k_d + d.params.k_e),
         ) < 0.01,
     });
-    let info = [
+    checks
+}
+
+/// The paper example's figures the paper gives no number for: (quantity, what the paper says,
+/// deorbit's).
+fn planar_figures(s: &deorbit::sim::Summary) -> [(&'static str, String, String); 7] {
+    let d = &s.design;
+    [
         (
             "peak joint torques (N m)",
             "small and smooth (Fig. 4b)".to_string(),
@@ -177,25 +216,7 @@ fn validate_planar() -> anyhow::Result<bool> {
             "-".to_string(),
             format!("{:.3}", s.wall_time_s),
         ),
-    ];
-    println!("validate planar: the paper's example (Nanos et al., section V)");
-    println!(
-        "  {:<30} {:<36} {:<28} check",
-        "quantity", "paper", "deorbit"
-    );
-    for c in &checks {
-        println!(
-            "  {:<30} {:<36} {:<28} {}",
-            c.name,
-            c.paper,
-            c.measured,
-            if c.pass { "ok" } else { "FAIL" }
-        );
-    }
-    for (n, p, m) in &info {
-        println!("  {n:<30} {p:<36} {m:<28}");
-    }
-    write_validation("planar", &result, &checks)
+    ]
 }
 
 /// The spatial cases: `spatial` (a UR5 on a free-floating bus, PD-held target, off-centre push)
@@ -272,19 +293,7 @@ fn validate_spatial(case: &str) -> anyhow::Result<bool> {
         },
     ];
     println!("validate {case}: {title} ({file})");
-    println!(
-        "  {:<30} {:<36} {:<28} check",
-        "quantity", "theory", "deorbit"
-    );
-    for c in &checks {
-        println!(
-            "  {:<30} {:<36} {:<28} {}",
-            c.name,
-            c.paper,
-            c.measured,
-            if c.pass { "ok" } else { "FAIL" }
-        );
-    }
+    print_checks("theory", &checks);
     println!(
         "  {:<30} {:<36} {:.3?} N m",
         "peak joint torques", "-", s.peak_joint_torques
@@ -341,12 +350,13 @@ fn main() -> ExitCode {
         Some("golden") => golden::run(&args[1..]),
         Some("ci") => ci::run(&args[1..]),
         Some("locks") => ci::locks(),
+        Some("fn-lengths") => fn_lengths::run(&args[1..]),
         Some("fuzz") => fuzz::fuzz(&args[1..]),
         Some("sweep") => {
             sweep::parse(&args[1..], target_dir().join("sweep")).and_then(|a| sweep::run(&a))
         }
         Some(other) => Err(anyhow::anyhow!(
-            "unknown task '{other}'; tasks: validate, sweep, golden, fuzz, ci, locks"
+            "unknown task '{other}'; tasks: validate, sweep, golden, fuzz, ci, locks, fn-lengths"
         )),
         None => Err(anyhow::anyhow!(
             "usage: cargo xtask validate [planar|spatial|moving|all] | cargo xtask sweep [--cases N ...] | cargo xtask golden [--write] [--no-sweep] | cargo xtask fuzz [--seconds N] [--seed S] | cargo xtask ci [--quick]"

@@ -167,6 +167,66 @@ pub struct MergePlan {
     pub missing: Vec<u64>,
 }
 
+/// A shard record `r` (from `dir`) must come from the same sweep and code as the first one
+/// `f` (from `fdir`): the error names the first field that differs.
+fn same_sweep(
+    (f, fdir): (&ShardRecord, &Path),
+    (r, dir): (&ShardRecord, &Path),
+) -> anyhow::Result<()> {
+    let differs = |what: &str, a: String, b: String| {
+        anyhow::anyhow!(
+            "{}: {what} {b} differs from {}'s {a}; every shard of a merge must come from the same sweep and code",
+            dir.display(),
+            fdir.display()
+        )
+    };
+    if f.code != r.code {
+        let (what, a, b) = code_difference(&f.code, &r.code);
+        return Err(differs(what, a, b));
+    }
+    let fields = [
+        ("seed", f.seed.to_string(), r.seed.to_string()),
+        ("case count", f.cases.to_string(), r.cases.to_string()),
+        (
+            "step tolerance",
+            f.step_tolerance.to_string(),
+            r.step_tolerance.to_string(),
+        ),
+        ("shard count", f.shard.1.to_string(), r.shard.1.to_string()),
+    ];
+    match fields.into_iter().find(|(_, a, b)| a != b) {
+        Some((what, a, b)) => Err(differs(what, a, b)),
+        None => Ok(()),
+    }
+}
+
+/// The first of the crate version, the git commit and the binary's hash that differs between
+/// two code versions: its name and the two values.
+fn code_difference(a: &CodeVersion, b: &CodeVersion) -> (&'static str, String, String) {
+    let commit = |c: &CodeVersion| {
+        format!(
+            "{}{}",
+            c.git_commit,
+            if c.git_dirty { " (dirty)" } else { "" }
+        )
+    };
+    if a.crate_version != b.crate_version {
+        (
+            "crate version",
+            a.crate_version.clone(),
+            b.crate_version.clone(),
+        )
+    } else if a.git_commit != b.git_commit || a.git_dirty != b.git_dirty {
+        ("git commit", commit(a), commit(b))
+    } else {
+        (
+            "binary SHA-256",
+            a.binary_sha256.clone(),
+            b.binary_sha256.clone(),
+        )
+    }
+}
+
 /// Checks the shard folders for a merge (module docs).
 pub fn check_shards(dirs: &[PathBuf], partial: bool) -> anyhow::Result<MergePlan> {
     let mut first: Option<(ShardRecord, PathBuf)> = None;
@@ -174,68 +234,7 @@ pub fn check_shards(dirs: &[PathBuf], partial: bool) -> anyhow::Result<MergePlan
     for dir in dirs {
         let r = ShardRecord::read(dir)?;
         if let Some((f, fdir)) = &first {
-            let differs = |what: &str, a: String, b: String| {
-                anyhow::anyhow!(
-                    "{}: {what} {b} differs from {}'s {a}; every shard of a merge must come from the same sweep and code",
-                    dir.display(),
-                    fdir.display()
-                )
-            };
-            if f.code != r.code {
-                let (a, b) = (&f.code, &r.code);
-                let field = if a.crate_version != b.crate_version {
-                    (
-                        "crate version",
-                        a.crate_version.clone(),
-                        b.crate_version.clone(),
-                    )
-                } else if a.git_commit != b.git_commit || a.git_dirty != b.git_dirty {
-                    (
-                        "git commit",
-                        format!(
-                            "{}{}",
-                            a.git_commit,
-                            if a.git_dirty { " (dirty)" } else { "" }
-                        ),
-                        format!(
-                            "{}{}",
-                            b.git_commit,
-                            if b.git_dirty { " (dirty)" } else { "" }
-                        ),
-                    )
-                } else {
-                    (
-                        "binary SHA-256",
-                        a.binary_sha256.clone(),
-                        b.binary_sha256.clone(),
-                    )
-                };
-                return Err(differs(field.0, field.1, field.2));
-            }
-            if f.seed != r.seed {
-                return Err(differs("seed", f.seed.to_string(), r.seed.to_string()));
-            }
-            if f.cases != r.cases {
-                return Err(differs(
-                    "case count",
-                    f.cases.to_string(),
-                    r.cases.to_string(),
-                ));
-            }
-            if f.step_tolerance != r.step_tolerance {
-                return Err(differs(
-                    "step tolerance",
-                    f.step_tolerance.to_string(),
-                    r.step_tolerance.to_string(),
-                ));
-            }
-            if f.shard.1 != r.shard.1 {
-                return Err(differs(
-                    "shard count",
-                    f.shard.1.to_string(),
-                    r.shard.1.to_string(),
-                ));
-            }
+            same_sweep((f, fdir), (&r, dir))?;
         } else {
             first = Some((r.clone(), dir.clone()));
         }

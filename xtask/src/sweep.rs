@@ -207,6 +207,64 @@ fn read_rows(path: &Path) -> anyhow::Result<Vec<CaseRow>> {
     Ok(rows)
 }
 
+/// The sweep's figures over its rows.
+struct Figures<'r> {
+    on: Vec<&'r CaseRow>,
+    off: usize,
+    lost_on: Vec<&'r CaseRow>,
+    worst_ratio: f64,
+    worst_dev: f64,
+    worst_ss: f64,
+    /// Off-design cases whose outcome the analytic envelope predicts.
+    agree: usize,
+    disagree: Vec<u64>,
+}
+
+impl<'r> Figures<'r> {
+    fn of(rows: &'r [CaseRow]) -> Self {
+        let on: Vec<&CaseRow> = rows.iter().filter(|r| r.on_design).collect();
+        let off: Vec<&CaseRow> = rows.iter().filter(|r| !r.on_design).collect();
+        let lost_on: Vec<&CaseRow> = on.iter().copied().filter(|r| r.lost).collect();
+        let fold = |it: &mut dyn Iterator<Item = f64>, max: bool| {
+            it.filter(|x| x.is_finite()).fold(
+                if max {
+                    f64::NEG_INFINITY
+                } else {
+                    f64::INFINITY
+                },
+                |a, b| if max { a.max(b) } else { a.min(b) },
+            )
+        };
+        let worst = |key: &str, max: bool| fold(&mut on.iter().map(|r| r.values[key]), max);
+        let (worst_ratio, worst_dev, worst_ss) = (
+            worst("undershoot_ratio", false),
+            worst("undershoot_deviation", true),
+            worst("steady_state_deviation", true),
+        );
+        // Off design: does the simulation agree with the analytic envelope?
+        let mut agree = 0usize;
+        let mut disagree = Vec::new();
+        for r in &off {
+            let predicted_kept = r.values["impact_ratio"] <= r.values["v_max_ratio"];
+            if predicted_kept != r.lost {
+                agree += 1;
+            } else {
+                disagree.push(r.id);
+            }
+        }
+        Self {
+            on,
+            off: off.len(),
+            lost_on,
+            worst_ratio,
+            worst_dev,
+            worst_ss,
+            agree,
+            disagree,
+        }
+    }
+}
+
 /// Summary, report and plots from the rows alone (so a merge equals the single run).
 fn write_outputs(
     out: &Path,
@@ -216,60 +274,27 @@ fn write_outputs(
     wall: f64,
     label: &str,
 ) -> anyhow::Result<bool> {
-    let tol = tolerance_flag(step_tolerance);
     ensure_dir(out)?;
     write_atomic(&out.join("cases.csv"), rows_csv(rows).as_bytes())?;
-    let on: Vec<&CaseRow> = rows.iter().filter(|r| r.on_design).collect();
-    let off: Vec<&CaseRow> = rows.iter().filter(|r| !r.on_design).collect();
+    let f = Figures::of(rows);
     let params = |r: &CaseRow| {
         json!({"case_id": r.id, "zeta_f": r.values["zeta_f"], "omega_nf": r.values["omega_nf"], "k_d": r.values["k_d"], "k_e": r.values["k_e"],
             "f_d": r.values["f_d"], "target_mass": r.values["target_mass"], "impact_ratio": r.values["impact_ratio"], "error": r.error})
     };
-    let lost_on: Vec<&CaseRow> = on.iter().copied().filter(|r| r.lost).collect();
-    let fold = |it: &mut dyn Iterator<Item = f64>, max: bool| {
-        it.filter(|x| x.is_finite()).fold(
-            if max {
-                f64::NEG_INFINITY
-            } else {
-                f64::INFINITY
-            },
-            |a, b| if max { a.max(b) } else { a.min(b) },
-        )
-    };
-    let worst_ratio = fold(&mut on.iter().map(|r| r.values["undershoot_ratio"]), false);
-    let worst_dev = fold(
-        &mut on.iter().map(|r| r.values["undershoot_deviation"]),
-        true,
-    );
-    let worst_ss = fold(
-        &mut on.iter().map(|r| r.values["steady_state_deviation"]),
-        true,
-    );
-    // Off design: does the simulation agree with the analytic envelope?
-    let mut agree = 0usize;
-    let mut disagree = Vec::new();
-    for r in &off {
-        let predicted_kept = r.values["impact_ratio"] <= r.values["v_max_ratio"];
-        if predicted_kept != r.lost {
-            agree += 1;
-        } else {
-            disagree.push(r.id);
-        }
-    }
     let json = json!({
         "schema_version": 1,
         "label": label,
         "cases": rows.len(),
-        "on_design_cases": on.len(),
-        "off_design_cases": off.len(),
+        "on_design_cases": f.on.len(),
+        "off_design_cases": f.off,
         "seed": seed,
         "step_tolerance": step_tolerance,
         "lost_contact_cases": rows.iter().filter(|r| r.lost).map(params).collect::<Vec<_>>(),
-        "lost_contact_on_design": lost_on.len(),
-        "worst_undershoot_ratio": worst_ratio,
-        "worst_undershoot_deviation": worst_dev,
-        "worst_steady_state_deviation": worst_ss,
-        "off_design": {"agree_with_envelope": agree, "disagree_case_ids": disagree},
+        "lost_contact_on_design": f.lost_on.len(),
+        "worst_undershoot_ratio": f.worst_ratio,
+        "worst_undershoot_deviation": f.worst_dev,
+        "worst_steady_state_deviation": f.worst_ss,
+        "off_design": {"agree_with_envelope": f.agree, "disagree_case_ids": f.disagree},
         "wall_time_s": wall,
         "cases_per_minute": if wall > 0.0 { rows.len() as f64 / wall * 60.0 } else { 0.0 },
     });
@@ -277,34 +302,53 @@ fn write_outputs(
         &out.join("summary.json"),
         serde_json::to_string_pretty(&json)?.as_bytes(),
     )?;
+    let md = report_md(rows.len(), &f, (seed, step_tolerance, wall), label);
+    write_atomic(&out.join("report.md"), md.as_bytes())?;
+    plot_sweep(out, rows, &f.on)?;
+    Ok(f.lost_on.is_empty())
+}
+
+/// The sweep's report in Markdown.
+fn report_md(
+    cases: usize,
+    f: &Figures<'_>,
+    (seed, step_tolerance, wall): (u64, f64, f64),
+    label: &str,
+) -> String {
+    let tol = tolerance_flag(step_tolerance);
+    let (worst_ratio, worst_dev, worst_ss) = (f.worst_ratio, f.worst_dev, f.worst_ss);
     let mut md = format!("# Sweep report ({label})\n\n| figure | value |\n|---|---|\n");
     md += &format!(
-        "| cases | {} ({} on design, {} off design) |\n| seed | {seed} |\n",
-        rows.len(),
-        on.len(),
-        off.len()
+        "| cases | {cases} ({} on design, {} off design) |\n| seed | {seed} |\n",
+        f.on.len(),
+        f.off
     );
     md += &format!(
         "| on-design cases that lost contact | {} |\n",
-        lost_on.len()
+        f.lost_on.len()
     );
     md += &format!(
         "| worst undershoot ratio (sim / eq. 57) | {worst_ratio:.6} |\n| worst undershoot deviation / e_ss | {worst_dev:.3e} |\n| worst steady-state deviation / e_ss | {worst_ss:.3e} |\n"
     );
     md += &format!(
-        "| off-design cases agreeing with the analytic envelope | {agree} of {} |\n| wall time | {wall:.1} s |\n",
-        off.len()
+        "| off-design cases agreeing with the analytic envelope | {} of {} |\n| wall time | {wall:.1} s |\n",
+        f.agree, f.off
     );
-    if !lost_on.is_empty() {
+    if !f.lost_on.is_empty() {
         md += "\n## On-design cases that lost contact\n\n";
-        for r in &lost_on {
+        for r in &f.lost_on {
             md += &format!(
                 "- case {}: `cargo xtask sweep --seed {seed}{tol} --replay {}` {}\n",
                 r.id, r.id, r.error
             );
         }
     }
-    write_atomic(&out.join("report.md"), md.as_bytes())?;
+    md
+}
+
+/// The envelope map (every case against the analytic boundary) and the histogram of the
+/// on-design cases' undershoot ratios.
+fn plot_sweep(out: &Path, rows: &[CaseRow], on: &[&CaseRow]) -> anyhow::Result<()> {
     let points: Vec<MapPoint> = rows
         .iter()
         .filter(|r| r.values["min_error_ratio"].is_finite() || r.lost)
@@ -337,7 +381,7 @@ fn write_outputs(
         "e_u,sim / e_u,c",
         &ratios,
     )?;
-    Ok(lost_on.is_empty())
+    Ok(())
 }
 
 /// `v_max / v_d` as a function of zeta_c alone (the normalised response depends on nothing else).
@@ -380,6 +424,49 @@ fn tolerance_flag(t: f64) -> String {
     }
 }
 
+/// `--step-tolerance T`: a fraction of e_ss per step, `0 < T < 1`.
+fn step_tolerance(v: &str) -> anyhow::Result<f64> {
+    let t: f64 = v.parse().context("--step-tolerance takes a number")?;
+    if !(t.is_finite() && t > 0.0 && t < 1.0) {
+        bail!("--step-tolerance {t}: need 0 < T < 1 (a fraction of e_ss per step)");
+    }
+    Ok(t)
+}
+
+/// `--shard K/N`, `1 <= K <= N`.
+fn shard(v: &str) -> anyhow::Result<(u64, u64)> {
+    let (k, n) = v.split_once('/').context("--shard takes K/N")?;
+    let (k, n): (u64, u64) = (
+        k.parse().context("--shard K")?,
+        n.parse().context("--shard N")?,
+    );
+    if n == 0 || k == 0 || k > n {
+        bail!("--shard {v}: need 1 <= K <= N");
+    }
+    Ok((k, n))
+}
+
+/// One of the Slurm options that take a value.
+fn slurm_option(
+    flag: &str,
+    v: String,
+    slurm: &mut crate::slurm::SlurmOptions,
+) -> anyhow::Result<()> {
+    let whole = || -> anyhow::Result<u64> {
+        v.parse()
+            .with_context(|| format!("{flag} takes a whole number"))
+    };
+    match flag {
+        "--shards" => slurm.shards = whole()?,
+        "--cpus-per-task" => slurm.cpus_per_task = whole()?,
+        "--array-throttle" => slurm.throttle = Some(whole()?),
+        "--partition" => slurm.partition = Some(v),
+        "--time" => slurm.time = Some(v),
+        _ => slurm.extra.push(v),
+    }
+    Ok(())
+}
+
 pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs> {
     let mut a = SweepArgs {
         cases: 5000,
@@ -413,29 +500,10 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
             }
             "--campaign" => a.campaign = Some(value(i)?),
             "--seed" => a.seed = value(i)?.parse().context("--seed takes a whole number")?,
-            "--step-tolerance" => {
-                let t: f64 = value(i)?
-                    .parse()
-                    .context("--step-tolerance takes a number")?;
-                if !(t.is_finite() && t > 0.0 && t < 1.0) {
-                    bail!("--step-tolerance {t}: need 0 < T < 1 (a fraction of e_ss per step)");
-                }
-                a.step_tolerance = t;
-            }
+            "--step-tolerance" => a.step_tolerance = step_tolerance(&value(i)?)?,
             "--out" => a.out = PathBuf::from(value(i)?),
             "--replay" => a.replay = Some(value(i)?.parse().context("--replay takes a case id")?),
-            "--shard" => {
-                let v = value(i)?;
-                let (k, n) = v.split_once('/').context("--shard takes K/N")?;
-                let (k, n): (u64, u64) = (
-                    k.parse().context("--shard K")?,
-                    n.parse().context("--shard N")?,
-                );
-                if n == 0 || k == 0 || k > n {
-                    bail!("--shard {v}: need 1 <= K <= N");
-                }
-                a.shard = (k, n);
-            }
+            "--shard" => a.shard = shard(&value(i)?)?,
             "--slurm" | "--dry-run" | "--partial" => {
                 match args[i].as_str() {
                     "--slurm" => slurm_asked = true,
@@ -445,24 +513,8 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
                 i += 1;
                 continue;
             }
-            "--shards" => {
-                slurm.shards = value(i)?.parse().context("--shards takes a whole number")?
-            }
-            "--partition" => slurm.partition = Some(value(i)?),
-            "--time" => slurm.time = Some(value(i)?),
-            "--cpus-per-task" => {
-                slurm.cpus_per_task = value(i)?
-                    .parse()
-                    .context("--cpus-per-task takes a whole number")?
-            }
-            "--array-throttle" => {
-                slurm.throttle = Some(
-                    value(i)?
-                        .parse()
-                        .context("--array-throttle takes a whole number")?,
-                )
-            }
-            "--sbatch-line" => slurm.extra.push(value(i)?),
+            flag @ ("--shards" | "--partition" | "--time" | "--cpus-per-task"
+            | "--array-throttle" | "--sbatch-line") => slurm_option(flag, value(i)?, &mut slurm)?,
             "--merge" => {
                 i += 1;
                 while i < args.len() && !args[i].starts_with("--") {
@@ -504,76 +556,91 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
         return Ok(true);
     }
     if let Some(id) = a.replay {
-        let mut p = draw_case(a.seed, id);
-        p.case.step_tolerance = a.step_tolerance;
-        let mut s = p.case.scenario()?;
-        s.trace = TraceOptions {
-            interval: Some((s.duration / 4000.0).max(1e-4)),
-            ..TraceOptions::default()
-        };
-        let r = simulate(&s, |_| {})?;
-        let dir = a.out.join(format!("replay_{id}"));
-        write_run(&dir, &r.summary, &r.trace)?;
-        println!("case {id} (seed {}): {:?}", a.seed, p.case);
-        print!("{}", deorbit::output::summary_table(&r.summary));
-        println!("wrote {}", dir.display());
-        return Ok(!r.summary.contact_lost);
+        return replay_case(a, id);
     }
     if !a.merge.is_empty() {
-        let plan = crate::slurm::check_shards(&a.merge, a.partial)?;
-        let mut rows = Vec::new();
-        let mut wall = 0.0f64;
-        for (_, dir) in &plan.present {
-            rows.extend(read_rows(&dir.join("cases.csv"))?);
-            let s: serde_json::Value = serde_json::from_str(
-                &std::fs::read_to_string(dir.join("summary.json"))
-                    .with_context(|| format!("cannot read {}/summary.json", dir.display()))?,
-            )?;
-            wall = wall.max(s["wall_time_s"].as_f64().unwrap_or(0.0));
-        }
-        rows.sort_by_key(|r| r.id);
-        let n = plan.record.shard.1;
-        let label = if plan.missing.is_empty() {
-            "merged".to_string()
-        } else {
-            format!(
-                "merged, PARTIAL: shards {} of {n} missing",
-                plan.missing
-                    .iter()
-                    .map(|k| k.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        };
-        let r = &plan.record;
-        let ok = crate::slurm::write_swapped(&a.out, |dir| {
-            let ok = write_outputs(dir, &rows, r.seed, r.step_tolerance, wall, &label)?;
-            let report = serde_json::json!({
-                "schema_version": 1,
-                "shards": n,
-                "merged": plan.present.iter().map(|(k, d)| serde_json::json!({"shard": k, "folder": d.display().to_string()})).collect::<Vec<_>>(),
-                "missing": plan.missing,
-                "partial": !plan.missing.is_empty(),
-                "cases": rows.len(),
-                "expected_cases": r.cases,
-                "seed": r.seed,
-                "step_tolerance": r.step_tolerance,
-                "code": crate::slurm::ShardRecord { shard: (0, n), shard_cases: rows.len(), ..r.clone() }.json()["code"],
-            });
-            write_atomic(
-                &dir.join("merge.json"),
-                serde_json::to_string_pretty(&report)?.as_bytes(),
-            )?;
-            Ok(ok)
-        })?;
-        println!(
-            "{label}: {} cases from {} shards into {}",
-            rows.len(),
-            plan.present.len(),
-            a.out.display()
-        );
-        return Ok(ok);
+        return merge(a);
     }
+    run_shard(a)
+}
+
+/// `--replay ID`: case `id` again, with a trace, its run folder written.
+fn replay_case(a: &SweepArgs, id: u64) -> anyhow::Result<bool> {
+    let mut p = draw_case(a.seed, id);
+    p.case.step_tolerance = a.step_tolerance;
+    let mut s = p.case.scenario()?;
+    s.trace = TraceOptions {
+        interval: Some((s.duration / 4000.0).max(1e-4)),
+        ..TraceOptions::default()
+    };
+    let r = simulate(&s, |_| {})?;
+    let dir = a.out.join(format!("replay_{id}"));
+    write_run(&dir, &r.summary, &r.trace)?;
+    println!("case {id} (seed {}): {:?}", a.seed, p.case);
+    print!("{}", deorbit::output::summary_table(&r.summary));
+    println!("wrote {}", dir.display());
+    Ok(!r.summary.contact_lost)
+}
+
+/// `--merge DIR...`: the shards' cases as one sweep (a partial one with `--partial`).
+fn merge(a: &SweepArgs) -> anyhow::Result<bool> {
+    let plan = crate::slurm::check_shards(&a.merge, a.partial)?;
+    let mut rows = Vec::new();
+    let mut wall = 0.0f64;
+    for (_, dir) in &plan.present {
+        rows.extend(read_rows(&dir.join("cases.csv"))?);
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join("summary.json"))
+                .with_context(|| format!("cannot read {}/summary.json", dir.display()))?,
+        )?;
+        wall = wall.max(s["wall_time_s"].as_f64().unwrap_or(0.0));
+    }
+    rows.sort_by_key(|r| r.id);
+    let n = plan.record.shard.1;
+    let label = if plan.missing.is_empty() {
+        "merged".to_string()
+    } else {
+        format!(
+            "merged, PARTIAL: shards {} of {n} missing",
+            plan.missing
+                .iter()
+                .map(|k| k.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    let r = &plan.record;
+    let ok = crate::slurm::write_swapped(&a.out, |dir| {
+        let ok = write_outputs(dir, &rows, r.seed, r.step_tolerance, wall, &label)?;
+        let report = serde_json::json!({
+            "schema_version": 1,
+            "shards": n,
+            "merged": plan.present.iter().map(|(k, d)| serde_json::json!({"shard": k, "folder": d.display().to_string()})).collect::<Vec<_>>(),
+            "missing": plan.missing,
+            "partial": !plan.missing.is_empty(),
+            "cases": rows.len(),
+            "expected_cases": r.cases,
+            "seed": r.seed,
+            "step_tolerance": r.step_tolerance,
+            "code": crate::slurm::ShardRecord { shard: (0, n), shard_cases: rows.len(), ..r.clone() }.json()["code"],
+        });
+        write_atomic(
+            &dir.join("merge.json"),
+            serde_json::to_string_pretty(&report)?.as_bytes(),
+        )?;
+        Ok(ok)
+    })?;
+    println!(
+        "{label}: {} cases from {} shards into {}",
+        rows.len(),
+        plan.present.len(),
+        a.out.display()
+    );
+    Ok(ok)
+}
+
+/// The sweep's cases (those of shard `--shard K/N`) run in parallel, their outputs written.
+fn run_shard(a: &SweepArgs) -> anyhow::Result<bool> {
     let (k, n) = a.shard;
     let ids: Vec<u64> = (0..a.cases).filter(|id| id % n == k - 1).collect();
     let bar = ProgressBar::new(ids.len() as u64);
@@ -681,11 +748,9 @@ mod tests {
         );
     }
 
-    #[test]
-    fn merged_shards_equal_the_single_run() {
-        let base = std::env::temp_dir().join(format!("deorbit_sweep_test_{}", std::process::id()));
-        let dir = |n: &str| base.join(n);
-        let args = |out: PathBuf, shard: (u64, u64)| SweepArgs {
+    /// A 12-case sweep (seed 5, step tolerance 3e-4) of shard `shard` into `out`.
+    fn test_args(out: PathBuf, shard: (u64, u64)) -> SweepArgs {
+        SweepArgs {
             cases: 12,
             seed: 5,
             shard,
@@ -696,15 +761,25 @@ mod tests {
             step_tolerance: 3e-4,
             partial: false,
             slurm: None,
-        };
-        assert!(run(&args(dir("single"), (1, 1))).unwrap());
-        assert!(run(&args(dir("s1"), (1, 2))).unwrap());
-        assert!(run(&args(dir("s2"), (2, 2))).unwrap());
-        let merge = SweepArgs {
-            merge: vec![dir("s2"), dir("s1")],
-            ..args(dir("merged"), (1, 1))
-        };
-        assert!(run(&merge).unwrap());
+        }
+    }
+
+    /// The merge of the shard folders `dirs` (under `base`) into `base/out`.
+    fn merge_of(base: &Path, dirs: &[&str], out: &str) -> SweepArgs {
+        SweepArgs {
+            merge: dirs.iter().map(|d| base.join(d)).collect(),
+            ..test_args(base.join(out), (1, 1))
+        }
+    }
+
+    #[test]
+    fn merged_shards_equal_the_single_run() {
+        let base = std::env::temp_dir().join(format!("deorbit_sweep_test_{}", std::process::id()));
+        let dir = |n: &str| base.join(n);
+        assert!(run(&test_args(dir("single"), (1, 1))).unwrap());
+        assert!(run(&test_args(dir("s1"), (1, 2))).unwrap());
+        assert!(run(&test_args(dir("s2"), (2, 2))).unwrap());
+        assert!(run(&merge_of(&base, &["s2", "s1"], "merged")).unwrap());
         let single = std::fs::read_to_string(dir("single").join("cases.csv")).unwrap();
         let merged = std::fs::read_to_string(dir("merged").join("cases.csv")).unwrap();
         assert_eq!(single, merged);
@@ -719,15 +794,21 @@ mod tests {
         let merged_summary = strip(dir("merged").join("summary.json"));
         assert_eq!(strip(dir("single").join("summary.json")), merged_summary);
         assert_eq!(merged_summary["step_tolerance"], 3e-4);
+        partial_merges_say_so(&base);
+        mismatched_shards_are_refused(&base);
+        reruns_replace_the_folder(&base);
+        let _ = std::fs::remove_dir_all(&base);
+    }
 
-        // A missing shard is refused by number; --partial merges what is there and says so.
-        let only_one = SweepArgs {
-            merge: vec![dir("s1")],
-            ..args(dir("part"), (1, 1))
-        };
+    /// A missing shard is refused by number; --partial merges what is there and says so.
+    fn partial_merges_say_so(base: &Path) {
+        let only_one = merge_of(base, &["s1"], "part");
         let err = run(&only_one).unwrap_err().to_string();
         assert!(err.contains("shards 2 of 2 are missing"), "{err}");
-        assert!(!dir("part").exists(), "a refused merge writes nothing");
+        assert!(
+            !base.join("part").exists(),
+            "a refused merge writes nothing"
+        );
         assert!(
             run(&SweepArgs {
                 partial: true,
@@ -735,34 +816,34 @@ mod tests {
             })
             .unwrap()
         );
+        let part = base.join("part");
         let report: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir("part").join("merge.json")).unwrap())
+            serde_json::from_str(&std::fs::read_to_string(part.join("merge.json")).unwrap())
                 .unwrap();
         assert_eq!(report["partial"], true);
         assert_eq!(report["missing"], serde_json::json!([2]));
         assert!(
-            std::fs::read_to_string(dir("part").join("report.md"))
+            std::fs::read_to_string(part.join("report.md"))
                 .unwrap()
                 .contains("PARTIAL")
         );
-        // A duplicated shard, another seed, another case count: refused, naming the folders.
-        let dup = SweepArgs {
-            merge: vec![dir("s1"), dir("s2"), dir("s1")],
-            ..args(dir("dup"), (1, 1))
-        };
+    }
+
+    /// A duplicated shard, another seed, another case count, a folder that is no finished
+    /// shard: refused, naming the folders.
+    fn mismatched_shards_are_refused(base: &Path) {
+        let dup = merge_of(base, &["s1", "s2", "s1"], "dup");
         assert!(run(&dup).unwrap_err().to_string().contains("twice"));
         assert!(
             run(&SweepArgs {
                 seed: 6,
-                ..args(dir("s2b"), (2, 2))
+                ..test_args(base.join("s2b"), (2, 2))
             })
             .unwrap()
         );
-        let seeds = SweepArgs {
-            merge: vec![dir("s1"), dir("s2b")],
-            ..args(dir("seeds"), (1, 1))
-        };
-        let err = run(&seeds).unwrap_err().to_string();
+        let err = run(&merge_of(base, &["s1", "s2b"], "seeds"))
+            .unwrap_err()
+            .to_string();
         assert!(
             err.contains("seed 6 differs") && err.contains("s2b"),
             "{err}"
@@ -770,47 +851,41 @@ mod tests {
         assert!(
             run(&SweepArgs {
                 cases: 14,
-                ..args(dir("s2c"), (2, 2))
+                ..test_args(base.join("s2c"), (2, 2))
             })
             .unwrap()
         );
-        let counts = SweepArgs {
-            merge: vec![dir("s1"), dir("s2c")],
-            ..args(dir("counts"), (1, 1))
-        };
         assert!(
-            run(&counts)
+            run(&merge_of(base, &["s1", "s2c"], "counts"))
                 .unwrap_err()
                 .to_string()
                 .contains("case count 14 differs")
         );
-        // A folder that is not a finished shard.
-        std::fs::create_dir_all(dir("empty")).unwrap();
-        let none = SweepArgs {
-            merge: vec![dir("s1"), dir("empty")],
-            ..args(dir("none"), (1, 1))
-        };
+        std::fs::create_dir_all(base.join("empty")).unwrap();
         assert!(
-            run(&none)
+            run(&merge_of(base, &["s1", "empty"], "none"))
                 .unwrap_err()
                 .to_string()
                 .contains("no shard.json")
         );
-        // A rerun shard replaces its folder whole (a stray file of the old one is gone) and
-        // leaves no temporary folder.
-        std::fs::write(dir("s1").join("stray.txt"), "old").unwrap();
-        assert!(run(&args(dir("s1"), (1, 2))).unwrap());
-        assert!(!dir("s1").join("stray.txt").exists());
-        let leftovers: Vec<_> = std::fs::read_dir(&base)
+    }
+
+    /// A rerun shard replaces its folder whole (a stray file of the old one is gone) and leaves
+    /// no temporary folder.
+    fn reruns_replace_the_folder(base: &Path) {
+        let s1 = base.join("s1");
+        std::fs::write(s1.join("stray.txt"), "old").unwrap();
+        assert!(run(&test_args(s1.clone(), (1, 2))).unwrap());
+        assert!(!s1.join("stray.txt").exists());
+        let leftovers: Vec<_> = std::fs::read_dir(base)
             .unwrap()
             .filter_map(|e| e.ok())
             .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
             .collect();
         assert!(leftovers.is_empty(), "{leftovers:?}");
-        let record = crate::slurm::ShardRecord::read(&dir("s1")).unwrap();
+        let record = crate::slurm::ShardRecord::read(&s1).unwrap();
         assert_eq!((record.shard, record.cases, record.seed), ((1, 2), 12, 5));
         assert_eq!(record.code.binary_sha256.len(), 64);
-        let _ = std::fs::remove_dir_all(&base);
     }
 
     #[test]

@@ -279,6 +279,9 @@ struct TargetFrame {
     planar_angle: f64,
 }
 
+/// A reference's value, rate and acceleration (three components each).
+type Kinematic3 = [Vector3<f64>; 3];
+
 /// The impedance controller (24), holding its own model of the chaser.
 pub struct ImpedanceController {
     /// Configuration.
@@ -369,19 +372,44 @@ impl ImpedanceController {
         let cfg = &self.config;
         cfg.plan
             .sample_into(m.t, &mut self.plan_x, &mut self.plan_v, &mut self.plan_a);
-        let ts = &m.target;
-        // The frame at the target's attitude (recomputed only when the attitude changes).
+        self.update_frame(&m.target.attitude);
+        let (positions, acc) = self.position_references(m, ee_position);
+        let (free_att, contact_att) = self.attitude_references(&m.target.angular_velocity, &acc)?;
+        let cfg = &self.config;
+        let dim = cfg.space.dim();
+        let planar = cfg.space == TaskSpace::Planar;
+        let (att, na) = if planar { (2, 1) } else { (3, 3) };
+        let mut free = [Vector6::zeros(); 3];
+        let mut contact = [Vector6::zeros(); 3];
+        for d in 0..3 {
+            for k in 0..att {
+                free[d][k] = positions[0][d][k];
+                contact[d][k] = positions[1][d][k];
+            }
+            for k in 0..na {
+                free[d][att + k] = free_att[d][k];
+                contact[d][att + k] = contact_att[d][k];
+            }
+        }
+        debug_assert_eq!(att + na, dim);
+        Ok([free, contact])
+    }
+
+    /// The contact frame at the target's attitude `q` (recomputed only when the attitude, or
+    /// the configured frames, change).
+    fn update_frame(&mut self, q: &UnitQuaternion<f64>) {
+        let cfg = &self.config;
         let frame = &mut self.frame;
         // (`config` is public: the key includes the frames it holds.)
-        if frame.attitude != Some(ts.attitude)
+        if frame.attitude != Some(*q)
             || frame.body != cfg.contact_frame_body
             || frame.reference != cfg.contact_frame
         {
-            let rt = *ts.attitude.to_rotation_matrix().matrix();
+            let rt = *q.to_rotation_matrix().matrix();
             let rn = rt * cfg.contact_frame_body;
             let r = cfg.contact_frame.transpose() * rn;
             *frame = TargetFrame {
-                attitude: Some(ts.attitude),
+                attitude: Some(*q),
                 body: cfg.contact_frame_body,
                 reference: cfg.contact_frame,
                 rt,
@@ -389,10 +417,20 @@ impl ImpedanceController {
                 planar_angle: r[(1, 0)].atan2(r[(0, 0)]),
             };
         }
-        let (rt, rn) = (frame.rt, frame.rn);
+    }
+
+    /// The position references `[x_d,f; x_d,c]` (each position, velocity, acceleration; world),
+    /// and the target's accelerations they were taken with: the target's under the measured
+    /// force, acting where the end-effector's line of action meets the face (as in the plant).
+    fn position_references(
+        &self,
+        m: &Measurement<'_>,
+        ee_position: &Vector3<f64>,
+    ) -> ([Kinematic3; 2], deorbit_contact::TargetAcceleration) {
+        let cfg = &self.config;
+        let ts = &m.target;
+        let (rt, rn) = (self.frame.rt, self.frame.rn);
         let n = rn.column(0).into_owned();
-        // The target's accelerations under the measured force, acting where the end-effector's
-        // line of action meets the face (as in the plant).
         let tp = ts.position + rt * cfg.target.contact_point;
         let app = ee_position + n * n.dot(&(tp - ee_position));
         let mut acc = cfg
@@ -406,8 +444,7 @@ impl ImpedanceController {
         // The contact pose's origin, l0 short of the target's point along n: a target-fixed
         // point, so its velocity and acceleration are those of the rigid body there.
         let rc = tp - n * cfg.natural_length;
-        let planar = cfg.space == TaskSpace::Planar;
-        let dim_pos = if planar { 2 } else { 3 };
+        let dim_pos = if cfg.space == TaskSpace::Planar { 2 } else { 3 };
         let rel = |p: &[f64; 6]| {
             let mut v = Vector3::zeros();
             for k in 0..dim_pos {
@@ -426,13 +463,21 @@ impl ImpedanceController {
             ]
         };
         let zero = Vector3::zeros();
-        let free_pos = point(p, pd, pdd);
-        let contact_pos = point(zero, zero, zero);
-        let reference = &cfg.contact_frame;
-        let (free_att, contact_att) = if planar {
+        ([point(p, pd, pdd), point(zero, zero, zero)], acc)
+    }
+
+    /// The attitude references of `x_d,f` and `x_d,c` (task attitude coordinates, their rates
+    /// and accelerations) for a target turning at `w` with the accelerations `acc`.
+    fn attitude_references(
+        &self,
+        w: &Vector3<f64>,
+        acc: &deorbit_contact::TargetAcceleration,
+    ) -> Result<(Kinematic3, Kinematic3), ControlError> {
+        let al = acc.angular;
+        let (px, pv, pa) = (&self.plan_x, &self.plan_v, &self.plan_a);
+        if self.config.space == TaskSpace::Planar {
             let th = self.frame.planar_angle;
-            let (px, pv, pa) = (&self.plan_x, &self.plan_v, &self.plan_a);
-            (
+            return Ok((
                 [
                     Vector3::new(th + px[2], 0.0, 0.0),
                     Vector3::new(w.z + pv[2], 0.0, 0.0),
@@ -443,37 +488,22 @@ impl ImpedanceController {
                     Vector3::new(w.z, 0.0, 0.0),
                     Vector3::new(al.z, 0.0, 0.0),
                 ],
-            )
-        } else {
-            let v3 = |p: &[f64; 6]| Vector3::new(p[3], p[4], p[5]);
-            let (dp, dpd, dpdd) = (v3(&self.plan_x), v3(&self.plan_v), v3(&self.plan_a));
-            // R_d = R_n R(delta_p): omega_d = omega_t + R_n E delta_p_dot, and its rate.
-            let wp = rn * (euler_rate_matrix(&dp) * dpd);
-            let rd = rn * rotation_from_euler(&dp).matrix();
-            let ad = al
-                + w.cross(&wp)
-                + rn * (euler_rate_matrix(&dp) * dpdd + euler_rate_matrix_dot(&dp, &dpd) * dpd);
-            (
-                attitude_task(reference, &rd, &(w + wp), &ad)?,
-                attitude_task(reference, &rn, &w, &al)?,
-            )
-        };
-        let dim = cfg.space.dim();
-        let (att, na) = if planar { (2, 1) } else { (3, 3) };
-        let mut free = [Vector6::zeros(); 3];
-        let mut contact = [Vector6::zeros(); 3];
-        for d in 0..3 {
-            for k in 0..dim_pos {
-                free[d][k] = free_pos[d][k];
-                contact[d][k] = contact_pos[d][k];
-            }
-            for k in 0..na {
-                free[d][att + k] = free_att[d][k];
-                contact[d][att + k] = contact_att[d][k];
-            }
+            ));
         }
-        debug_assert_eq!(att + na, dim);
-        Ok([free, contact])
+        let rn = self.frame.rn;
+        let reference = &self.config.contact_frame;
+        let v3 = |p: &[f64; 6]| Vector3::new(p[3], p[4], p[5]);
+        let (dp, dpd, dpdd) = (v3(px), v3(pv), v3(pa));
+        // R_d = R_n R(delta_p): omega_d = omega_t + R_n E delta_p_dot, and its rate.
+        let wp = rn * (euler_rate_matrix(&dp) * dpd);
+        let rd = rn * rotation_from_euler(&dp).matrix();
+        let ad = al
+            + w.cross(&wp)
+            + rn * (euler_rate_matrix(&dp) * dpdd + euler_rate_matrix_dot(&dp, &dpd) * dpd);
+        Ok((
+            attitude_task(reference, &rd, &(w + wp), &ad)?,
+            attitude_task(reference, &rn, w, &al)?,
+        ))
     }
 
     /// Evaluates the law at measurement `m`.
@@ -536,24 +566,70 @@ impl ImpedanceController {
 
     /// The law from the prepared quantities.
     fn finish(&mut self, m: &Measurement<'_>) -> Result<&ControlOutput, ControlError> {
-        let model = &self.model;
-        let reference = self.config.contact_frame;
+        let dim = self.config.space.dim();
+        let (x, x_dot) = self.task_state(m)?;
+        let drift = self.drift();
+        let fmag = (m.f_ext.norm() - self.config.force_deadband).max(0.0);
+        let blended = self.blended_references(m, fmag, &x)?;
+        let [xd, xd_dot, xd_ddot] = blended.x_d;
+        let e = x - xd;
+        let e_dot = x_dot - xd_dot;
+        // Eq. (45) along n, eq. (40).
+        // The contact normal at the measured target attitude (`references` updated the frame).
+        let cfg = &self.config;
+        let n = self.frame.rn.column(0).into_owned();
+        let f_des = cfg.blend.desired_force(cfg.design.params.f_d, fmag);
+        let f_des_task = self.task_force(&(n * f_des));
+        let f_ext_task = self.task_force(&m.f_ext);
+        let d = &cfg.design;
+        // Eq. (24): F_act = F_ext + W^-1 [M^-1 (F_des - F_ext - B e_dot - K e) + x_d_ddot + J_r H^-1 c - J_r_dot z_dot].
+        let mut y =
+            (f_des_task - f_ext_task - e_dot * d.b_d - e * d.params.k_d) / d.m_d + xd_ddot + drift;
+        for k in dim..6 {
+            y[k] = 0.0;
+        }
+        self.opspace.apply_w_inverse(&mut y);
+        let f_act = f_ext_task + y;
+        self.generalized_force(&f_act);
+        if self.config.posture.is_some() {
+            self.add_posture(m);
+        }
+        let cfg = &self.config;
+        let saturated = saturate(&self.model, &cfg.limits, &mut self.out.generalized_force);
+        self.out.f_act = f_act;
+        self.out.error = e;
+        self.out.error_rate = e_dot;
+        self.out.desired = xd;
+        self.out.desired_rate = xd_dot;
+        self.out.desired_acceleration = xd_ddot;
+        self.out.f_des = f_des;
+        self.out.weights = blended.weights;
+        self.out.saturated = saturated;
+        self.out.condition = self.opspace.condition;
+        Ok(&self.out)
+    }
+
+    /// The task state `(x, x_dot)`: from the model, or from the measured pose and twist when
+    /// the measurement gives them.
+    fn task_state(
+        &self,
+        m: &Measurement<'_>,
+    ) -> Result<(Vector6<f64>, Vector6<f64>), ControlError> {
+        let os = &self.opspace;
+        if m.ee_pose.is_none() && m.ee_twist.is_none() {
+            return Ok((os.task.x, os.task.x_dot));
+        }
+        let (p, r) = m.ee_pose.unwrap_or((os.position, os.rotation));
+        let tw = m.ee_twist.unwrap_or(os.twist);
+        measured_task(self.config.space, &p, &r, &self.config.contact_frame, &tw)
+    }
+
+    /// `J_r H^-1 c - J_r_dot z_dot`.
+    fn drift(&self) -> Vector6<f64> {
         let os = &self.opspace;
         let dim = self.config.space.dim();
-        // Task state: from the model, or from the measured pose/twist when given.
-        let mut x = os.task.x;
-        let mut x_dot = os.task.x_dot;
-        if m.ee_pose.is_some() || m.ee_twist.is_some() {
-            let (p, r) = m.ee_pose.unwrap_or((os.position, os.rotation));
-            let tw = m.ee_twist.unwrap_or(os.twist);
-            let st = measured_task(self.config.space, &p, &r, &reference, &tw)?;
-            x = st.0;
-            x_dot = st.1;
-        }
-        // J_r H^-1 c - J_r_dot z_dot.
-        let nv = model.nv();
         let mut drift = Vector6::zeros();
-        for c in 0..nv {
+        for c in 0..self.model.nv() {
             let col = os.jr.col_as_slice(c);
             let hc = os.hinv_c[c];
             for r in 0..dim {
@@ -563,9 +639,17 @@ impl ImpedanceController {
         for r in 0..dim {
             drift[r] -= os.task.bias[r];
         }
-        // Blend.
-        let cfg = &self.config;
-        let fmag = (m.f_ext.norm() - cfg.force_deadband).max(0.0);
+        drift
+    }
+
+    /// The blended reference `x_d` of eq. (44) with its rate and acceleration, at the blend's
+    /// force magnitude `fmag`, for the task state `x`.
+    fn blended_references(
+        &mut self,
+        m: &Measurement<'_>,
+        fmag: f64,
+        x: &Vector6<f64>,
+    ) -> Result<Blended, ControlError> {
         let ee_position = m.ee_pose.map_or(self.opspace.position, |(p, _)| p);
         let [mut free, mut contact] = self.references(m, &ee_position)?;
         // Angles that wrap (the planar angle; roll and yaw) are taken within half a turn of the
@@ -590,87 +674,80 @@ impl ImpedanceController {
             xd_dot += (contact[0] - free[0]) * wc_dot;
             xd_ddot += (contact[1] - free[1]) * (2.0 * wc_dot);
         }
-        for k in dim..6 {
+        for k in cfg.space.dim()..6 {
             xd[k] = 0.0;
             xd_dot[k] = 0.0;
             xd_ddot[k] = 0.0;
         }
-        let e = x - xd;
-        let e_dot = x_dot - xd_dot;
-        // Eq. (45) along n, eq. (40).
-        // The contact normal at the measured target attitude (`references` updated the frame).
-        let n = self.frame.rn.column(0).into_owned();
-        let f_des = cfg.blend.desired_force(cfg.design.params.f_d, fmag);
-        let f_des_task = self.task_force(&(n * f_des));
-        let f_ext_task = self.task_force(&m.f_ext);
-        let d = &cfg.design;
-        // Eq. (24): F_act = F_ext + W^-1 [M^-1 (F_des - F_ext - B e_dot - K e) + x_d_ddot + J_r H^-1 c - J_r_dot z_dot].
-        let mut y =
-            (f_des_task - f_ext_task - e_dot * d.b_d - e * d.params.k_d) / d.m_d + xd_ddot + drift;
-        for k in dim..6 {
-            y[k] = 0.0;
-        }
-        self.opspace.apply_w_inverse(&mut y);
-        let f_act = f_ext_task + y;
-        // Eq. (25) in the velocity form (J_q = I): Q_act = J_v^T F_act.
-        let rows = cfg.space.twist_rows();
+        Ok(Blended {
+            x_d: [xd, xd_dot, xd_ddot],
+            weights: (wf, wc),
+        })
+    }
+
+    /// Eq. (25) in the velocity form (J_q = I): `Q_act = J_v^T F_act`, into the output.
+    fn generalized_force(&mut self, f_act: &Vector6<f64>) {
+        let rows = self.config.space.twist_rows();
         let os = &self.opspace;
         let q_act = &mut self.out.generalized_force;
-        for c in 0..nv {
+        for (c, q) in q_act.iter_mut().enumerate() {
             let col = os.jv.col_as_slice(c);
             let mut s = 0.0;
             for (a, &ra) in rows.iter().enumerate() {
                 s += col[ra] * f_act[a];
             }
-            q_act[c] = s;
+            *q = s;
         }
-        if let Some(p) = &cfg.posture {
-            // Q_0, then Q_act += Q_0 - J^T Lambda (J H^-1 Q_0).
-            let model = &self.model;
-            let nb = model.root().base_dofs();
-            let nbq = model.root().base_coords();
-            let q0 = &mut self.posture_force;
-            q0.fill(0.0);
-            let lin = if nb == 6 { 3 } else { nb.min(2) };
-            for k in 0..lin {
-                q0[k] = p.base_velocity_damping * (m.target.velocity[k] - m.u[k]);
-            }
-            for k in lin..nb {
-                q0[k] = -p.base_angular_damping * m.u[k];
-            }
-            for j in 0..model.num_joints() {
-                let r = p.joint_reference.get(j).copied().unwrap_or(m.q[nbq + j]);
-                q0[nb + j] =
-                    p.joint_stiffness[j] * (r - m.q[nbq + j]) - p.joint_damping[j] * m.u[nb + j];
-            }
-            let mut y = Vector6::zeros();
-            for a in 0..dim {
-                y[a] = (0..nv).map(|c| self.opspace.hinv_jt[(c, a)] * q0[c]).sum();
-            }
-            self.opspace.apply_lambda(&mut y);
-            let os = &self.opspace;
-            for c in 0..nv {
-                let col = os.jv.col_as_slice(c);
-                let mut s = q0[c];
-                for (a, &ra) in rows.iter().enumerate() {
-                    s -= col[ra] * y[a];
-                }
-                q_act[c] += s;
-            }
-        }
-        let saturated = saturate(&self.model, &cfg.limits, q_act);
-        self.out.f_act = f_act;
-        self.out.error = e;
-        self.out.error_rate = e_dot;
-        self.out.desired = xd;
-        self.out.desired_rate = xd_dot;
-        self.out.desired_acceleration = xd_ddot;
-        self.out.f_des = f_des;
-        self.out.weights = (wf, wc);
-        self.out.saturated = saturated;
-        self.out.condition = self.opspace.condition;
-        Ok(&self.out)
     }
+
+    /// The null-space posture term: `Q_act += Q_0 - J^T Lambda (J H^-1 Q_0)`, with `Q_0` the
+    /// base damping (towards the target's velocity) and the joints' springs and dampers.
+    fn add_posture(&mut self, m: &Measurement<'_>) {
+        let Some(p) = &self.config.posture else {
+            return;
+        };
+        let model = &self.model;
+        let (nv, dim) = (model.nv(), self.config.space.dim());
+        let rows = self.config.space.twist_rows();
+        let nb = model.root().base_dofs();
+        let nbq = model.root().base_coords();
+        let q0 = &mut self.posture_force;
+        q0.fill(0.0);
+        let lin = if nb == 6 { 3 } else { nb.min(2) };
+        for k in 0..lin {
+            q0[k] = p.base_velocity_damping * (m.target.velocity[k] - m.u[k]);
+        }
+        for k in lin..nb {
+            q0[k] = -p.base_angular_damping * m.u[k];
+        }
+        for j in 0..model.num_joints() {
+            let r = p.joint_reference.get(j).copied().unwrap_or(m.q[nbq + j]);
+            q0[nb + j] =
+                p.joint_stiffness[j] * (r - m.q[nbq + j]) - p.joint_damping[j] * m.u[nb + j];
+        }
+        let mut y = Vector6::zeros();
+        for a in 0..dim {
+            y[a] = (0..nv).map(|c| self.opspace.hinv_jt[(c, a)] * q0[c]).sum();
+        }
+        self.opspace.apply_lambda(&mut y);
+        let os = &self.opspace;
+        let q_act = &mut self.out.generalized_force;
+        for c in 0..nv {
+            let col = os.jv.col_as_slice(c);
+            let mut s = q0[c];
+            for (a, &ra) in rows.iter().enumerate() {
+                s -= col[ra] * y[a];
+            }
+            q_act[c] += s;
+        }
+    }
+}
+
+/// The blended reference of eq. (44): `x_d`, its rate and acceleration, and the weights
+/// `(w_f, w_c)`.
+struct Blended {
+    x_d: [Vector6<f64>; 3],
+    weights: (f64, f64),
 }
 
 /// `angle` plus the whole turns that bring it within half a turn of `near` (itself when it is

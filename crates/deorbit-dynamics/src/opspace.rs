@@ -114,6 +114,13 @@ impl OperationalSpace {
             let delta = Vector3::new(self.task.x[3], self.task.x[4], self.task.x[5]);
             self.euler_to_world = reference * euler_rate_matrix(&delta);
         }
+        self.solve_inverse_inertia(model, dynamics);
+        self.factorize_lambda_inv()
+    }
+
+    /// `H^-1 J^T` and `H^-1 c` (one solve), and `Lambda^-1 = J (H^-1 J^T)`, made exactly
+    /// symmetric.
+    fn solve_inverse_inertia(&mut self, model: &ChaserModel, dynamics: &mut DynamicsWorkspace) {
         let rows = self.space.twist_rows();
         let nv = model.nv();
         let m = rows.len();
@@ -156,6 +163,12 @@ impl OperationalSpace {
                 self.lambda_inv[(b, a)] = v;
             }
         }
+    }
+
+    /// The Cholesky factor of `Lambda^-1` and its condition estimate; a singular posture (the
+    /// estimate above [`SINGULARITY_CONDITION`]) is an error.
+    fn factorize_lambda_inv(&mut self) -> Result<(), DynamicsError> {
+        let m = self.space.twist_rows().len();
         self.lambda_llt.copy_from(&self.lambda_inv);
         let stack = MemStack::new(&mut self.mem);
         let ok = cholesky_in_place(

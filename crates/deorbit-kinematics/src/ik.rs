@@ -58,6 +58,9 @@ pub struct IkSolution {
 
 /// Finds `q` near `q0` that puts `ee` at `target` (world), or [`KinematicsError::Unreachable`] with
 /// the residual reached.
+///
+/// Levenberg-Marquardt: a damped least-squares step, accepted when it lowers the error (then the
+/// damping shrinks), rejected otherwise (then it grows). Robust near singular postures.
 pub fn solve_ik(
     model: &ChaserModel,
     ee: &EndEffector,
@@ -67,32 +70,28 @@ pub fn solve_ik(
 ) -> Result<IkSolution, KinematicsError> {
     check_configuration(model, q0)?;
     let nv = model.nv();
-    let nb = model.root().base_dofs();
-    let first = if opts.move_base { 0 } else { nb };
+    let first = if opts.move_base {
+        0
+    } else {
+        model.root().base_dofs()
+    };
     let rows = opts.space.twist_rows();
     let mut ws = KinematicsWorkspace::new(model);
     let mut jac = Mat::<f64>::zeros(6, nv);
     let mut q = q0.to_vec();
     let mut q_next = q.clone();
     let mut step = vec![0.0; nv];
-    let target_rot = target.rotation.to_rotation_matrix();
-    // Levenberg-Marquardt: a damped least-squares step, accepted when it lowers the error (then the
-    // damping shrinks), rejected otherwise (then it grows). Robust near singular postures.
-    let residual = |ws: &mut KinematicsWorkspace, q: &[f64]| {
-        ws.update_configuration(model, q);
-        let (p, r) = ws.ee_position_rotation(ee);
-        let dp = target.translation.vector - p;
-        let dr = rotation_log(&(target_rot * Rotation3::from_matrix_unchecked(r).inverse()));
-        let err6 = Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z);
-        let (ep, er) = match opts.space {
-            TaskSpace::Planar => (dp.xy().norm(), dr.z.abs()),
-            TaskSpace::Spatial => (dp.norm(), dr.norm()),
-        };
-        (err6, ep, er)
+    let problem = IkProblem {
+        model,
+        ee,
+        target,
+        target_rot: target.rotation.to_rotation_matrix(),
+        opts,
+        rows,
+        first,
     };
-    let m = rows.len();
     let mut lambda2 = opts.damping * opts.damping;
-    let (mut err6, mut ep, mut er) = residual(&mut ws, &q);
+    let (mut err6, mut ep, mut er) = problem.residual(&mut ws, &q);
     for it in 0..=opts.max_iterations {
         if ep <= opts.position_tolerance && er <= opts.orientation_tolerance {
             return Ok(IkSolution {
@@ -107,50 +106,15 @@ pub fn solve_ik(
         }
         ws.update_configuration(model, &q);
         ws.ee_jacobian(model, ee, jac.as_mut());
-        let mut jjt = Matrix6::<f64>::zeros();
-        for a in 0..m {
-            for b in 0..m {
-                jjt[(a, b)] = (first..nv)
-                    .map(|c| jac[(rows[a], c)] * jac[(rows[b], c)])
-                    .sum();
-            }
-        }
-        let scale = (0..m).map(|a| jjt[(a, a)]).fold(0.0, f64::max).max(1e-300);
-        let mut e = Vector6::zeros();
-        for a in 0..m {
-            e[a] = err6[rows[a]];
-        }
+        let (jjt, scale) = problem.normal_matrix(&jac);
+        let e = problem.task_rows(&err6);
         let cost = e.norm_squared();
         let mut accepted = false;
         for _ in 0..30 {
-            let mut damped = jjt;
-            for a in 0..6 {
-                damped[(a, a)] += if a < m { lambda2 * scale } else { 1.0 };
-            }
-            let y = damped
-                .cholesky()
-                .map(|c| c.solve(&e))
-                .unwrap_or_else(Vector6::zeros);
-            let mut norm2 = 0.0;
-            for c in 0..nv {
-                step[c] = if c < first {
-                    0.0
-                } else {
-                    (0..m).map(|a| jac[(rows[a], c)] * y[a]).sum()
-                };
-                norm2 += step[c] * step[c];
-            }
-            let n = norm2.sqrt();
-            if n > opts.max_step {
-                step.iter_mut().for_each(|s| *s *= opts.max_step / n);
-            }
+            problem.damped_step(&jac, (&jjt, scale, lambda2), &e, &mut step);
             integrate_configuration(model, &q, &step, &mut q_next);
-            let (e6, p2, r2) = residual(&mut ws, &q_next);
-            let mut e_new = Vector6::zeros();
-            for a in 0..m {
-                e_new[a] = e6[rows[a]];
-            }
-            if e_new.norm_squared() < cost {
+            let (e6, p2, r2) = problem.residual(&mut ws, &q_next);
+            if problem.task_rows(&e6).norm_squared() < cost {
                 std::mem::swap(&mut q, &mut q_next);
                 (err6, ep, er) = (e6, p2, r2);
                 lambda2 = (lambda2 * 0.1).max(opts.damping * opts.damping);
@@ -168,6 +132,93 @@ pub fn solve_ik(
         orientation_residual: er,
         iterations: opts.max_iterations,
     })
+}
+
+/// What one inverse-kinematics solve holds fixed.
+struct IkProblem<'a> {
+    model: &'a ChaserModel,
+    ee: &'a EndEffector,
+    target: &'a Isometry3<f64>,
+    target_rot: Rotation3<f64>,
+    opts: &'a IkOptions,
+    /// The task's twist rows.
+    rows: &'a [usize],
+    /// The first velocity coordinate that may move (past the base's unless it moves).
+    first: usize,
+}
+
+impl IkProblem<'_> {
+    /// The pose error at `q`: its twist-shaped 6-vector and its position and orientation norms
+    /// in the task space.
+    fn residual(&self, ws: &mut KinematicsWorkspace, q: &[f64]) -> (Vector6<f64>, f64, f64) {
+        ws.update_configuration(self.model, q);
+        let (p, r) = ws.ee_position_rotation(self.ee);
+        let dp = self.target.translation.vector - p;
+        let dr = rotation_log(&(self.target_rot * Rotation3::from_matrix_unchecked(r).inverse()));
+        let err6 = Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z);
+        let (ep, er) = match self.opts.space {
+            TaskSpace::Planar => (dp.xy().norm(), dr.z.abs()),
+            TaskSpace::Spatial => (dp.norm(), dr.norm()),
+        };
+        (err6, ep, er)
+    }
+
+    /// The task rows of a twist-shaped error.
+    fn task_rows(&self, err6: &Vector6<f64>) -> Vector6<f64> {
+        let mut e = Vector6::zeros();
+        for (a, &r) in self.rows.iter().enumerate() {
+            e[a] = err6[r];
+        }
+        e
+    }
+
+    /// `J J^T` over the task rows and the moving coordinates, and its largest diagonal entry.
+    fn normal_matrix(&self, jac: &Mat<f64>) -> (Matrix6<f64>, f64) {
+        let (m, nv, rows) = (self.rows.len(), self.model.nv(), self.rows);
+        let mut jjt = Matrix6::<f64>::zeros();
+        for a in 0..m {
+            for b in 0..m {
+                jjt[(a, b)] = (self.first..nv)
+                    .map(|c| jac[(rows[a], c)] * jac[(rows[b], c)])
+                    .sum();
+            }
+        }
+        let scale = (0..m).map(|a| jjt[(a, a)]).fold(0.0, f64::max).max(1e-300);
+        (jjt, scale)
+    }
+
+    /// The damped least-squares step `J^T (J J^T + lambda^2 s I)^-1 e` into `step`, no longer
+    /// than `max_step`.
+    fn damped_step(
+        &self,
+        jac: &Mat<f64>,
+        (jjt, scale, lambda2): (&Matrix6<f64>, f64, f64),
+        e: &Vector6<f64>,
+        step: &mut [f64],
+    ) {
+        let (m, rows, first) = (self.rows.len(), self.rows, self.first);
+        let mut damped = *jjt;
+        for a in 0..6 {
+            damped[(a, a)] += if a < m { lambda2 * scale } else { 1.0 };
+        }
+        let y = damped
+            .cholesky()
+            .map(|c| c.solve(e))
+            .unwrap_or_else(Vector6::zeros);
+        let mut norm2 = 0.0;
+        for (c, s) in step.iter_mut().enumerate() {
+            *s = if c < first {
+                0.0
+            } else {
+                (0..m).map(|a| jac[(rows[a], c)] * y[a]).sum()
+            };
+            norm2 += *s * *s;
+        }
+        let n = norm2.sqrt();
+        if n > self.opts.max_step {
+            step.iter_mut().for_each(|s| *s *= self.opts.max_step / n);
+        }
+    }
 }
 
 /// The world pose of the end-effector at `q` (a convenience that allocates a workspace).

@@ -537,6 +537,31 @@ fn build_model(spec: ChaserBuilder, root: RootJoint) -> Result<ChaserModel, Kine
     if links.is_empty() {
         return Err(KinematicsError::NoLinks);
     }
+    let link_index = index_links(&links)?;
+    let tree = joint_tree(&links, &joints, &link_index)?;
+    let root_link = root_link(&links, &tree.parent_joint)?;
+    let (bodies, frames) = merge_fixed_joints(&links, &joints, &link_index, &tree, root_link)?;
+    let dofs = DofTree::of(root, &bodies);
+    let model = ChaserModel {
+        name,
+        root,
+        bodies,
+        frames,
+        links: links.iter().map(|l| l.name.clone()).collect(),
+        dof_parent: dofs.parent,
+        dof_body: dofs.body,
+        support: dofs.support,
+        support_start: dofs.support_start,
+    };
+    check_base(&model)?;
+    if root == RootJoint::Planar {
+        check_planar(&model)?;
+    }
+    Ok(model)
+}
+
+/// Link names to indices, each name once, each inertia physical.
+fn index_links(links: &[LinkSpec]) -> Result<HashMap<&str, usize>, KinematicsError> {
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     for (i, l) in links.iter().enumerate() {
         if link_index.insert(l.name.as_str(), i).is_some() {
@@ -546,6 +571,23 @@ fn build_model(spec: ChaserBuilder, root: RootJoint) -> Result<ChaserModel, Kine
         }
         check_inertia(&l.name, &l.inertia)?;
     }
+    Ok(link_index)
+}
+
+/// The joints as a tree over the links: each link's parent joint and each link's child joints
+/// (in document order).
+struct JointTree {
+    parent_joint: Vec<Option<usize>>,
+    children: Vec<Vec<usize>>,
+}
+
+/// Checks each joint (a unique name, a finite origin, a usable axis, links that exist, one parent
+/// per link, no self-loop) and links them into a [`JointTree`].
+fn joint_tree(
+    links: &[LinkSpec],
+    joints: &[JointSpec],
+    link_index: &HashMap<&str, usize>,
+) -> Result<JointTree, KinematicsError> {
     let mut joint_names: HashMap<&str, ()> = HashMap::new();
     let mut parent_joint: Vec<Option<usize>> = vec![None; links.len()];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); links.len()];
@@ -555,19 +597,7 @@ fn build_model(spec: ChaserBuilder, root: RootJoint) -> Result<ChaserModel, Kine
                 name: j.name.clone(),
             });
         }
-        if !finite_iso(&j.origin) {
-            return Err(KinematicsError::NonFinite {
-                element: format!("joint '{}' origin", j.name),
-            });
-        }
-        if j.kind.is_movable() {
-            let n = j.axis.norm();
-            if !j.axis.iter().all(|v| v.is_finite()) || n < 1e-12 {
-                return Err(KinematicsError::ZeroAxis {
-                    joint: j.name.clone(),
-                });
-            }
-        }
+        check_joint_geometry(j)?;
         let missing = |link: &str| KinematicsError::MissingLink {
             joint: j.name.clone(),
             link: link.to_string(),
@@ -593,25 +623,56 @@ fn build_model(spec: ChaserBuilder, root: RootJoint) -> Result<ChaserModel, Kine
         parent_joint[c] = Some(ji);
         children[p].push(ji);
     }
+    Ok(JointTree {
+        parent_joint,
+        children,
+    })
+}
+
+/// A joint's origin must be finite and a movable joint's axis finite and non-zero.
+fn check_joint_geometry(j: &JointSpec) -> Result<(), KinematicsError> {
+    if !finite_iso(&j.origin) {
+        return Err(KinematicsError::NonFinite {
+            element: format!("joint '{}' origin", j.name),
+        });
+    }
+    if j.kind.is_movable() {
+        let n = j.axis.norm();
+        if !j.axis.iter().all(|v| v.is_finite()) || n < 1e-12 {
+            return Err(KinematicsError::ZeroAxis {
+                joint: j.name.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The one link without a parent joint.
+fn root_link(links: &[LinkSpec], parent_joint: &[Option<usize>]) -> Result<usize, KinematicsError> {
     let roots: Vec<usize> = (0..links.len())
         .filter(|&i| parent_joint[i].is_none())
         .collect();
-    let root_link = match roots.as_slice() {
-        [] => {
-            return Err(KinematicsError::Loop {
-                link: links[0].name.clone(),
-            });
-        }
-        [r] => *r,
-        many => {
-            return Err(KinematicsError::MultipleRoots {
-                roots: many.iter().map(|&i| links[i].name.clone()).collect(),
-            });
-        }
-    };
+    match roots.as_slice() {
+        [] => Err(KinematicsError::Loop {
+            link: links[0].name.clone(),
+        }),
+        [r] => Ok(*r),
+        many => Err(KinematicsError::MultipleRoots {
+            roots: many.iter().map(|&i| links[i].name.clone()).collect(),
+        }),
+    }
+}
 
-    // Depth-first walk from the root, children in document order; fixed joints merge the child
-    // link into the current body.
+/// The bodies and frames: a depth-first walk from the root, children in document order; a
+/// movable joint starts a body, a fixed joint merges its child link into the current one (its
+/// inertia combined, its frame placed in the body). A link the walk never reaches is a loop.
+fn merge_fixed_joints(
+    links: &[LinkSpec],
+    joints: &[JointSpec],
+    link_index: &HashMap<&str, usize>,
+    tree: &JointTree,
+    root_link: usize,
+) -> Result<(Vec<Body>, Vec<Frame>), KinematicsError> {
     let mut bodies: Vec<Body> = vec![Body {
         name: links[root_link].name.clone(),
         parent: None,
@@ -630,97 +691,96 @@ fn build_model(spec: ChaserBuilder, root: RootJoint) -> Result<ChaserModel, Kine
         vec![(root_link, 0, Isometry3::identity(), 0)];
     while let Some(top) = stack.last_mut() {
         let (link, body, placement, next) = *top;
-        if next >= children[link].len() {
+        if next >= tree.children[link].len() {
             stack.pop();
             continue;
         }
         top.3 += 1;
-        let j = &joints[children[link][next]];
+        let j = &joints[tree.children[link][next]];
         let c = link_index[j.child.as_str()];
         visited[c] = true;
         let child_link = &links[c];
-        if j.kind.is_movable() {
-            let new_body = bodies.len();
+        let in_body = placement * j.origin;
+        let (body, placement) = if j.kind.is_movable() {
             bodies.push(Body {
                 name: child_link.name.clone(),
                 parent: Some(body),
                 joint: Some(BodyJoint {
                     name: j.name.clone(),
                     prismatic: j.kind == JointKind::Prismatic,
-                    placement: placement * j.origin,
+                    placement: in_body,
                     axis: j.axis.normalize(),
                 }),
                 inertia: child_link.inertia,
             });
-            frames.push(Frame {
-                name: child_link.name.clone(),
-                body: new_body,
-                placement: Isometry3::identity(),
-            });
-            stack.push((c, new_body, Isometry3::identity(), 0));
+            (bodies.len() - 1, Isometry3::identity())
         } else {
-            let in_body = placement * j.origin;
             let moved = child_link.inertia.transformed(
                 &in_body.rotation.to_rotation_matrix(),
                 &in_body.translation.vector,
             );
             bodies[body].inertia = bodies[body].inertia.combined(&moved);
-            frames.push(Frame {
-                name: child_link.name.clone(),
-                body,
-                placement: in_body,
-            });
-            stack.push((c, body, in_body, 0));
-        }
+            (body, in_body)
+        };
+        frames.push(Frame {
+            name: child_link.name.clone(),
+            body,
+            placement,
+        });
+        stack.push((c, body, placement, 0));
     }
     if let Some(lost) = visited.iter().position(|v| !v) {
         return Err(KinematicsError::Loop {
             link: links[lost].name.clone(),
         });
     }
+    Ok((bodies, frames))
+}
 
-    let nb = root.base_dofs();
-    let mut dof_parent = Vec::with_capacity(nb + bodies.len() - 1);
-    let mut dof_body = Vec::with_capacity(nb + bodies.len() - 1);
-    for k in 0..nb {
-        dof_parent.push(k.checked_sub(1));
-        dof_body.push(0);
-    }
-    for (i, b) in bodies.iter().enumerate().skip(1) {
-        let p = b.parent.expect("non-base body has a parent");
-        dof_parent.push(if p == 0 {
-            nb.checked_sub(1)
-        } else {
-            Some(nb + p - 1)
-        });
-        dof_body.push(i);
-    }
-    let mut support = Vec::new();
-    let mut support_start = vec![0];
-    for k in 0..dof_parent.len() {
-        let mut x = Some(k);
-        while let Some(d) = x {
-            support.push(d);
-            x = dof_parent[d];
+/// The velocity coordinates as a tree: the base's first (each the parent of the next), then one
+/// per joint body; each coordinate's support (itself and its ancestors), flattened.
+struct DofTree {
+    parent: Vec<Option<usize>>,
+    body: Vec<usize>,
+    support: Vec<usize>,
+    support_start: Vec<usize>,
+}
+
+impl DofTree {
+    fn of(root: RootJoint, bodies: &[Body]) -> Self {
+        let nb = root.base_dofs();
+        let mut parent = Vec::with_capacity(nb + bodies.len() - 1);
+        let mut body = Vec::with_capacity(nb + bodies.len() - 1);
+        for k in 0..nb {
+            parent.push(k.checked_sub(1));
+            body.push(0);
         }
-        support_start.push(support.len());
+        for (i, b) in bodies.iter().enumerate().skip(1) {
+            let p = b.parent.expect("non-base body has a parent");
+            parent.push(if p == 0 {
+                nb.checked_sub(1)
+            } else {
+                Some(nb + p - 1)
+            });
+            body.push(i);
+        }
+        let mut support = Vec::new();
+        let mut support_start = vec![0];
+        for k in 0..parent.len() {
+            let mut x = Some(k);
+            while let Some(d) = x {
+                support.push(d);
+                x = parent[d];
+            }
+            support_start.push(support.len());
+        }
+        Self {
+            parent,
+            body,
+            support,
+            support_start,
+        }
     }
-    let model = ChaserModel {
-        name,
-        root,
-        bodies,
-        frames,
-        links: links.iter().map(|l| l.name.clone()).collect(),
-        dof_parent,
-        dof_body,
-        support,
-        support_start,
-    };
-    check_base(&model)?;
-    if root == RootJoint::Planar {
-        check_planar(&model)?;
-    }
-    Ok(model)
 }
 
 /// Every joint of a planar chaser must keep the motion in the world x-y plane: revolute axes along

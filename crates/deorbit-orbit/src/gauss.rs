@@ -29,6 +29,16 @@ pub struct InPlaneState {
 }
 
 impl InPlaneState {
+    /// The in-plane state of the orbit `el` (the argument of latitude at its true anomaly).
+    pub fn of(el: &crate::Elements) -> Self {
+        Self {
+            a: el.a,
+            k: el.e * el.argp.cos(),
+            h: el.e * el.argp.sin(),
+            u: el.argp + el.nu,
+        }
+    }
+
     /// Eccentricity.
     pub fn eccentricity(&self) -> f64 {
         self.k.hypot(self.h)

@@ -182,6 +182,36 @@ impl Integration<'_> {
             std::array::from_fn(|i| (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0);
         add(s, &k, dt)
     }
+
+    /// Bisects the push time since the checkpoint `s0` (pushing all the way: the checks are
+    /// 1/20 orbit apart, inside one arc or a continuous push) for the first at which `reached`
+    /// holds, within `span`: that state and its push time.
+    fn bisect_push(
+        &self,
+        s0: InPlaneState,
+        span: f64,
+        dt: f64,
+        reached: impl Fn(&InPlaneState) -> Result<bool, OrbitError>,
+    ) -> Result<(InPlaneState, f64), OrbitError> {
+        let run = |span: f64| {
+            let n = (span / dt).ceil().max(1.0);
+            let mut x = s0;
+            for _ in 0..n as usize {
+                x = self.step(&x, span / n, true);
+            }
+            x
+        };
+        let (mut lo, mut hi) = (0.0, span);
+        for _ in 0..30 {
+            let mid = 0.5 * (lo + hi);
+            if reached(&run(mid))? {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Ok((run(hi), hi))
+    }
 }
 
 /// Sizes the push of `mission` (module docs).
@@ -189,12 +219,7 @@ pub fn size_mission(mission: &Mission) -> Result<MissionResult, OrbitError> {
     mission.validate()?;
     let earth = &mission.earth;
     let el = &mission.elements;
-    let start = InPlaneState {
-        a: el.a,
-        k: el.e * el.argp.cos(),
-        h: el.e * el.argp.sin(),
-        u: el.argp + el.nu,
-    };
+    let start = InPlaneState::of(el);
     let integ = Integration {
         m: mission,
         accel: mission.force / mission.target_mass,
@@ -242,27 +267,10 @@ pub fn size_mission(mission: &Mission) -> Result<MissionResult, OrbitError> {
         {
             next_check += check_every;
             if lifetime_of(&s)? <= years {
-                // Bisect the push time since the checkpoint (pushing all the way: the checks
-                // are 1/20 orbit apart, inside one arc or a continuous push).
                 let (s0, t0, on0) = checkpoint;
-                let (mut lo, mut hi) = (0.0, on_time - on0);
-                let run = |span: f64| {
-                    let n = (span / dt).ceil().max(1.0);
-                    let mut x = s0;
-                    for _ in 0..n as usize {
-                        x = integ.step(&x, span / n, true);
-                    }
-                    x
-                };
-                for _ in 0..30 {
-                    let mid = 0.5 * (lo + hi);
-                    if lifetime_of(&run(mid))? <= years {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
-                }
-                s = run(hi);
+                let (end, hi) =
+                    integ.bisect_push(s0, on_time - on0, dt, |x| Ok(lifetime_of(x)? <= years))?;
+                s = end;
                 t = t0 + hi + (t - t0 - (on_time - on0)).max(0.0);
                 on_time = on0 + hi;
                 reached = true;
@@ -274,19 +282,36 @@ pub fn size_mission(mission: &Mission) -> Result<MissionResult, OrbitError> {
             break;
         }
     }
+    let lifetimes = [lifetime_before, lifetime_of(&s)?];
+    Ok(result_of(
+        mission,
+        [&start, &s],
+        (t, on_time, reached),
+        lifetimes,
+    ))
+}
+
+/// The result of a push from `start` to `end` after `elapsed` seconds, `push_time` of them
+/// pushing, with the lifetimes before and after.
+fn result_of(
+    mission: &Mission,
+    [start, end]: [&InPlaneState; 2],
+    (elapsed, push_time, reached): (f64, f64, bool),
+    [lifetime_before, lifetime_after]: [f64; 2],
+) -> MissionResult {
     let thrust = mission.force * (1.0 + mission.chaser_mass / mission.target_mass);
-    Ok(MissionResult {
+    MissionResult {
         reached,
-        push_time: on_time,
-        elapsed: t,
-        delta_v: mission.force * on_time / mission.target_mass,
-        initial: figures(earth, &start),
-        last: figures(earth, &s),
+        push_time,
+        elapsed,
+        delta_v: mission.force * push_time / mission.target_mass,
+        initial: figures(&mission.earth, start),
+        last: figures(&mission.earth, end),
         chaser_thrust: thrust,
-        propellant: thrust * on_time / (mission.isp * G0),
+        propellant: thrust * push_time / (mission.isp * G0),
         lifetime_before,
-        lifetime_after: lifetime_of(&s)?,
-    })
+        lifetime_after,
+    }
 }
 
 /// Years to seconds.

@@ -347,25 +347,13 @@ impl Plant {
         } else {
             0.0
         };
-        // Raw rates, then the dexp^-1 corrections of the rotation parts at offset xi.
-        let l = TangentLayout::new(nv);
-        out[l.configuration()].copy_from_slice(&stage.u);
-        out[l.velocity()].copy_from_slice(&self.udot);
-        let put = |out: &mut [f64], r: std::ops::Range<usize>, v: &Vector3<f64>| {
-            out[r].copy_from_slice(v.as_slice());
-        };
-        put(out, l.target_position(), &stage.target.velocity);
-        put(out, l.target_attitude(), &stage.target.angular_velocity);
-        put(out, l.target_velocity(), &acc.linear);
-        put(out, l.target_angular_velocity(), &acc.angular);
-        let imp = l.impulse();
-        put(out, imp.start..imp.start + 3, &(fs + gravity_wrench[0]));
-        // The target's own attitude controller is an external torque too, and so is gravity.
-        put(
-            out,
-            imp.start + 3..imp.end,
-            &(moment + acc.control_torque + gravity_wrench[1]),
-        );
+        // Raw rates, then the dexp^-1 corrections of the rotation parts at offset xi. The
+        // target's own attitude controller is an external torque too, and so is gravity.
+        let external = [
+            fs + gravity_wrench[0],
+            moment + acc.control_torque + gravity_wrench[1],
+        ];
+        self.raw_rate(&stage, &acc, &external, out);
         self.last_gravity = gravity_wrench;
         self.last_rate.copy_from_slice(out);
         self.tangent_corrections(xi, &stage.target.angular_velocity, out);
@@ -377,6 +365,31 @@ impl Plant {
 }
 
 impl Plant {
+    /// The raw (untangled) rate at `stage` into `out`: the chaser's velocities and
+    /// accelerations (solved into `udot`), the target's, and the external force and moment
+    /// (`external`) whose integral is the impulse.
+    fn raw_rate(
+        &self,
+        stage: &PlantState,
+        acc: &deorbit_contact::TargetAcceleration,
+        external: &[Vector3<f64>; 2],
+        out: &mut [f64],
+    ) {
+        let l = TangentLayout::new(self.model.nv());
+        out[l.configuration()].copy_from_slice(&stage.u);
+        out[l.velocity()].copy_from_slice(&self.udot);
+        let put = |out: &mut [f64], r: std::ops::Range<usize>, v: &Vector3<f64>| {
+            out[r].copy_from_slice(v.as_slice());
+        };
+        put(out, l.target_position(), &stage.target.velocity);
+        put(out, l.target_attitude(), &stage.target.angular_velocity);
+        put(out, l.target_velocity(), &acc.linear);
+        put(out, l.target_angular_velocity(), &acc.angular);
+        let imp = l.impulse();
+        put(out, imp.start..imp.start + 3, &external[0]);
+        put(out, imp.start + 3..imp.end, &external[1]);
+    }
+
     /// The `dexp^-1` corrections of the rotation parts of a raw rate at offset `xi` (the free
     /// base's attitude and the target's), in place.
     fn tangent_corrections(&self, xi: &[f64], target_omega: &Vector3<f64>, out: &mut [f64]) {

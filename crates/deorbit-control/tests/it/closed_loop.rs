@@ -22,16 +22,16 @@ impl Lcg {
     }
 }
 
-fn check(
-    model: ChaserModel,
-    ee: EndEffector,
+/// The impedance controller under test, its plan from a random start.
+fn controller(
+    model: &ChaserModel,
+    ee: &EndEffector,
     space: TaskSpace,
     contact_frame: Matrix3<f64>,
-    joints: &[f64],
+    posture_joints: Option<&[f64]>,
     derivatives: BlendDerivatives,
-    posture: bool,
-) -> f64 {
-    let mut rng = Lcg(99);
+    rng: &mut Lcg,
+) -> ImpedanceController {
     let design = ImpedanceDesign::new(DesignParams::default()).unwrap();
     let dim = space.dim();
     let start: Vec<f64> = (0..dim).map(|_| rng.next()).collect();
@@ -57,7 +57,7 @@ fn check(
         space,
         force_deadband: 0.0,
         orbit: None,
-        posture: posture.then(|| deorbit_control::PostureControl {
+        posture: posture_joints.map(|joints| deorbit_control::PostureControl {
             joint_reference: joints.iter().map(|j| j + 0.3).collect(),
             joint_stiffness: vec![50.0; joints.len()],
             joint_damping: vec![20.0; joints.len()],
@@ -65,35 +65,96 @@ fn check(
             base_angular_damping: 30.0,
         }),
     };
-    let mut ctl = ImpedanceController::new(config, model.clone(), ee.clone()).unwrap();
+    ImpedanceController::new(config, model.clone(), ee.clone()).unwrap()
+}
+
+/// A random state near the joint angles `joints` (and a random base attitude for a free base).
+fn random_state(model: &ChaserModel, joints: &[f64], rng: &mut Lcg) -> (Vec<f64>, Vec<f64>) {
+    let mut q = model.neutral_configuration();
+    let nb = model.root().base_coords();
+    for (k, v) in q[nb..].iter_mut().enumerate() {
+        *v = joints[k] + 0.2 * rng.next();
+    }
+    if model.root() == RootJoint::Free {
+        let quat =
+            UnitQuaternion::from_euler_angles(0.3 * rng.next(), 0.3 * rng.next(), rng.next());
+        q[3..7].copy_from_slice(&[quat.w, quat.i, quat.j, quat.k]);
+    }
+    let u: Vec<f64> = (0..model.nv()).map(|_| 0.1 * rng.next()).collect();
+    (q, u)
+}
+
+/// Free space on even trials, in contact (a force along n plus a little tangential) on odd.
+fn trial_force(trial: usize, space: TaskSpace, n: &Matrix3<f64>, rng: &mut Lcg) -> Vector3<f64> {
+    let f_ext = if trial.is_multiple_of(2) {
+        Vector3::zeros()
+    } else {
+        n.column(0) * (0.1 + 0.05 * rng.next())
+            + Vector3::new(0.01 * rng.next(), 0.01 * rng.next(), 0.0)
+    };
+    if space == TaskSpace::Planar {
+        Vector3::new(f_ext.x, f_ext.y, 0.0)
+    } else {
+        f_ext
+    }
+}
+
+/// The task acceleration of the plant with the exact model under the command `q_act` and the
+/// contact force `f_ext`: `H u_dot + c = Q_act - J_v^T [F_ext; 0]`, then `J_r u_dot + bias`.
+fn task_acceleration(
+    (model, ee, contact_frame): (&ChaserModel, &EndEffector, &Matrix3<f64>),
+    (q, u): (&[f64], &[f64]),
+    f_ext: &Vector3<f64>,
+    q_act: &[f64],
+    (dy, os): (&mut DynamicsWorkspace, &mut OperationalSpace),
+) -> Vector6<f64> {
+    let nv = model.nv();
+    dy.update(model, q, u).unwrap();
+    let mut q_total = q_act.to_vec();
+    let mut q_ext = vec![0.0; nv];
+    dy.add_ee_wrench(model, ee, f_ext, &Vector3::zeros(), &mut q_ext);
+    for k in 0..nv {
+        q_total[k] -= q_ext[k];
+    }
+    let mut u_dot = vec![0.0; nv];
+    dy.forward_dynamics(model, &q_total, &mut u_dot).unwrap();
+    os.compute(model, dy, ee, contact_frame).unwrap();
+    let mut x_ddot = Vector6::zeros();
+    for r in 0..os.space.dim() {
+        x_ddot[r] = (0..nv).map(|c| os.jr[(r, c)] * u_dot[c]).sum::<f64>() + os.task.bias[r];
+    }
+    x_ddot
+}
+
+/// The closed loop of the law and the exact plant reproduces the impedance (eq. 24's target
+/// dynamics) in free space and in contact: the largest relative residual over ten random trials.
+fn check(
+    model: ChaserModel,
+    ee: EndEffector,
+    space: TaskSpace,
+    contact_frame: Matrix3<f64>,
+    joints: &[f64],
+    derivatives: BlendDerivatives,
+    posture: bool,
+) -> f64 {
+    let mut rng = Lcg(99);
+    let posture = posture.then_some(joints);
+    let mut ctl = controller(
+        &model,
+        &ee,
+        space,
+        contact_frame,
+        posture,
+        derivatives,
+        &mut rng,
+    );
     let mut dy = DynamicsWorkspace::new(&model);
     let mut os = OperationalSpace::new(&model, space);
-    let nv = model.nv();
+    let dim = space.dim();
     let mut worst = 0.0f64;
     for trial in 0..10 {
-        let mut q = model.neutral_configuration();
-        let nb = model.root().base_coords();
-        for (k, v) in q[nb..].iter_mut().enumerate() {
-            *v = joints[k] + 0.2 * rng.next();
-        }
-        if model.root() == RootJoint::Free {
-            let quat =
-                UnitQuaternion::from_euler_angles(0.3 * rng.next(), 0.3 * rng.next(), rng.next());
-            q[3..7].copy_from_slice(&[quat.w, quat.i, quat.j, quat.k]);
-        }
-        let u: Vec<f64> = (0..nv).map(|_| 0.1 * rng.next()).collect();
-        // Free space on even trials, in contact (a force along n plus a little tangential) on odd.
-        let f_ext = if trial % 2 == 0 {
-            Vector3::zeros()
-        } else {
-            contact_frame.column(0) * (0.1 + 0.05 * rng.next())
-                + Vector3::new(0.01 * rng.next(), 0.01 * rng.next(), 0.0)
-        };
-        let f_ext = if space == TaskSpace::Planar {
-            Vector3::new(f_ext.x, f_ext.y, 0.0)
-        } else {
-            f_ext
-        };
+        let (q, u) = random_state(&model, joints, &mut rng);
+        let f_ext = trial_force(trial, space, &contact_frame, &mut rng);
         let m = Measurement {
             t: 50.0 + 60.0 * rng.next(),
             q: &q,
@@ -110,21 +171,13 @@ fn check(
             },
         };
         let out = ctl.compute(&m).unwrap().clone();
-        // Plant with the exact model: H u_dot + c = Q_act - J_v^T [F_ext; 0].
-        dy.update(&model, &q, &u).unwrap();
-        let mut q_total = out.generalized_force.clone();
-        let mut q_ext = vec![0.0; nv];
-        dy.add_ee_wrench(&model, &ee, &f_ext, &Vector3::zeros(), &mut q_ext);
-        for k in 0..nv {
-            q_total[k] -= q_ext[k];
-        }
-        let mut u_dot = vec![0.0; nv];
-        dy.forward_dynamics(&model, &q_total, &mut u_dot).unwrap();
-        os.compute(&model, &mut dy, &ee, &contact_frame).unwrap();
-        let mut x_ddot = Vector6::zeros();
-        for r in 0..dim {
-            x_ddot[r] = (0..nv).map(|c| os.jr[(r, c)] * u_dot[c]).sum::<f64>() + os.task.bias[r];
-        }
+        let x_ddot = task_acceleration(
+            (&model, &ee, &contact_frame),
+            (&q, &u),
+            &f_ext,
+            &out.generalized_force,
+            (&mut dy, &mut os),
+        );
         let d = &ctl.config.design;
         let n = contact_frame.column(0);
         let mut f_des = Vector6::zeros();

@@ -87,11 +87,13 @@ fn each_bad_parameter_is_an_error_naming_it() {
     }
 }
 
-#[test]
-fn controller_configuration_errors() {
-    use deorbit_control::{
-        ActuatorLimits, BlendDerivatives, BlendParams, ControllerConfig, ImpedanceController,
-    };
+/// The paper's planar chaser, its end-effector and a valid controller configuration for it.
+fn planar_controller_setup() -> (
+    deorbit_kinematics::ChaserModel,
+    deorbit_kinematics::EndEffector,
+    deorbit_control::ControllerConfig,
+) {
+    use deorbit_control::{ActuatorLimits, BlendDerivatives, BlendParams, ControllerConfig};
     use deorbit_kinematics::{RootJoint, TABLE1_EE_LINK, TaskSpace, catalog::planar_table1_model};
     use deorbit_planner::{ApproachPlan, PolynomialOrder};
     let model = planar_table1_model(RootJoint::Planar).unwrap();
@@ -123,7 +125,16 @@ fn controller_configuration_errors() {
         orbit: None,
         posture: None,
     };
+    (model, ee, good)
+}
+
+#[test]
+fn controller_configuration_errors() {
+    use deorbit_control::{ControllerConfig, ImpedanceController};
+    use deorbit_planner::{ApproachPlan, PolynomialOrder};
+    let (model, ee, good) = planar_controller_setup();
     assert!(ImpedanceController::new(good.clone(), model.clone(), ee.clone()).is_ok());
+    assert!(good.validate(model.num_joints()).is_ok());
     let wrong_dim = ControllerConfig {
         plan: ApproachPlan::new(PolynomialOrder::Quintic, 10.0, &[1.0; 6], &[0.0; 6], 1e-6)
             .unwrap(),
@@ -147,7 +158,7 @@ fn controller_configuration_errors() {
     bad_inertia.target.inertia =
         nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, 1.0, -1.0));
     assert!(matches!(
-        ImpedanceController::new(bad_inertia, model.clone(), ee.clone()),
+        bad_inertia.validate(model.num_joints()),
         Err(ControlError::Target(_))
     ));
     let bad_body_frame = ControllerConfig {
@@ -166,11 +177,15 @@ fn controller_configuration_errors() {
         ..good.clone()
     };
     assert!(matches!(
-        ImpedanceController::new(bad_frame, model.clone(), ee.clone()),
+        ImpedanceController::new(bad_frame, model, ee),
         Err(ControlError::InvalidParameter { .. })
     ));
-    // A bad measurement surfaces as a dynamics error.
-    let mut ctl = ImpedanceController::new(good, model, ee).unwrap();
+}
+
+#[test]
+fn a_bad_measurement_is_a_dynamics_error() {
+    let (model, ee, good) = planar_controller_setup();
+    let mut ctl = deorbit_control::ImpedanceController::new(good, model, ee).unwrap();
     let q = [0.0; 2];
     let m = deorbit_control::Measurement {
         t: 0.0,
