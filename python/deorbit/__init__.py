@@ -30,7 +30,6 @@ from ._deorbit import (  # noqa: F401  (re-exported)
     Trace,
     __version__,
     design,
-    joint_pd_simulation,
 )
 from ._deorbit import simulate as _simulate
 

@@ -12,7 +12,6 @@ from ._deorbit import (
     Trace as Trace,
     __version__ as __version__,
     design as design,
-    joint_pd_simulation as joint_pd_simulation,
 )
 
 def simulate(scenario: Scenario, trace: bool = True, progress: bool = False) -> RunResult: ...

@@ -96,8 +96,6 @@ class Simulation:
     def command(self) -> Array: ...
     def summary(self) -> Dict[str, Any]: ...
 
-def joint_pd_simulation(scenario: Scenario, kp: float, kd: float, q_ref: ArrayLike) -> Simulation:
-    """A Simulation driven by a joint PD law written in Rust (the reference for Python laws)."""
 
 class Chaser:
     """A chaser model: kinematics and dynamics at given states (numpy arrays in and out)."""

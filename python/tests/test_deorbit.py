@@ -157,7 +157,9 @@ def test_a_python_pd_law_reproduces_the_same_law_in_rust_to_round_off():
         return np.concatenate([np.zeros(3), tau])
 
     py = deorbit.Simulation(s, controller=pd)
-    rust = deorbit.joint_pd_simulation(s, kp, kd, q_ref)
+    # The Rust reference is a test fixture: the tests' wheel is built with the `test-fixtures`
+    # feature (.ci/run), a user's is not.
+    rust = deorbit._deorbit.joint_pd_simulation(s, kp, kd, q_ref)
     py.run_until(20.0)
     rust.run_until(20.0)
     a, b = py.state, rust.state

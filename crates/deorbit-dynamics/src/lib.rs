@@ -5,12 +5,11 @@
 //! composite-rigid-body algorithm (H), recursive Newton-Euler (c and inverse dynamics), the faer
 //! Cholesky factor of H and the solves built on it (forward dynamics, eq. 16; the operational-space
 //! matrix W of eq. 20 and `W^-1` through the factor of `Lambda^-1`), momentum, CoM and kinetic
-//! energy, the generalized Jacobian, and a Lie-group RK4 for the chaser alone.
+//! energy, and the generalized Jacobian.
 //!
 //! It depends only on `deorbit-kinematics` and `deorbit-orbit` (the gravity of the orbiting
 //! frame, [`OrbitFrame`]). It never reads files, knows nothing of contact or
-//! control, and nothing after `DynamicsWorkspace::new` / `OperationalSpace::new` / `Rk4::new`
-//! allocates.
+//! control, and nothing after `DynamicsWorkspace::new` / `OperationalSpace::new` allocates.
 //!
 //! | paper equation | where |
 //! |---|---|
@@ -20,14 +19,12 @@
 //! | (19)-(20) W | [`OperationalSpace`] |
 
 mod error;
-mod integrate;
 mod momentum;
 mod opspace;
 mod orbit;
 mod rigid;
 
 pub use error::DynamicsError;
-pub use integrate::Rk4;
 pub use momentum::MomentumState;
 pub use opspace::{OperationalSpace, SINGULARITY_CONDITION};
 pub use orbit::OrbitFrame;

@@ -1,11 +1,12 @@
 //! The step routines never touch the heap.
 
-use deorbit_dynamics::{DynamicsWorkspace, OperationalSpace, Rk4};
+use deorbit_dynamics::{DynamicsWorkspace, OperationalSpace};
 use deorbit_kinematics::TaskSpace;
 use nalgebra::{Matrix3, Vector6};
 
 use crate::common::*;
 use crate::counting_alloc::allocations;
+use crate::rk4::Rk4;
 
 #[test]
 fn no_heap_allocation_in_a_step() {

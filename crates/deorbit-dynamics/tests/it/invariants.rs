@@ -1,13 +1,14 @@
 //! Free-floating invariants under RK4 (dt = 1 ms, 100 s): momentum with internal torques, energy
 //! with zero input; power balance; the generalized Jacobian.
 
-use deorbit_dynamics::{DynamicsWorkspace, Rk4};
+use deorbit_dynamics::DynamicsWorkspace;
 use deorbit_kinematics::catalog::{UR5_EE_LINK, planar_table1_model, ur5_on_base};
 use deorbit_kinematics::{ChaserModel, RootJoint, TABLE1_EE_LINK};
 use faer::Mat;
 use nalgebra::Isometry3;
 
 use crate::common::*;
+use crate::rk4::Rk4;
 
 fn chasers() -> Vec<(&'static str, ChaserModel)> {
     vec![

@@ -11,3 +11,4 @@ mod counting_alloc;
 mod invariants;
 mod matrices;
 mod orbit_gravity;
+mod rk4;

@@ -1,4 +1,5 @@
-//! Fixed-step RK4 of the chaser alone for given generalized forces `Q(t, q, u)`.
+//! Fixed-step RK4 of the chaser alone for given generalized forces `Q(t, q, u)`: the integrator
+//! of the invariant tests (the closed loop's integrators are `deorbit-sim`'s).
 //!
 //! The configuration lives on a manifold (the free base's quaternion). The step is Runge-Kutta
 //! Munthe-Kaas: stages are taken in the tangent space at the step's start, `q = q0 (+) xi`, with
@@ -10,7 +11,7 @@ use deorbit_kinematics::{
 };
 use nalgebra::Vector3;
 
-use crate::{DynamicsError, DynamicsWorkspace};
+use deorbit_dynamics::{DynamicsError, DynamicsWorkspace};
 
 /// Buffers of the RK4 step, sized once.
 pub struct Rk4 {
