@@ -150,6 +150,12 @@ impl RunModel {
         )?)
     }
 
+    /// Whether the controller's chaser model is the plant's (no `controller.model`): the closed
+    /// loop then computes H, its factor and c once per right-hand side, in the plant's workspace.
+    pub fn shares_plant_model(&self) -> bool {
+        self.compiled.scenario.controller.model.is_none()
+    }
+
     /// The plant's state at t = 0.
     pub fn initial_state(&self) -> &PlantState {
         &self.compiled.init

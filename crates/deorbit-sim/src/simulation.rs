@@ -9,7 +9,6 @@
 use std::time::Instant;
 
 use deorbit_control::ImpedanceDesign;
-use deorbit_kinematics::TaskSpace;
 
 use crate::OrbitObserver;
 use crate::SimError;
@@ -89,12 +88,13 @@ macro_rules! closed_loop {
         ClosedLoop {
             plant: &mut $s.plant,
             controller: $s.controller.as_mut(),
-            rec: &mut $s.rec,
+            rec: &mut $s.data.rec,
             held: $s
+                .data
                 .sensors
                 .is_some()
-                .then_some(($s.held.as_slice(), $s.held_report)),
-            share: $s.share_dynamics,
+                .then_some(($s.data.held.as_slice(), $s.data.held_report)),
+            share: $s.model.shares_plant_model(),
         }
     };
 }
@@ -155,16 +155,36 @@ impl StageRecord {
     }
 }
 
-/// The closed loop as a stepping engine.
+/// The closed loop as a stepping engine: the compiled model (shared, read-only), the plant, the
+/// controller, the integrator, the run's data and the observers.
 pub struct Simulation<'s> {
     model: RunModel,
-    space: TaskSpace,
-    t_end: f64,
-    share_dynamics: bool,
-    adaptive_scale: Option<(f64, f64)>,
-    pub(crate) plant: Plant,
+    plant: Plant,
     controller: Box<dyn Controller + 's>,
     integrator: Box<dyn Integrator>,
+    data: RunData,
+    figures: Figures,
+    trace: Option<TraceRows<'s>>,
+    observers: Vec<Box<dyn Observer + 's>>,
+}
+
+/// Everything of a run that changes while it steps, besides the plant's and the integrator's
+/// own buffers: time and step counts, the contact history, sample-and-hold with its sensors
+/// (clock, delay line, noise), the last right-hand side's record, and scratch.
+struct RunData {
+    t: f64,
+    steps: usize,
+    rejected: usize,
+    finished: bool,
+    /// Whether the chaser is in contact at `t`.
+    contact: bool,
+    /// The contact error and its rate at `t`.
+    prev_error: f64,
+    prev_rate: f64,
+    end_contact: ContactState,
+    /// The first onset (time, impact velocity) and every loss's time.
+    onset: Option<(f64, f64)>,
+    losses: Vec<f64>,
     sensors: Option<Sensors>,
     held: Vec<f64>,
     held_report: ControlReport,
@@ -174,24 +194,77 @@ pub struct Simulation<'s> {
     xi: Vec<f64>,
     probe: PlantState,
     scratch: PlantState,
-    t: f64,
-    pub(crate) steps: usize,
-    pub(crate) rejected: usize,
-    contact: bool,
-    prev_error: f64,
-    prev_rate: f64,
-    end_contact: ContactState,
-    pub(crate) onset: Option<(f64, f64)>,
-    pub(crate) losses: Vec<f64>,
-    finished: bool,
-    pub(crate) undershoot: Undershoot,
-    pub(crate) steady: SteadyState,
-    pub(crate) peaks: Peaks,
-    pub(crate) disturbance: AttitudeDisturbance,
-    trace: Option<TraceRows<'s>>,
-    pub(crate) orbit: Option<OrbitObserver>,
-    observers: Vec<Box<dyn Observer + 's>>,
-    pub(crate) started: Instant,
+    started: Instant,
+}
+
+/// The built-in observers: the summary's figures.
+struct Figures {
+    undershoot: Undershoot,
+    steady: SteadyState,
+    peaks: Peaks,
+    disturbance: AttitudeDisturbance,
+    orbit: Option<OrbitObserver>,
+}
+
+impl RunData {
+    /// A run of `model` at t = 0, its contact taken from `plant` (updated there).
+    fn new(model: &RunModel, plant: &mut Plant, started: Instant) -> Self {
+        let scenario = model.scenario();
+        let chaser = &scenario.chaser;
+        let (nq, nv) = (chaser.nq(), chaser.nv());
+        let nt = Plant::tangent_dim(chaser);
+        let init = model.initial_state();
+        let opts = &scenario.controller;
+        let sensors = opts.period.map(|p| Sensors {
+            clock: SampleClock::new(p),
+            delay: DelayLine::new(opts.delay_periods, nq, nv),
+            noise: Box::new(WhiteNoise::new(opts.noise)),
+        });
+        let end_contact = plant.contact_state(init);
+        Self {
+            t: 0.0,
+            steps: 0,
+            rejected: 0,
+            finished: false,
+            contact: end_contact.error > 0.0,
+            prev_error: end_contact.error,
+            prev_rate: 0.0,
+            end_contact,
+            onset: None,
+            losses: Vec::new(),
+            sensors,
+            held: vec![0.0; nv],
+            held_report: ControlReport::default(),
+            rec: StageRecord::new(nv),
+            command_buf: vec![0.0; nv],
+            scale: model.error_scales().0.to_vec(),
+            xi: vec![0.0; nt],
+            probe: init.clone(),
+            scratch: init.clone(),
+            started,
+        }
+    }
+}
+
+impl Figures {
+    fn new(model: &RunModel, plant: &Plant) -> Self {
+        let scenario = model.scenario();
+        let root = scenario.chaser.root();
+        Self {
+            undershoot: Undershoot::default(),
+            steady: SteadyState::new(model.design(), scenario.duration, scenario.steady_state),
+            peaks: Peaks::new(root, scenario.chaser.num_joints()),
+            disturbance: AttitudeDisturbance::new(
+                scenario.target.clone(),
+                scenario.target_state,
+                plant.target_reference,
+            ),
+            orbit: scenario
+                .orbit
+                .clone()
+                .map(|o| OrbitObserver::new(o, root, scenario.target.mass)),
+        }
+    }
 }
 
 /// The fastest speed a state may reach (m/s) before the run counts as diverged.
@@ -263,66 +336,22 @@ impl<'s> Simulation<'s> {
     ) -> Result<Self, SimError> {
         let started = Instant::now();
         let model = model.into_run_model()?;
-        let scenario = model.scenario();
-        let chaser = &scenario.chaser;
-        let (nq, nv, nj) = (chaser.nq(), chaser.nv(), chaser.num_joints());
-        let root = chaser.root();
         let mut plant = plant_of(&model);
-        let init = model.initial_state();
-        let nt = Plant::tangent_dim(chaser);
-        let integrator = scenario.integrator.build(nt);
-        let opts = &scenario.controller;
-        let sensors = opts.period.map(|p| Sensors {
-            clock: SampleClock::new(p),
-            delay: DelayLine::new(opts.delay_periods, nq, nv),
-            noise: Box::new(WhiteNoise::new(opts.noise)),
-        });
-        let (scale, adaptive_scale) = model.error_scales();
-        let end_contact = plant.contact_state(init);
-        let target_reference = plant.target_reference;
+        let integrator = model
+            .scenario()
+            .integrator
+            .build(Plant::tangent_dim(&model.scenario().chaser));
+        let data = RunData::new(&model, &mut plant, started);
+        let figures = Figures::new(&model, &plant);
         Ok(Self {
-            space: scenario.space,
-            t_end: scenario.duration,
-            share_dynamics: opts.model.is_none(),
-            adaptive_scale,
+            model,
+            plant,
             controller,
             integrator,
-            sensors,
-            held: vec![0.0; nv],
-            held_report: ControlReport::default(),
-            rec: StageRecord::new(nv),
-            command_buf: vec![0.0; nv],
-            scale: scale.to_vec(),
-            xi: vec![0.0; nt],
-            probe: init.clone(),
-            scratch: init.clone(),
-            t: 0.0,
-            steps: 0,
-            rejected: 0,
-            contact: end_contact.error > 0.0,
-            prev_error: end_contact.error,
-            prev_rate: 0.0,
-            end_contact,
-            onset: None,
-            losses: Vec::new(),
-            finished: false,
-            undershoot: Undershoot::default(),
-            steady: SteadyState::new(model.design(), scenario.duration, scenario.steady_state),
-            peaks: Peaks::new(root, nj),
-            disturbance: AttitudeDisturbance::new(
-                scenario.target.clone(),
-                scenario.target_state,
-                target_reference,
-            ),
+            data,
+            figures,
             trace: None,
-            orbit: scenario
-                .orbit
-                .clone()
-                .map(|o| OrbitObserver::new(o, root, scenario.target.mass)),
             observers: Vec::new(),
-            plant,
-            started,
-            model,
         })
     }
 
@@ -341,7 +370,7 @@ impl<'s> Simulation<'s> {
                 format!("{interval} is invalid: it must be finite and positive"),
             ));
         }
-        let rows = (self.t_end / interval).floor() + 1.0;
+        let rows = (self.model.scenario().duration / interval).floor() + 1.0;
         if rows > self.model.budget().max_trace_rows as f64 {
             return Err(SimError::TooLarge {
                 what: "trace rows",
@@ -354,7 +383,7 @@ impl<'s> Simulation<'s> {
         self.trace = Some(TraceRows::new(
             self.model.schema(),
             interval,
-            self.t_end,
+            self.model.scenario().duration,
             sink,
         )?);
         Ok(())
@@ -363,7 +392,7 @@ impl<'s> Simulation<'s> {
     /// Replaces the sensors' noise model (sampled control only; the scenario's white noise by
     /// default). Returns false, changing nothing, under continuous control.
     pub fn set_noise_model(&mut self, model: Box<dyn NoiseModel>) -> bool {
-        match &mut self.sensors {
+        match &mut self.data.sensors {
             Some(s) => {
                 s.noise = model;
                 true
@@ -389,12 +418,12 @@ impl<'s> Simulation<'s> {
 
     /// Simulation time (s).
     pub fn time(&self) -> f64 {
-        self.t
+        self.data.t
     }
 
     /// End time (s).
     pub fn end_time(&self) -> f64 {
-        self.t_end
+        self.model.scenario().duration
     }
 
     /// The plant state now.
@@ -404,32 +433,32 @@ impl<'s> Simulation<'s> {
 
     /// The contact now.
     pub fn contact(&self) -> &ContactState {
-        &self.end_contact
+        &self.data.end_contact
     }
 
     /// Whether the chaser is in contact now.
     pub fn in_contact(&self) -> bool {
-        self.contact
+        self.data.contact
     }
 
     /// The command in force at the last step's end and the controller's report.
     pub fn command(&self) -> (&[f64], ControlReport) {
-        (&self.rec.command, self.rec.report)
+        (&self.data.rec.command, self.data.rec.report)
     }
 
     /// Whether the run has ended.
     pub fn is_finished(&self) -> bool {
-        self.finished
+        self.data.finished
     }
 
     /// Accepted steps so far.
     pub fn steps(&self) -> usize {
-        self.steps
+        self.data.steps
     }
 
     /// Right-hand-side evaluations so far.
     pub fn rhs_evaluations(&self) -> usize {
-        self.rec.evaluations
+        self.data.rec.evaluations
     }
 
     /// The summary of the run so far.
@@ -455,22 +484,22 @@ impl<'s> Simulation<'s> {
     /// Steps until the first accepted step end at or past `t` (or the end of the run). The steps
     /// are those of an uninterrupted run: none is cut at `t`.
     pub fn run_until(&mut self, t: f64) -> Result<RunUntil, SimError> {
-        while self.t < t {
+        while self.data.t < t {
             if let Step::Finished = self.step()? {
                 break;
             }
         }
-        Ok(if self.t >= t {
-            RunUntil::Reached { time: self.t }
+        Ok(if self.data.t >= t {
+            RunUntil::Reached { time: self.data.t }
         } else {
-            RunUntil::Finished { time: self.t }
+            RunUntil::Finished { time: self.data.t }
         })
     }
 
     /// Takes a control sample if one is due: measure (noise, delay), compute, hold.
     fn sample_if_due(&mut self) -> Result<bool, SimError> {
-        let t = self.t;
-        let Some(s) = &mut self.sensors else {
+        let t = self.data.t;
+        let Some(s) = &mut self.data.sensors else {
             return Ok(false);
         };
         if !s.clock.due(t) {
@@ -486,12 +515,12 @@ impl<'s> Simulation<'s> {
         slot.contact = cs;
         slot.ee_rotation = r;
         slot.target = start.target;
-        s.noise.perturb(slot, self.space);
+        s.noise.perturb(slot, self.model.scenario().space);
         s.delay.commit();
         let m = s.delay.delayed().measurement(t);
-        self.held_report = self
+        self.data.held_report = self
             .controller
-            .compute(&m, &mut self.held)
+            .compute(&m, &mut self.data.held)
             .map_err(|e| SimError::at(t, e))?;
         s.clock.advance();
         self.integrator.restart();
@@ -500,16 +529,16 @@ impl<'s> Simulation<'s> {
 
     /// Advances one accepted step and reports it.
     pub fn step(&mut self) -> Result<Step, SimError> {
-        if self.finished || self.t >= self.t_end * (1.0 - 1e-15) {
-            self.finished = true;
+        if self.data.finished || self.data.t >= self.model.scenario().duration * (1.0 - 1e-15) {
+            self.data.finished = true;
             return Ok(Step::Finished);
         }
         let control_sample = self.sample_if_due()?;
-        let t0 = self.t;
+        let t0 = self.data.t;
         let (step_h, rejected) = self.attempt(t0)?;
         let (h, event, end) = self.locate_event(t0, step_h)?;
         let t1 = t0 + h;
-        let contact_event = event.then_some(if self.contact {
+        let contact_event = event.then_some(if self.data.contact {
             ContactEvent::Loss { time: t1 }
         } else {
             ContactEvent::Onset {
@@ -526,7 +555,7 @@ impl<'s> Simulation<'s> {
             rejected,
             control_sample,
             event: contact_event,
-            finished: self.finished,
+            finished: self.data.finished,
         }))
     }
 
@@ -537,7 +566,8 @@ impl<'s> Simulation<'s> {
     /// frame, not a force) goes into the impulse, so the bookkeeping still closes; the
     /// integrator evaluates its next first stage anew.
     fn recentre_if_due(&mut self) -> Result<(), SimError> {
-        let (Some(frame), Some(obs)) = (self.plant.orbit.as_mut(), self.orbit.as_mut()) else {
+        let (Some(frame), Some(obs)) = (self.plant.orbit.as_mut(), self.figures.orbit.as_mut())
+        else {
             return Ok(());
         };
         let (p, v) = (
@@ -547,7 +577,7 @@ impl<'s> Simulation<'s> {
         if p.norm() <= obs.recentre_distance() {
             return Ok(());
         }
-        let t = self.t;
+        let t = self.data.t;
         let orbit_error = |e: deorbit_orbit::OrbitError| SimError::Diverged {
             time: t,
             what: format!("re-centring the orbit frame: {e}"),
@@ -563,20 +593,20 @@ impl<'s> Simulation<'s> {
             state.impulse[k] += after[k] - before[k];
         }
         self.plant.start = state;
-        if let Some(s) = &mut self.sensors {
+        if let Some(s) = &mut self.data.sensors {
             s.delay.shift_origin(root, &p, &v);
         }
         self.controller.recentre(t, &p, &v)?;
-        self.end_contact = self.plant.contact_state_at_start();
+        self.data.end_contact = self.plant.contact_state_at_start();
         self.integrator.restart();
         Ok(())
     }
 
     /// Attempts steps from `t0` until the integrator accepts one: `(its size, rejections)`.
     fn attempt(&mut self, t0: f64) -> Result<(f64, usize), SimError> {
-        let t_stop = match &self.sensors {
-            Some(s) => self.t_end.min(s.clock.next()),
-            None => self.t_end,
+        let t_stop = match &self.data.sensors {
+            Some(s) => self.model.scenario().duration.min(s.clock.next()),
+            None => self.model.scenario().duration,
         };
         let mut cl = closed_loop!(self);
         let mut rejected = 0;
@@ -585,24 +615,26 @@ impl<'s> Simulation<'s> {
             if t0 + h >= t_stop - 1e-12 * t_stop.max(1.0) {
                 h = t_stop - t0;
             }
-            if let Some((rtol, atol)) = self.adaptive_scale {
+            if let Some((rtol, atol)) = self.model.error_scales().1 {
                 fill_scale(
                     &cl.plant.model,
                     &cl.plant.start,
                     rtol,
                     atol,
-                    &mut self.scale,
+                    &mut self.data.scale,
                 );
             }
             let trial = self
                 .integrator
-                .attempt(t0, h, &self.scale, &mut |tt, xi, out| cl.rate(tt, xi, out))
+                .attempt(t0, h, &self.data.scale, &mut |tt, xi, out| {
+                    cl.rate(tt, xi, out)
+                })
                 .map_err(|e| SimError::at(t0, e))?;
             match trial {
                 Trial::Accepted => return Ok((h, rejected)),
                 Trial::Rejected => {
                     rejected += 1;
-                    self.rejected += 1;
+                    self.data.rejected += 1;
                 }
             }
         }
@@ -616,7 +648,7 @@ impl<'s> Simulation<'s> {
         t0: f64,
         step_h: f64,
     ) -> Result<(f64, bool, ContactState), SimError> {
-        let contact = self.contact;
+        let contact = self.data.contact;
         let mut end = self.end_contact_of_step();
         let mut event = events::crossed(contact, end.error);
         let mut bound = step_h;
@@ -624,7 +656,7 @@ impl<'s> Simulation<'s> {
         if !event
             && events::may_hide_crossing(
                 contact,
-                (self.prev_error, self.prev_rate),
+                (self.data.prev_error, self.data.prev_rate),
                 (end.error, end.error_rate),
                 step_h,
             )
@@ -638,7 +670,7 @@ impl<'s> Simulation<'s> {
         let mut h = step_h;
         let mut cl = closed_loop!(self);
         if event {
-            let (integrator, probe) = (&mut self.integrator, &mut self.probe);
+            let (integrator, probe) = (&mut self.integrator, &mut self.data.probe);
             let tol = 1e-12 * (1.0 + t0);
             let (hi, last) = events::bisect_step(bound, tol, |mid| {
                 integrator.shorten(t0, mid, &mut |tt, xi, out| cl.rate(tt, xi, out))?;
@@ -679,22 +711,22 @@ impl<'s> Simulation<'s> {
             &p.model,
             &p.start,
             self.integrator.end_offset(),
-            &mut self.probe,
+            &mut self.data.probe,
         );
-        p.contact_state(&self.probe)
+        p.contact_state(&self.data.probe)
     }
 
     /// The extremum of the contact error inside a step that ends on the side it started, on the
     /// dense output (which this prepares): `Some(its time)` if it is past zero.
     fn hidden_crossing(&mut self, t0: f64, step_h: f64) -> Result<Option<f64>, SimError> {
-        let contact = self.contact;
+        let contact = self.data.contact;
         let mut cl = closed_loop!(self);
         let integrator = &mut self.integrator;
         integrator
             .prepare_dense(t0, step_h, &mut |tt, xi, out| cl.rate(tt, xi, out))
             .map_err(|e| SimError::at(t0, e))?;
         let sign = events::side_sign(contact);
-        let (xi, scratch, plant) = (&mut self.xi, &mut self.scratch, cl.plant);
+        let (xi, scratch, plant) = (&mut self.data.xi, &mut self.data.scratch, cl.plant);
         let (tm, em) = golden_minimum(t0, t0 + step_h, |tt| {
             integrator.dense_offset(((tt - t0) / step_h).clamp(0.0, 1.0), xi);
             Plant::retract(&plant.model, &plant.start, xi, scratch);
@@ -720,12 +752,12 @@ impl<'s> Simulation<'s> {
         let mut view = StepView {
             t0,
             t1: t0 + h,
-            contact: self.contact,
-            contact_made: self.onset.is_some(),
-            contact_lost: !self.losses.is_empty(),
-            start_error: (self.prev_error, self.prev_rate),
+            contact: self.data.contact,
+            contact_made: self.data.onset.is_some(),
+            contact_lost: !self.data.losses.is_empty(),
+            start_error: (self.data.prev_error, self.data.prev_rate),
             end_contact: end,
-            end_state: &self.probe,
+            end_state: &self.data.probe,
             end_command: &cl.rec.command,
             end_report,
             event,
@@ -734,22 +766,22 @@ impl<'s> Simulation<'s> {
                 integrator: self.integrator.as_ref(),
                 t0,
                 h,
-                xi: &mut self.xi,
-                state: &mut self.scratch,
+                xi: &mut self.data.xi,
+                state: &mut self.data.scratch,
                 controller: cl.controller,
                 held: cl.held,
-                command: &mut self.command_buf,
+                command: &mut self.data.command_buf,
                 error_accel,
             },
         };
-        self.undershoot.on_step(&mut view)?;
-        self.steady.on_step(&mut view)?;
+        self.figures.undershoot.on_step(&mut view)?;
+        self.figures.steady.on_step(&mut view)?;
         if let Some(tr) = &mut self.trace {
             tr.on_step(&mut view)?;
         }
-        self.peaks.on_step(&mut view)?;
-        self.disturbance.on_step(&mut view)?;
-        if let Some(o) = &mut self.orbit {
+        self.figures.peaks.on_step(&mut view)?;
+        self.figures.disturbance.on_step(&mut view)?;
+        if let Some(o) = &mut self.figures.orbit {
             o.on_step(&mut view)?;
         }
         for o in &mut self.observers {
@@ -767,34 +799,39 @@ impl<'s> Simulation<'s> {
         event: Option<ContactEvent>,
     ) -> Result<(), SimError> {
         let plant = &mut self.plant;
-        std::mem::swap(&mut plant.start, &mut self.probe);
-        self.t += h;
-        self.steps += 1;
+        std::mem::swap(&mut plant.start, &mut self.data.probe);
+        self.data.t += h;
+        self.data.steps += 1;
         self.integrator.accept(h, event.is_some(), &plant.last_rate);
         match event {
             Some(ContactEvent::Onset {
                 time,
                 impact_velocity,
             }) => {
-                self.contact = true;
-                if self.onset.is_none() {
-                    self.onset = Some((time, impact_velocity));
+                self.data.contact = true;
+                if self.data.onset.is_none() {
+                    self.data.onset = Some((time, impact_velocity));
                 }
             }
             Some(ContactEvent::Loss { time }) => {
-                self.contact = false;
-                self.losses.push(time);
+                self.data.contact = false;
+                self.data.losses.push(time);
             }
             None => {}
         }
-        self.prev_rate = end.error_rate;
-        self.prev_error = end.error;
-        self.end_contact = end;
-        check_physical(&plant.start, plant.model.root().base_translations(), self.t)?;
-        let stopped = self.model.scenario().limits.stop_at_first_loss && !self.losses.is_empty();
-        if !stopped && self.steps >= self.model.budget().max_steps {
-            let mean_step = self.t / self.steps as f64;
-            let why = match (self.contact, self.onset) {
+        self.data.prev_rate = end.error_rate;
+        self.data.prev_error = end.error;
+        self.data.end_contact = end;
+        check_physical(
+            &plant.start,
+            plant.model.root().base_translations(),
+            self.data.t,
+        )?;
+        let stopped =
+            self.model.scenario().limits.stop_at_first_loss && !self.data.losses.is_empty();
+        if !stopped && self.data.steps >= self.model.budget().max_steps {
+            let mean_step = self.data.t / self.data.steps as f64;
+            let why = match (self.data.contact, self.data.onset) {
                 (true, Some((onset, _))) => format!(
                     ". In contact since t = {onset:.6} s, the wrist spring oscillates at \
                      sqrt(contact.k_e / target.mass) = {:.4e} rad/s or faster, and the steps \
@@ -804,12 +841,13 @@ impl<'s> Simulation<'s> {
                 _ => format!(". Mean step {mean_step:.3e} s"),
             };
             return Err(SimError::StepBudget {
-                time: self.t,
-                steps: self.steps,
+                time: self.data.t,
+                steps: self.data.steps,
                 why,
             });
         }
-        self.finished = stopped || self.t >= self.t_end * (1.0 - 1e-15);
+        self.data.finished =
+            stopped || self.data.t >= self.model.scenario().duration * (1.0 - 1e-15);
         Ok(())
     }
 }
@@ -832,24 +870,24 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         .max(f64::MIN_POSITIVE);
     let momentum_bookkeeping_error = norm(&diff) / scale;
     let v = end_state.target.velocity;
-    let orbit = match (&sim.orbit, &sim.plant.orbit) {
-        (Some(o), Some(frame)) => Some(o.outcome(frame, sim.t, &end_state)).transpose(),
+    let orbit = match (&sim.figures.orbit, &sim.plant.orbit) {
+        (Some(o), Some(frame)) => Some(o.outcome(frame, sim.data.t, &end_state)).transpose(),
         _ => Ok(None),
     };
-    let steady = sim.steady.means();
-    let p = &sim.peaks;
+    let steady = sim.figures.steady.means();
+    let p = &sim.figures.peaks;
     Summary {
         design,
         v_max: design.envelope_max(),
         planned_impact_velocity: sim.model.planned_impact_velocity(),
-        contact_made: sim.onset.is_some(),
-        contact_onset_time: sim.onset.map(|o| o.0),
-        impact_velocity: sim.onset.map(|o| o.1),
-        first_undershoot: sim.undershoot.first,
-        min_contact_error: sim.undershoot.min_error,
-        contact_lost: !sim.losses.is_empty(),
-        contact_losses: sim.losses.len(),
-        loss_times: sim.losses.clone(),
+        contact_made: sim.data.onset.is_some(),
+        contact_onset_time: sim.data.onset.map(|o| o.0),
+        impact_velocity: sim.data.onset.map(|o| o.1),
+        first_undershoot: sim.figures.undershoot.first,
+        min_contact_error: sim.figures.undershoot.min_error,
+        contact_lost: !sim.data.losses.is_empty(),
+        contact_losses: sim.data.losses.len(),
+        loss_times: sim.data.losses.clone(),
         steady_state_error: steady.map(|s| s.0),
         steady_state_force: steady.map(|s| s.1),
         peak_joint_torques: p.joint_torques.clone(),
@@ -858,16 +896,16 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         target_final_velocity: [v.x, v.y, v.z],
         max_free_space_tracking_error: p.free_space_tracking_error,
         max_w_condition: p.w_condition,
-        target_attitude_disturbance: sim.disturbance.max,
+        target_attitude_disturbance: sim.figures.disturbance.max,
         saturated: p.saturated,
         momentum_change,
         actuator_impulse: imp,
         momentum_bookkeeping_error,
-        steps: sim.steps,
-        rejected_steps: sim.rejected,
+        steps: sim.data.steps,
+        rejected_steps: sim.data.rejected,
         rhs_evaluations: sim.rhs_evaluations(),
         end_time: sim.time(),
-        wall_time_s: sim.started.elapsed().as_secs_f64(),
+        wall_time_s: sim.data.started.elapsed().as_secs_f64(),
         orbit: orbit.as_ref().ok().cloned().flatten(),
         orbit_error: orbit.err().map(|e| e.to_string()),
     }
