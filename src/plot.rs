@@ -850,7 +850,7 @@ mod tests {
     use super::*;
 
     /// A sweep shard with no on-design case has nothing to put in its histogram: the figure is
-    /// drawn empty (it used to loop for ever on an infinite range).
+    /// drawn empty (an infinite range must not make the axis loop for ever).
     #[test]
     fn an_empty_histogram_is_drawn() {
         let dir = std::env::temp_dir().join(format!("deorbit_hist_{}", std::process::id()));

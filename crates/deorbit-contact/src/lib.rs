@@ -5,8 +5,11 @@
 //! `l0` and stiffness `k_e` (eqs. 38-39, 42), optionally with Hunt-Crossley damping.
 //!
 //! It depends on no other deorbit crate (contact is described by points, normals and velocities
-//! in world coordinates) and never integrates anything itself: it gives forces and rates that an
-//! integrator uses, and the contact error whose sign changes an integrator locates.
+//! in world coordinates). It gives the forces and rates the closed loop's integrator uses, and
+//! the contact error whose sign changes that integrator locates; the one motion it integrates
+//! itself is the target's contact-free one ([`TargetBody::coast`], its own RK4 sub-steps), the
+//! reference the engine measures the contact's attitude disturbance against and the tests check
+//! the controller's target model with.
 //!
 //! Sign convention: `F_ext` is the force the end-effector exerts **on the target**, along `+n`
 //! while in contact; the chaser feels `-F_ext` (eq. 3, `Q_ext = J_v^T F_ext`).

@@ -236,7 +236,7 @@ pub struct OrbitOptions {
 /// with a drifting, turning free target: at 1.5e-4 (the sweeps' [`crate::DEFAULT_STEP_TOLERANCE`])
 /// its impact velocity is 1.0% off v_d and the weight-rate blend variant's step size collapses at
 /// t = 109.6 s; at 5e-5 they are 1.5e-5 off and run, in fewer steps than the state-relative
-/// scaling took before (626 against 669; 12,818 against 20,069).
+/// scaling takes (626 against 669; 12,818 against 20,069).
 pub const SCENARIO_STEP_TOLERANCE: f64 = 5e-5;
 
 /// Absolute error scales for Dormand-Prince, from the problem's own sizes: every component's

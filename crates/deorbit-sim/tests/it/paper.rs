@@ -238,7 +238,8 @@ fn bad_scenarios_are_typed_errors_naming_the_key() {
     let mut s = paper();
     s.target_state.velocity.z = 1e-3;
     assert_eq!(key_of(&s), "target.velocity");
-    // NaN used to mean "off" for noise and limits; now each is refused by its key.
+    // NaN would read as "off" for noise and limits (it fails every `x > 0`): each is refused by
+    // its key.
     let mut s = paper();
     s.controller.period = Some(1e-3);
     s.controller.noise.force = f64::NAN;
@@ -426,9 +427,9 @@ fn hunt_crossley_force_rate_matches_a_finite_difference() {
 
 #[test]
 fn a_step_far_too_large_is_refused_before_the_run() {
-    // RK4 with dt = 200 s on the paper example used to report "contact kept" with a
-    // steady-state error of 1e52 m; it is beyond RK4's stability limit for the wrist spring
-    // (dt sqrt(k_e / m_t) = 2000 > 2 sqrt 2), so the run is refused naming the step.
+    // RK4 with dt = 200 s on the paper example would blow up (a steady-state error of 1e52 m):
+    // it is beyond RK4's stability limit for the wrist spring (dt sqrt(k_e / m_t) = 2000 >
+    // 2 sqrt 2), so the run is refused naming the step.
     let mut s = paper();
     s.integrator = IntegratorKind::Rk4 { dt: 200.0 };
     s.trace = TraceOptions::default();
