@@ -301,14 +301,19 @@ impl ScenarioFile {
     }
 }
 
-/// The design parameters' keys by the names the design's errors give them.
-const DESIGN_KEYS: [(&str, &str); 5] = [
-    ("zeta_f", "design.zeta_f"),
-    ("omega_nf", "design.omega_nf"),
-    ("k_d", "design.k_d"),
-    ("k_e", "contact.k_e"),
-    ("f_d", "design.f_d"),
-];
+/// The key of a gain-design error by the name it gives: the input's key, or `design` for a
+/// derived figure (m_d, b_d, zeta_c, omega_nc, e_ss, v_d) that overflows or underflows.
+fn design_key(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "zeta_f" => "design.zeta_f",
+        "omega_nf" => "design.omega_nf",
+        "k_d" => "design.k_d",
+        "k_e" => "contact.k_e",
+        "f_d" => "design.f_d",
+        "m_d" | "b_d" | "zeta_c" | "omega_nc" | "e_ss" | "v_d" => "design",
+        _ => return None,
+    })
+}
 
 /// Compiles `scenario` ([`RunModel::compile`]), the simulator's errors under the keys of the
 /// scenario file `path`.
@@ -317,13 +322,9 @@ pub fn compile(scenario: Scenario, path: &str) -> Result<RunModel, ScenarioError
     RunModel::compile(scenario).map_err(|e| match e {
         deorbit_sim::SimError::Invalid { key, message } => k.invalid(&key, message),
         deorbit_sim::SimError::Control(e @ ControlError::InvalidParameter { name, .. })
-            if DESIGN_KEYS.iter().any(|(n, _)| *n == name) =>
+            if design_key(name).is_some() =>
         {
-            let key = DESIGN_KEYS
-                .iter()
-                .find(|(n, _)| *n == name)
-                .map(|(_, key)| *key);
-            k.invalid(key.unwrap_or("design"), e.to_string())
+            k.invalid(design_key(name).unwrap_or("design"), e.to_string())
         }
         e @ deorbit_sim::SimError::TooLarge { what: "steps", .. } => {
             k.invalid("simulation.max_steps", e.to_string())

@@ -63,3 +63,26 @@ fn the_model_holds_what_plan_check_and_the_summary_read() {
         deorbit::sim::DEFAULT_MAX_STEPS_FLOOR
     );
 }
+
+#[test]
+fn the_designs_errors_name_their_keys() {
+    use deorbit::scenario::{PAPER_PLANAR_TOML, ScenarioError, ScenarioFile};
+    let key_of = |from: &str, to: &str| {
+        let text = PAPER_PLANAR_TOML.replace(from, to);
+        match ScenarioFile::parse(&text, "t.toml")
+            .unwrap()
+            .build(Path::new("."), "t.toml")
+        {
+            Err(ScenarioError::Invalid { key, message, .. }) => {
+                println!("{key}: {message}");
+                key
+            }
+            other => panic!("{to}: expected a key, got {other:?}"),
+        }
+    };
+    assert_eq!(key_of("k_d = 100.0", "k_d = -1.0"), "design.k_d");
+    assert_eq!(key_of("zeta_f = 1.0", "zeta_f = 0.0"), "design.zeta_f");
+    // Inputs each fine, a derived figure out of range (m_d = k_d / omega_nf^2 overflows): the
+    // table.
+    assert_eq!(key_of("omega_nf = 0.6", "omega_nf = 1e-200"), "design");
+}

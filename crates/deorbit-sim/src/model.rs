@@ -34,8 +34,6 @@ pub struct RunModel {
 #[derive(Debug)]
 struct Compiled {
     scenario: Scenario,
-    design: ImpedanceDesign,
-    planned_impact_velocity: f64,
     budget: RunBudget,
     schema: TraceSchema,
     controller: ControllerConfig,
@@ -83,8 +81,6 @@ impl RunModel {
             compiled: Arc::new(Compiled {
                 schema: scenario.trace_schema(),
                 scenario,
-                design,
-                planned_impact_velocity,
                 budget,
                 controller,
                 init,
@@ -109,13 +105,13 @@ impl RunModel {
 
     /// The gain design (eqs. 29-30, 46, 49-50, 55) the controller runs and the summary reports.
     pub fn design(&self) -> &ImpedanceDesign {
-        &self.compiled.design
+        &self.compiled.controller.design
     }
 
     /// The impact velocity the approach is planned for: `trajectory.impact_velocity`, or the
     /// design's `v_d` (eq. 55).
     pub fn planned_impact_velocity(&self) -> f64 {
-        self.compiled.planned_impact_velocity
+        self.compiled.controller.plan.impact_velocity
     }
 
     /// The approach plan (relative to the target's contact frame).
