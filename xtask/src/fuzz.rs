@@ -3,7 +3,7 @@
 //! infinity, wrong type, missing, an extra array element; and three physical extremes: a
 //! million times smaller or larger, an angle of 180)
 //! and runs `deorbit check` and `deorbit simulate` on each mutant as a separate process, with a
-//! time limit (60 s of processor time, so that a loaded machine does not turn a slow run into a
+//! time limit (240 s of processor time, so that a loaded machine does not turn a slow run into a
 //! timeout; 600 s of wall time at most), classifying every outcome:
 //!
 //! - `refused`: a non-zero exit with one line on stderr (a clean refusal);
@@ -168,13 +168,17 @@ fn run(bin: &Path, args: &[&str], limit: Limit) -> anyhow::Result<Ran> {
                 timed_out: false,
             });
         }
-        let over_cpu = cpu_time(child.id()).is_some_and(|t| t > limit.cpu);
-        if over_cpu || start.elapsed() > limit.wall {
+        let cpu = cpu_time(child.id());
+        if cpu.is_some_and(|t| t > limit.cpu) || start.elapsed() > limit.wall {
             let _ = child.kill();
             let _ = child.wait();
+            let cpu = cpu.map_or("unknown".into(), |t| format!("{:.0} s", t.as_secs_f64()));
             return Ok(Ran {
                 code: None,
-                stderr: String::new(),
+                stderr: format!(
+                    "killed after {cpu} of processor time, {:.0} s of wall time",
+                    start.elapsed().as_secs_f64()
+                ),
                 timed_out: true,
             });
         }
@@ -407,8 +411,11 @@ fn work(
     draw: &Mutex<Draw>,
     done: &Mutex<Vec<Outcome>>,
 ) -> anyhow::Result<()> {
+    // A timeout is a run that does not stop at its step budget: a run that uses the default
+    // budget in full (1,000,000 steps) takes 57 s of processor time on the machine the limit
+    // was set on (a UR5 mutant), and machines of this kind differ by up to 1.8 times.
     let limit = Limit {
-        cpu: Duration::from_secs(60),
+        cpu: Duration::from_secs(240),
         wall: Duration::from_secs(600),
     };
     loop {
