@@ -107,7 +107,7 @@ fn summary_json_void(s: &Summary) -> Value {
         "rejected_steps": s.rejected_steps,
         "rhs_evaluations": s.rhs_evaluations,
         "end_time": s.end_time,
-        "warnings": s.warnings(),
+        "warnings": s.warnings().iter().map(crate::scenario::render).collect::<Vec<_>>(),
     })
 }
 
@@ -192,7 +192,7 @@ pub fn summary_table(s: &Summary) -> String {
         orbit_lines(o, &mut line);
     }
     for w in s.warnings() {
-        out.push_str(&format!("  warning: {w}\n"));
+        out.push_str(&format!("  warning: {}\n", crate::scenario::render(&w)));
     }
     out
 }

@@ -117,7 +117,12 @@ pub(crate) fn simulate(
     if let Some(e) = interrupt {
         return Err(e);
     }
-    let r = outcome.map_err(|e| SimulationError::new_err(format!("simulating {name}: {e}")))?;
+    let r = outcome.map_err(|e| {
+        SimulationError::new_err(format!(
+            "simulating {name}: {}",
+            deorbit::scenario::explain(&e)
+        ))
+    })?;
     // The last word of the progress display is the run's end, however short the run was.
     if let Some(f) = &callback {
         f.call1(py, (r.summary.end_time,))?;

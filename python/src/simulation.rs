@@ -4,7 +4,8 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use deorbit::control::Measurement;
-use deorbit::sim::{ControlReport, Controller, SimError, Step};
+use deorbit::scenario::explain;
+use deorbit::sim::{ControlReport, Controller, Setting, SimError, Step};
 use numpy::IntoPyArray;
 use numpy::ndarray::Array2;
 use pyo3::prelude::*;
@@ -89,8 +90,8 @@ impl Controller for PyController {
             Err(e) => {
                 *self.error.borrow_mut() = Some(e);
                 Err(SimError::invalid(
-                    "controller",
-                    "the Python controller raised".into(),
+                    Setting::Controller,
+                    "the Python controller raised",
                 ))
             }
         }
@@ -110,7 +111,7 @@ impl Simulation {
         if let Some(err) = self.controller_error.borrow_mut().take() {
             return err;
         }
-        SimulationError::new_err(format!("simulating {}: {e}", self.name))
+        SimulationError::new_err(format!("simulating {}: {}", self.name, explain(&e)))
     }
 }
 

@@ -57,16 +57,21 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         Some(p) => Some(replay_recorder(p, &args.rate, &model, &copy)?),
         None => None,
     };
-    let mut sim = Simulation::new(&model).with_context(|| format!("setting up {name}"))?;
+    let keyed = |e: deorbit::sim::SimError| anyhow::anyhow!(deorbit::scenario::explain(&e));
+    let mut sim = Simulation::new(&model)
+        .map_err(keyed)
+        .with_context(|| format!("setting up {name}"))?;
     if let (Some(dt), Some(file)) = (scenario.trace.interval, trace.as_mut()) {
-        sim.set_trace_sink(dt, Box::new(file))?;
+        sim.set_trace_sink(dt, Box::new(file)).map_err(keyed)?;
     }
     #[cfg(feature = "replay")]
     if let Some((rec, interval)) = recorder.as_mut() {
         let observer = deorbit::replay::ReplayObserver::new(rec, *interval, scenario.duration);
         sim.add_observer(Box::new(observer));
     }
-    run_with_progress(&mut sim, scenario).with_context(|| format!("simulating {name}"))?;
+    run_with_progress(&mut sim, scenario)
+        .map_err(keyed)
+        .with_context(|| format!("simulating {name}"))?;
     let summary = sim.summary();
     drop(sim);
     #[cfg(feature = "replay")]

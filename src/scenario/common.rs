@@ -1,5 +1,6 @@
 //! What every table's module shares: the scenario error, the keyed value errors, the angle
-//! convention and the built-in chasers. It imports none of its sibling modules.
+//! convention and the built-in chasers. It imports none of its sibling modules (`keys` holds the
+//! table from the engine's settings and the lower crates' parameters to key paths).
 
 use deorbit_kinematics::{ChaserModel, RootJoint, catalog};
 use nalgebra::UnitQuaternion;

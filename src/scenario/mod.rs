@@ -12,6 +12,7 @@ mod chaser;
 mod common;
 mod controller;
 mod design;
+mod keys;
 mod orbit;
 mod simulation;
 mod target;
@@ -24,6 +25,8 @@ use serde::{Deserialize, Serialize};
 
 use common::Keys;
 pub use common::{BUILTIN_MODELS, ScenarioError, builtin_model};
+use keys::design_key;
+pub use keys::{explain, key, render};
 
 pub use chaser::{ArmFile, BaseFile, ChaserFile, InitialFile, PoseFile, RootFile};
 pub use controller::{ControllerFile, NoiseFile, PostureFile, TargetAttitudeModelFile};
@@ -301,38 +304,23 @@ impl ScenarioFile {
     }
 }
 
-/// The key of a gain-design error by the name it gives: the input's key, or `design` for a
-/// derived figure (m_d, b_d, zeta_c, omega_nc, e_ss, v_d) that overflows or underflows.
-fn design_key(name: &str) -> Option<&'static str> {
-    Some(match name {
-        "zeta_f" => "design.zeta_f",
-        "omega_nf" => "design.omega_nf",
-        "k_d" => "design.k_d",
-        "k_e" => "contact.k_e",
-        "f_d" => "design.f_d",
-        "m_d" | "b_d" | "zeta_c" | "omega_nc" | "e_ss" | "v_d" => "design",
-        _ => return None,
-    })
-}
-
 /// Compiles `scenario` ([`RunModel::compile`]), the simulator's errors under the keys of the
 /// scenario file `path`.
 pub fn compile(scenario: Scenario, path: &str) -> Result<RunModel, ScenarioError> {
     let k = Keys { path };
     RunModel::compile(scenario).map_err(|e| match e {
-        deorbit_sim::SimError::Invalid { key, message } => k.invalid(&key, message),
+        deorbit_sim::SimError::Invalid { setting, message } => {
+            k.invalid(&key(setting), render(&message))
+        }
         deorbit_sim::SimError::Control(e @ ControlError::InvalidParameter { name, .. })
             if design_key(name).is_some() =>
         {
             k.invalid(design_key(name).unwrap_or("design"), e.to_string())
         }
-        e @ deorbit_sim::SimError::TooLarge { what: "steps", .. } => {
-            k.invalid("simulation.max_steps", e.to_string())
+        e @ deorbit_sim::SimError::TooLarge { what, .. } => {
+            k.invalid(&key(what.cap()), explain(&e))
         }
-        e @ deorbit_sim::SimError::TooLarge { .. } => {
-            k.invalid("simulation.max_trace_rows", e.to_string())
-        }
-        other => k.invalid("scenario", other.to_string()),
+        other => k.invalid("scenario", explain(&other)),
     })
 }
 

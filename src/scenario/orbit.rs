@@ -3,11 +3,12 @@
 
 use deorbit_contact::{AttitudeMode, TargetBody, TargetState};
 use deorbit_dynamics::OrbitFrame;
-use deorbit_orbit::{Earth, Elements, OrbitError, lvlh_angular_velocity};
+use deorbit_orbit::{Earth, Elements, lvlh_angular_velocity};
 use deorbit_sim::OrbitOptions;
 use serde::{Deserialize, Serialize};
 
 use super::common::{Keys, ScenarioError};
+use super::keys::orbit_key;
 
 /// `orbit.constants`: the central body's constant set.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -82,22 +83,6 @@ pub struct OrbitFile {
     /// The world origin moves onto the target when it drifts farther (m, 1000).
     #[serde(default = "default_recentre")]
     pub recentre_distance: f64,
-}
-
-/// The key of an orbit-layer error.
-fn orbit_key(e: &OrbitError) -> &'static str {
-    match e {
-        OrbitError::InvalidParameter { name, .. } => match *name {
-            "eccentricity" => "orbit.eccentricity",
-            "inclination" => "orbit.inclination_deg",
-            "raan" => "orbit.raan_deg",
-            "arg_perigee" => "orbit.arg_perigee_deg",
-            "true_anomaly" => "orbit.true_anomaly_deg",
-            _ => "orbit.altitude",
-        },
-        OrbitError::NotBound(_) => "orbit",
-        _ => "orbit",
-    }
 }
 
 impl OrbitFile {

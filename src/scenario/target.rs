@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::common::{Keys, ScenarioError, rpy_deg};
 use super::design::TrajectoryFile;
+use super::keys::target_key;
 
 /// `target.attitude`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -85,20 +86,6 @@ pub struct ContactFile {
     /// Hunt-Crossley damping (N s/m^2).
     #[serde(default)]
     pub hunt_crossley: f64,
-}
-
-/// The key of a target-body error.
-fn target_key(e: &deorbit_contact::ContactError) -> &'static str {
-    match e {
-        deorbit_contact::ContactError::InvalidParameter { name, .. } => match *name {
-            "target mass" => "target.mass",
-            "target attitude kp" => "target.attitude_kp",
-            "target attitude kd" => "target.attitude_kd",
-            n if n.starts_with("target inertia") => "target.inertia_diag",
-            _ => "target",
-        },
-        _ => "target",
-    }
 }
 
 impl TargetFile {

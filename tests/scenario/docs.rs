@@ -85,8 +85,41 @@ fn key_paths(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
 /// Every key the examples use, and the optional ones they do not, is a documented key path.
 #[test]
 fn every_scenario_key_is_documented() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let text = doc("scenario.md");
+    let paths = every_key_path();
+    let missing: Vec<&String> = paths.iter().filter(|p| !documented(&text, p)).collect();
+    assert!(missing.is_empty(), "docs/scenario.md lacks {missing:?}");
+}
+
+/// The key table (`deorbit::scenario::key`) names every setting the engine reports by a key of
+/// the file format (a value's path, or a table's), and each is documented.
+#[test]
+fn every_setting_has_a_documented_key() {
+    let text = doc("scenario.md");
+    let paths = every_key_path();
+    for setting in deorbit::sim::Setting::ALL {
+        if let deorbit::sim::Setting::IntegratorSetting(_) = setting {
+            // A caller's own integrator: `simulation.` and the name it gives.
+            continue;
+        }
+        let key = deorbit::scenario::key(setting);
+        let table = format!("{key}.");
+        assert!(
+            paths.iter().any(|p| *p == key || p.starts_with(&table)),
+            "{setting:?}: {key} is no key of the scenario file"
+        );
+        // A table's setting (`contact`, `controller.noise`) is documented by its keys' rows.
+        let in_table = |p: &String| p.starts_with(&table) && documented(&text, p);
+        assert!(
+            documented(&text, &key) || paths.iter().any(in_table),
+            "{setting:?}: docs/scenario.md lacks {key}"
+        );
+    }
+}
+
+/// The key paths of every example, and of the optional keys no example uses.
+fn every_key_path() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut paths = Vec::new();
     for e in std::fs::read_dir(root.join("examples")).unwrap() {
         let p = e.unwrap().path();
@@ -151,6 +184,10 @@ posture = { joint_reference = [0.0], joint_stiffness = 1.0, joint_damping = 1.0,
 duration = 1.0
 integrator = "rk4"
 dt = 1e-3
+rtol = 1e-8
+atol = 1e-9
+max_step = 0.5
+step_tolerance = 5e-5
 max_steps = 1000000
 max_trace_rows = 1000000
 "#;
@@ -158,6 +195,5 @@ max_trace_rows = 1000000
     key_paths("", &toml::from_str(extra).unwrap(), &mut paths);
     paths.sort();
     paths.dedup();
-    let missing: Vec<&String> = paths.iter().filter(|p| !documented(&text, p)).collect();
-    assert!(missing.is_empty(), "docs/scenario.md lacks {missing:?}");
+    paths
 }

@@ -121,34 +121,71 @@ const LOCK_EXCEPTIONS: [(&str, &str); 1] = [(
 
 /// The package versions a lock file holds, by name.
 fn lock_versions(path: &Path) -> anyhow::Result<std::collections::BTreeMap<String, Vec<String>>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let lock: toml::Table =
-        toml::from_str(&text).with_context(|| format!("{} is not TOML", path.display()))?;
     let mut versions = std::collections::BTreeMap::<String, Vec<String>>::new();
-    for p in lock
-        .get("package")
-        .and_then(|p| p.as_array())
-        .into_iter()
-        .flatten()
-    {
-        let field = |k: &str| {
-            p.get(k)
-                .and_then(|v| v.as_str())
-                .unwrap_or_default()
-                .to_string()
-        };
-        versions
-            .entry(field("name"))
-            .or_default()
-            .push(field("version"));
+    for (name, version, _) in lock_packages(path)? {
+        versions.entry(name).or_default().push(version);
     }
     Ok(versions)
 }
 
+/// The packages of a lock file: name, version, and whether it is local (no `source`: a crate of
+/// this repository).
+fn lock_packages(path: &Path) -> anyhow::Result<Vec<(String, String, bool)>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let lock: toml::Table =
+        toml::from_str(&text).with_context(|| format!("{} is not TOML", path.display()))?;
+    let packages = lock.get("package").and_then(|p| p.as_array());
+    Ok(packages
+        .into_iter()
+        .flatten()
+        .map(|p| {
+            let field = |k: &str| p.get(k).and_then(|v| v.as_str()).unwrap_or_default();
+            let local = p.get("source").is_none();
+            (
+                field("name").to_string(),
+                field("version").to_string(),
+                local,
+            )
+        })
+        .collect())
+}
+
+/// Every crate of this repository (the local packages of the three lock files) is optimised at
+/// level 3 in the dev profile of `.cargo/config.toml`, where dependencies default to level 1: a
+/// crate left out would run the tests and sweeps several times slower.
+fn local_crates_optimised(root: &Path) -> anyhow::Result<bool> {
+    let path = root.join(".cargo/config.toml");
+    let text = std::fs::read_to_string(&path)?;
+    let config: toml::Table = toml::from_str(&text).context(".cargo/config.toml is not TOML")?;
+    let packages = config
+        .get("profile")
+        .and_then(|p| p.get("dev"))
+        .and_then(|d| d.get("package"));
+    let level = |name: &str| {
+        packages
+            .and_then(|p| p.get(name))
+            .and_then(|p| p.get("opt-level"))
+            .and_then(|l| l.as_integer())
+    };
+    let mut ok = true;
+    for lock in ["Cargo.lock", "python/Cargo.lock", "fuzz/Cargo.lock"] {
+        for (name, _, local) in lock_packages(&root.join(lock))? {
+            if local && level(&name) != Some(3) {
+                println!(
+                    "{lock}: {name} is ours: add `{name} = {{ opt-level = 3 }}` under [profile.dev.package] in .cargo/config.toml"
+                );
+                ok = false;
+            }
+        }
+    }
+    Ok(ok)
+}
+
 /// `cargo xtask locks`: every package that `python/Cargo.lock` or `fuzz/Cargo.lock` shares with
 /// the workspace's `Cargo.lock` has a version the workspace locks too (so the shared target
-/// directory builds it once), but for `LOCK_EXCEPTIONS`.
+/// directory builds it once), but for `LOCK_EXCEPTIONS`; and every crate of ours is optimised
+/// ([`local_crates_optimised`]).
 pub fn locks() -> anyhow::Result<bool> {
     let root = crate::root();
     let workspace = lock_versions(&root.join("Cargo.lock"))?;
@@ -177,5 +214,5 @@ pub fn locks() -> anyhow::Result<bool> {
         println!("{other}: {differ} shared packages at another version than the workspace's");
         ok &= differ == 0;
     }
-    Ok(ok)
+    Ok(local_crates_optimised(&root)? && ok)
 }

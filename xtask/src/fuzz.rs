@@ -2,7 +2,8 @@
 //! [--only NAME,..]`: mutates the example scenarios key by key (zero, negative, tiny, huge, NaN,
 //! infinity, wrong type, missing, an extra array element; and three physical extremes: a
 //! million times smaller or larger, an angle of 180)
-//! and runs `deorbit check` and `deorbit simulate` on each mutant as a separate process, with a
+//! and runs `deorbit check` and `deorbit simulate` on each mutant (with a step budget of
+//! 250,000, [`MUTANT_MAX_STEPS`]) as a separate process, with a
 //! time limit (240 s of processor time, so that a loaded machine does not turn a slow run into a
 //! timeout; 600 s of wall time at most), classifying every outcome:
 //!
@@ -392,6 +393,7 @@ impl Draw {
             };
             let mut v = base.clone();
             set(&mut v, path, value);
+            cap_steps(&mut v, path);
             let n = self.drawn;
             self.drawn += 1;
             return Ok(Some(Mutant {
@@ -404,6 +406,27 @@ impl Draw {
     }
 }
 
+/// The step budget of every mutant (`simulation.max_steps`, unless the mutant changes that key):
+/// a quarter of the default budget's floor and twice the most any example takes (115,001 steps,
+/// `sampled_control`). A mutant that makes the run stiff reaches it in about 15 s of processor
+/// time instead of a minute at the default budget, through the same refusal; the step budget's
+/// own handling is the part of a run this leaves out past 250,000 steps.
+const MUTANT_MAX_STEPS: i64 = 250_000;
+
+/// Sets [`MUTANT_MAX_STEPS`] in `scenario` unless `mutated` is the budget's own key.
+fn cap_steps(scenario: &mut Value, mutated: &[String]) {
+    if mutated == ["simulation", "max_steps"] {
+        return;
+    }
+    if let Some(t) = scenario
+        .get_mut("simulation")
+        .and_then(|s| s.as_table_mut())
+    {
+        t.entry("max_steps")
+            .or_insert(Value::Integer(MUTANT_MAX_STEPS));
+    }
+}
+
 /// Runs mutants from `draw` until it is empty (one worker).
 fn work(
     bin: &Path,
@@ -411,9 +434,10 @@ fn work(
     draw: &Mutex<Draw>,
     done: &Mutex<Vec<Outcome>>,
 ) -> anyhow::Result<()> {
-    // A timeout is a run that does not stop at its step budget: a run that uses the default
-    // budget in full (1,000,000 steps) takes 57 s of processor time on the machine the limit
-    // was set on (a UR5 mutant), and machines of this kind differ by up to 1.8 times.
+    // A timeout is a run that does not stop at its step budget: a UR5 mutant that uses a budget
+    // of 1,000,000 steps in full takes 57 s of processor time on the machine the limit was set
+    // on (the mutants' budget is a quarter of that), and machines of this kind differ by up to
+    // 1.8 times.
     let limit = Limit {
         cpu: Duration::from_secs(240),
         wall: Duration::from_secs(600),

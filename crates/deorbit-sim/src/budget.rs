@@ -1,9 +1,10 @@
-//! What is checked before a run steps: its numbers ([`validate`], errors naming the scenario
-//! key) and its step and trace-row budgets ([`RunBudget`]).
+//! What is checked before a run steps: its numbers ([`validate`], errors naming the
+//! [`Setting`]) and its step and trace-row budgets ([`RunBudget`]).
 
 use deorbit_kinematics::{RootJoint, TaskSpace};
 
-use crate::{Scenario, SimError};
+use crate::Setting::*;
+use crate::{Count, Scenario, Setting, SimError, message};
 
 /// The step and trace-row budgets of a run (`[simulation] max_steps`, `max_trace_rows`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,29 +75,44 @@ impl RunBudget {
         let needed = Self::min_steps_in_contact(scenario);
         if needed > max_steps as f64 {
             return Err(SimError::TooLarge {
-                what: "steps",
+                what: Count::Steps,
                 needed,
                 cap: max_steps,
-                keys: "simulation.duration, simulation.max_step (or dt), controller.period, \
-                       and for the contact phase contact.k_e and target.mass (the wrist spring \
-                       oscillates at sqrt(k_e / m_target) or faster); the cap is \
-                       simulation.max_steps",
+                change: message![
+                    Duration,
+                    ", ",
+                    MaxStep,
+                    " (or ",
+                    Dt,
+                    "), ",
+                    ControllerPeriod,
+                    ", and for the contact phase ",
+                    ContactStiffness,
+                    " and ",
+                    TargetMass,
+                    " (the wrist spring oscillates at sqrt(k_e / m_target) or faster); the cap is ",
+                    MaxSteps,
+                ],
             });
         }
         let rows = Self::trace_rows(scenario);
         if rows > max_trace_rows as f64 {
-            return Err(SimError::TooLarge {
-                what: "trace rows",
-                needed: rows,
-                cap: max_trace_rows,
-                keys: "simulation.duration, simulation.trace_interval; the cap is \
-                       simulation.max_trace_rows",
-            });
+            return Err(trace_rows_too_large(rows, max_trace_rows));
         }
         Ok(Self {
             max_steps,
             max_trace_rows,
         })
+    }
+}
+
+/// A trace of `rows` rows, more than the budget `cap`.
+pub(crate) fn trace_rows_too_large(rows: f64, cap: usize) -> SimError {
+    SimError::TooLarge {
+        what: Count::TraceRows,
+        needed: rows,
+        cap,
+        change: message![Duration, ", ", TraceInterval, "; the cap is ", MaxTraceRows],
     }
 }
 
@@ -118,36 +134,44 @@ fn validate_fixed_step(s: &Scenario) -> Result<(), SimError> {
         let omega = contact_frequency(s);
         if contact_time(s) > 0.0 && dt * omega > 2.0 * std::f64::consts::SQRT_2 {
             return Err(SimError::invalid(
-                "simulation.dt",
-                format!(
-                    "{dt} s is beyond RK4's stability limit for the contact: the wrist spring oscillates at sqrt(contact.k_e / target.mass) = {omega:.4e} rad/s or faster, so dt must be below 2.83 / omega = {:.4e} s (use dopri5, or a smaller dt)",
-                    2.0 * std::f64::consts::SQRT_2 / omega
-                ),
+                Dt,
+                message![
+                    format!(
+                        "{dt} s is beyond RK4's stability limit for the contact: the wrist spring oscillates at sqrt("
+                    ),
+                    ContactStiffness,
+                    " / ",
+                    TargetMass,
+                    format!(
+                        ") = {omega:.4e} rad/s or faster, so dt must be below 2.83 / omega = {:.4e} s (use dopri5, or a smaller dt)",
+                        2.0 * std::f64::consts::SQRT_2 / omega
+                    ),
+                ],
             ));
         }
     }
     Ok(())
 }
 
-/// `v` at `key` must be finite and positive.
-fn positive(key: &str, v: f64) -> Result<(), SimError> {
+/// `v` of `setting` must be finite and positive.
+pub(crate) fn positive(setting: Setting, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
         Err(SimError::invalid(
-            key,
+            setting,
             format!("{v} is invalid: it must be finite and positive"),
         ))
     }
 }
 
-/// `v` at `key` must be finite and non-negative.
-fn non_negative(key: &str, v: f64) -> Result<(), SimError> {
+/// `v` of `setting` must be finite and non-negative.
+fn non_negative(setting: Setting, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
         Err(SimError::invalid(
-            key,
+            setting,
             format!("{v} is invalid: it must be finite and non-negative"),
         ))
     }
@@ -155,29 +179,37 @@ fn non_negative(key: &str, v: f64) -> Result<(), SimError> {
 
 /// Checks a scenario's numbers before running it.
 pub fn validate(s: &Scenario) -> Result<(), SimError> {
-    positive("simulation.duration", s.duration)?;
-    for (key, v) in s.integrator.settings() {
-        positive(&format!("simulation.{key}"), v)?;
+    positive(Duration, s.duration)?;
+    for (name, v) in s.integrator.settings() {
+        positive(Setting::of_integrator(name), v)?;
     }
     let c = &s.controller;
     if let Some(p) = c.period {
-        positive("controller.period", p)?;
+        positive(ControllerPeriod, p)?;
     }
     if c.period.is_none() && c.delay_periods > 0 {
         return Err(SimError::invalid(
-            "controller.delay_periods",
-            "a measurement delay needs a control period (controller.period)".into(),
+            DelayPeriods,
+            message![
+                "a measurement delay needs a control period (",
+                ControllerPeriod,
+                ")"
+            ],
         ));
     }
     if c.period.is_none() && c.noise.any() {
         return Err(SimError::invalid(
-            "controller.noise",
-            "measurement noise needs a control period (controller.period)".into(),
+            Noise,
+            message![
+                "measurement noise needs a control period (",
+                ControllerPeriod,
+                ")"
+            ],
         ));
     }
     if c.delay_periods > MAX_DELAY_PERIODS {
         return Err(SimError::invalid(
-            "controller.delay_periods",
+            DelayPeriods,
             format!(
                 "{} is more than {MAX_DELAY_PERIODS} (the delay line holds one sample per period)",
                 c.delay_periods
@@ -185,23 +217,23 @@ pub fn validate(s: &Scenario) -> Result<(), SimError> {
         ));
     }
     if let Some(dt) = s.trace.interval {
-        positive("simulation.trace_interval", dt)?;
+        positive(TraceInterval, dt)?;
     }
     validate_controller_options(s)?;
     if let Some(v) = s.trajectory.impact_velocity {
-        positive("trajectory.impact_velocity", v)?;
+        positive(ImpactVelocity, v)?;
     }
-    positive("trajectory.duration", s.trajectory.duration)?;
+    positive(TrajectoryDuration, s.trajectory.duration)?;
     s.contact
         .validate()
-        .map_err(|e| SimError::invalid("contact", e.to_string()))?;
+        .map_err(|e| SimError::invalid(Contact, e.to_string()))?;
     s.target
         .validate()
-        .map_err(|e| SimError::invalid("target", e.to_string()))?;
+        .map_err(|e| SimError::invalid(Target, e.to_string()))?;
     if s.space == TaskSpace::Planar && s.chaser.root() != RootJoint::Planar {
         return Err(SimError::invalid(
-            "chaser.root",
-            "a planar task space needs a planar root".into(),
+            ChaserRoot,
+            "a planar task space needs a planar root",
         ));
     }
     if s.space == TaskSpace::Planar {
@@ -216,70 +248,61 @@ pub fn validate(s: &Scenario) -> Result<(), SimError> {
 fn validate_controller_options(s: &Scenario) -> Result<(), SimError> {
     let c = &s.controller;
     let n = &c.noise;
-    for (key, v) in [
-        ("controller.noise.force", n.force),
-        ("controller.noise.position", n.position),
-        ("controller.noise.attitude", n.attitude),
-        ("controller.noise.velocity", n.velocity),
-        ("controller.noise.angular_velocity", n.angular_velocity),
-        ("controller.force_deadband", c.force_deadband),
+    for (setting, v) in [
+        (NoiseForce, n.force),
+        (NoisePosition, n.position),
+        (NoiseAttitude, n.attitude),
+        (NoiseVelocity, n.velocity),
+        (NoiseAngularVelocity, n.angular_velocity),
+        (ForceDeadband, c.force_deadband),
     ] {
-        non_negative(key, v)?;
+        non_negative(setting, v)?;
     }
-    for (key, v) in [
-        ("controller.joint_torque_limit", c.limits.joint_torque),
-        ("controller.base_force_limit", c.limits.base_force),
-        ("controller.base_torque_limit", c.limits.base_torque),
-        ("controller.target_mass_estimate", c.target_mass_estimate),
+    for (setting, v) in [
+        (JointTorqueLimit, c.limits.joint_torque),
+        (BaseForceLimit, c.limits.base_force),
+        (BaseTorqueLimit, c.limits.base_torque),
+        (TargetMassEstimate, c.target_mass_estimate),
     ] {
         if let Some(v) = v {
-            positive(key, v)?;
+            positive(setting, v)?;
         }
     }
     if let Some(p) = c.period
         && p > s.duration
     {
         return Err(SimError::invalid(
-            "controller.period",
-            format!(
-                "{p} s is longer than the run (simulation.duration = {} s)",
-                s.duration
-            ),
+            ControllerPeriod,
+            message![
+                format!("{p} s is longer than the run ("),
+                Duration,
+                format!(" = {} s)", s.duration)
+            ],
         ));
     }
     if let Some(p) = &c.posture {
-        for (key, v) in [
-            (
-                "controller.posture.base_velocity_damping",
-                p.base_velocity_damping,
-            ),
-            (
-                "controller.posture.base_angular_damping",
-                p.base_angular_damping,
-            ),
-        ] {
-            non_negative(key, v)?;
-        }
+        non_negative(PostureBaseVelocityDamping, p.base_velocity_damping)?;
+        non_negative(PostureBaseAngularDamping, p.base_angular_damping)?;
         let nj = s.chaser.num_joints();
-        for (key, v) in [
-            ("controller.posture.joint_stiffness", &p.joint_stiffness),
-            ("controller.posture.joint_damping", &p.joint_damping),
-            ("controller.posture.joint_reference", &p.joint_reference),
+        for (setting, v) in [
+            (PostureJointStiffness, &p.joint_stiffness),
+            (PostureJointDamping, &p.joint_damping),
+            (PostureJointReference, &p.joint_reference),
         ] {
-            let optional = key.ends_with("joint_reference") && v.is_empty();
-            if !optional && v.len() != nj {
+            let reference = setting == PostureJointReference;
+            if !(reference && v.is_empty()) && v.len() != nj {
                 return Err(SimError::invalid(
-                    key,
+                    setting,
                     format!("{} entries, the chaser has {nj} joints", v.len()),
                 ));
             }
-            if key.ends_with("joint_reference") {
+            if reference {
                 if v.iter().any(|x| !x.is_finite()) {
-                    return Err(SimError::invalid(key, "every entry must be finite".into()));
+                    return Err(SimError::invalid(setting, "every entry must be finite"));
                 }
             } else {
                 for &x in v {
-                    non_negative(key, x)?;
+                    non_negative(setting, x)?;
                 }
             }
         }
@@ -294,23 +317,15 @@ pub const MAX_DELAY_PERIODS: usize = 100_000;
 fn validate_planar_target(s: &Scenario) -> Result<(), SimError> {
     let t = &s.target_state;
     let n = t.attitude * s.normal_body;
-    for (key, what, v) in [
-        ("target.velocity", "z component", t.velocity.z),
-        (
-            "target.angular_velocity",
-            "x component",
-            t.angular_velocity.x,
-        ),
-        (
-            "target.angular_velocity",
-            "y component",
-            t.angular_velocity.y,
-        ),
-        ("target.normal", "z component in the world", n.z),
+    for (setting, what, v) in [
+        (TargetVelocity, "z component", t.velocity.z),
+        (TargetAngularVelocity, "x component", t.angular_velocity.x),
+        (TargetAngularVelocity, "y component", t.angular_velocity.y),
+        (TargetNormal, "z component in the world", n.z),
     ] {
         if v.abs() > 1e-12 {
             return Err(SimError::invalid(
-                key,
+                setting,
                 format!("{what} = {v:e}: a planar scenario keeps the target in the x-y plane"),
             ));
         }
@@ -320,7 +335,7 @@ fn validate_planar_target(s: &Scenario) -> Result<(), SimError> {
     let z = s.contact_attitude[(2, 2)];
     if (z - 1.0).abs() > 1e-9 {
         return Err(SimError::invalid(
-            "trajectory.contact_rpy_deg",
+            ContactAttitude,
             format!(
                 "the contact attitude turns the z-axis away from world z (its z-z entry is {z:.6}): a planar scenario turns only about z, so roll and pitch must be 0"
             ),

@@ -8,7 +8,7 @@ use deorbit_kinematics::TaskSpace;
 use deorbit_planner::ApproachPlan;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3, Vector6};
 
-use crate::{Scenario, SimError};
+use crate::{Scenario, Setting, SimError};
 
 /// What a controller reports with its command, for traces and summaries. A controller without
 /// such notions reports zeros.
@@ -106,7 +106,7 @@ impl Controller for ImpedanceController {
         if let Some(frame) = self.config.orbit.as_mut() {
             frame.recentre(t, p, v).map_err(|e| SimError::Diverged {
                 time: t,
-                what: format!("the controller's orbit after re-centring: {e}"),
+                what: format!("the controller's orbit after re-centring: {e}").into(),
             })?;
         }
         Ok(())
@@ -164,12 +164,16 @@ fn plan_start(scenario: &Scenario) -> Result<(Vec<f64>, Vec<f64>), SimError> {
     let normal_world = scenario.target_state.attitude * scenario.normal_body.normalize();
     if (rn.column(0) - normal_world).norm() > 1e-6 {
         return Err(SimError::invalid(
-            "trajectory.contact_rpy_deg",
-            format!(
-                "the contact attitude's x-axis {:?} is not the contact normal {:?} (target.normal)",
-                rn.column(0).as_slice(),
-                normal_world.as_slice()
-            ),
+            Setting::ContactAttitude,
+            crate::message![
+                format!(
+                    "the contact attitude's x-axis {:?} is not the contact normal {:?} (",
+                    rn.column(0).as_slice(),
+                    normal_world.as_slice()
+                ),
+                Setting::TargetNormal,
+                ")",
+            ],
         ));
     }
     // The plan is relative to the target's contact frame, which turns with the target: start

@@ -15,10 +15,12 @@
 //! Modules: `integrator` (the [`Integrator`] trait, RK4, Dormand-Prince), `events` (event
 //! location), `sensing` (samples, delay line, noise models), `controller`, `observers`,
 //! `trace` (the trace schema and sinks), `plant`, `simulation`, `summary`, `budget` (validation
-//! and the run budgets), `scales` (error scales), `run` (`simulate`), `scenario`, `cases` (the
+//! and the run budgets), `setting` (the settings errors name, never a file key), `scales` (error scales), `run` (`simulate`), `scenario`, `cases` (the
 //! parameterised cases and the design space), `random` (the one seeded generator).
 //!
 //! It uses every layer below and never reads or writes files (the root package does).
+
+use std::borrow::Cow;
 
 mod budget;
 mod cases;
@@ -34,6 +36,7 @@ mod run;
 mod scales;
 mod scenario;
 pub mod sensing;
+mod setting;
 mod simulation;
 mod summary;
 mod trace;
@@ -61,6 +64,7 @@ pub use scenario::{
     SCENARIO_STEP_TOLERANCE, Scenario, SteadyStateOptions, TraceOptions, TrajectoryOptions,
     paper_initial_configuration,
 };
+pub use setting::{Message, Piece, Setting};
 pub use simulation::{RunUntil, Simulation, Step, StepInfo};
 pub use summary::Summary;
 pub use trace::{
@@ -71,13 +75,13 @@ pub use trace::{
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
-    /// A scenario value is invalid: `key` is its path in the scenario file (`controller.period`).
-    #[error("{key}: {message}")]
+    /// A scenario value is invalid.
+    #[error("{setting}: {message}")]
     Invalid {
-        /// The scenario key (table.key).
-        key: String,
+        /// The setting that is wrong.
+        setting: Setting,
         /// What is wrong.
-        message: String,
+        message: Message,
     },
     /// A kinematics error.
     #[error(transparent)]
@@ -115,10 +119,7 @@ pub enum SimError {
         what: &'static str,
     },
     /// The adaptive step size fell below what the time's precision can resolve.
-    #[error(
-        "the run diverged at t = {time:.6} s: step size underflow ({step:e} s); the dynamics are \
-         too stiff for the tolerances (simulation.rtol, simulation.atol)"
-    )]
+    #[error("{}", self.text(&Setting::field))]
     StepSizeUnderflow {
         /// Simulation time (s).
         time: f64,
@@ -126,11 +127,7 @@ pub enum SimError {
         step: f64,
     },
     /// The run used up its step budget.
-    #[error(
-        "the run stopped at t = {time:.6} s after {steps} accepted steps, its budget \
-         (simulation.max_steps): raise it, loosen the tolerances, or shorten \
-         simulation.duration{why}"
-    )]
+    #[error("{}", self.text(&Setting::field))]
     StepBudget {
         /// Simulation time (s).
         time: f64,
@@ -140,16 +137,16 @@ pub enum SimError {
         why: String,
     },
     /// The run would need more steps or trace rows than its budget allows (refused at set-up).
-    #[error("the run needs {needed:e} {what}, more than its budget of {cap}; change {keys}")]
+    #[error("{}", self.text(&Setting::field))]
     TooLarge {
         /// What is counted.
-        what: &'static str,
+        what: Count,
         /// What the run needs.
         needed: f64,
         /// The budget.
         cap: usize,
-        /// The scenario keys that set it.
-        keys: &'static str,
+        /// The settings that set what the run needs and its budget.
+        change: Message,
     },
     /// An observer attached with `Simulation::add_observer` failed (e.g. a replay could not be
     /// written); the run stops there.
@@ -168,16 +165,95 @@ pub enum SimError {
         /// Simulation time (s).
         time: f64,
         /// What failed.
-        what: String,
+        what: Message,
     },
 }
 
+/// What a run's budget counts ([`SimError::TooLarge`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Count {
+    /// Accepted steps ([`Setting::MaxSteps`]).
+    Steps,
+    /// Trace rows ([`Setting::MaxTraceRows`]).
+    TraceRows,
+}
+
+impl Count {
+    /// The setting that caps the count.
+    pub fn cap(self) -> Setting {
+        match self {
+            Count::Steps => Setting::MaxSteps,
+            Count::TraceRows => Setting::MaxTraceRows,
+        }
+    }
+}
+
+impl std::fmt::Display for Count {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Count::Steps => "steps",
+            Count::TraceRows => "trace rows",
+        })
+    }
+}
+
 impl SimError {
-    /// An invalid scenario value at `key`.
-    pub fn invalid(key: &str, message: String) -> SimError {
+    /// An invalid value of `setting`.
+    pub fn invalid(setting: Setting, message: impl Into<Message>) -> SimError {
         SimError::Invalid {
-            key: key.to_string(),
-            message,
+            setting,
+            message: message.into(),
+        }
+    }
+
+    /// The error and its causes on one line (`error: cause: cause`), each setting named by
+    /// `name` (the scenario file's keys, say; `Display` names the fields of `Scenario`).
+    pub fn explain(&self, name: &dyn Fn(Setting) -> Cow<'static, str>) -> String {
+        let mut out = self.text(name);
+        let mut cause = std::error::Error::source(self);
+        while let Some(e) = cause {
+            out.push_str(": ");
+            match e.downcast_ref::<SimError>() {
+                Some(s) => out.push_str(&s.text(name)),
+                None => out.push_str(&e.to_string()),
+            }
+            cause = e.source();
+        }
+        out
+    }
+
+    /// This error's own text (not its causes), each setting named by `name`.
+    fn text(&self, name: &dyn Fn(Setting) -> Cow<'static, str>) -> String {
+        match self {
+            SimError::Invalid { setting, message } => {
+                format!("{}: {}", name(*setting), message.render(name))
+            }
+            SimError::StepSizeUnderflow { time, step } => format!(
+                "the run diverged at t = {time:.6} s: step size underflow ({step:e} s); the \
+                 dynamics are too stiff for the tolerances ({}, {})",
+                name(Setting::Rtol),
+                name(Setting::Atol)
+            ),
+            SimError::StepBudget { time, steps, why } => format!(
+                "the run stopped at t = {time:.6} s after {steps} accepted steps, its budget \
+                 ({}): raise it, loosen the tolerances, or shorten {}{why}",
+                name(Setting::MaxSteps),
+                name(Setting::Duration)
+            ),
+            SimError::TooLarge {
+                what,
+                needed,
+                cap,
+                change,
+            } => format!(
+                "the run needs {needed:e} {what}, more than its budget of {cap}; change {}",
+                change.render(name)
+            ),
+            SimError::Diverged { time, what } => format!(
+                "simulation diverged at t = {time:.6} s: {}",
+                what.render(name)
+            ),
+            other => other.to_string(),
         }
     }
 

@@ -21,7 +21,7 @@ use crate::budget::RunBudget;
 use crate::plant::{Plant, PlantState};
 use crate::scales::fill_physical_scale;
 use crate::trace::TraceSchema;
-use crate::{Accuracy, ErrorScales, IntegratorKind, Scenario, SimError};
+use crate::{Accuracy, ErrorScales, IntegratorKind, Scenario, Setting, SimError};
 
 /// A scenario compiled for running: validated, with everything derived from it (module docs).
 /// Cheap to clone (the compiled model is shared); `Send + Sync`.
@@ -186,7 +186,7 @@ fn resolve_accuracy(scenario: &mut Scenario, design: &ImpedanceDesign) -> Result
     if scenario.integrator.tolerances().is_none() {
         return Ok(());
     }
-    let key = "simulation.step_tolerance";
+    let key = Setting::StepTolerance;
     if !(tol.is_finite() && tol > 0.0) {
         return Err(SimError::invalid(
             key,

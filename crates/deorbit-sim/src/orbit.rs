@@ -145,7 +145,7 @@ impl OrbitObserver {
         let earth = o.frame.earth;
         let orbit_error = |e: deorbit_orbit::OrbitError| SimError::Diverged {
             time: t,
-            what: format!("the target's orbit at the end: {e}"),
+            what: format!("the target's orbit at the end: {e}").into(),
         };
         let (r, v) = frame.absolute(
             &frame.reference_at(t),

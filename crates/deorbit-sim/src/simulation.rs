@@ -11,7 +11,6 @@ use std::time::Instant;
 use deorbit_control::ImpedanceDesign;
 
 use crate::OrbitObserver;
-use crate::SimError;
 use crate::controller::{ControlReport, Controller};
 use crate::events::{self, golden_minimum};
 use crate::integrator::{Integrator, Trial};
@@ -25,6 +24,7 @@ use crate::scales::fill_scale;
 use crate::sensing::{DelayLine, NoiseModel, SampleClock, WhiteNoise};
 use crate::summary::{Summary, total_momentum};
 use crate::trace::{TraceSchema, TraceSink};
+use crate::{Setting, SimError};
 
 /// What one call of [`Simulation::step`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -294,10 +294,15 @@ fn check_physical(s: &PlantState, translations: usize, t: f64) -> Result<(), Sim
     if speed > MAX_SPEED || rate > MAX_RATE {
         return Err(SimError::Diverged {
             time: t,
-            what: format!(
-                "the state blew up (speed {speed:.3e} m/s, rate {rate:.3e} rad/s): the \
-                 integration is unstable; reduce simulation.dt or simulation.max_step"
-            ),
+            what: crate::message![
+                format!(
+                    "the state blew up (speed {speed:.3e} m/s, rate {rate:.3e} rad/s): the \
+                     integration is unstable; reduce "
+                ),
+                Setting::Dt,
+                " or ",
+                Setting::MaxStep,
+            ],
         });
     }
     Ok(())
@@ -362,23 +367,13 @@ impl<'s> Simulation<'s> {
         interval: f64,
         sink: Box<dyn TraceSink + 's>,
     ) -> Result<(), SimError> {
-        // The same rules as the scenario's `simulation.trace_interval` (an interval of 0 would
-        // write rows at t = 0 for ever).
-        if !(interval.is_finite() && interval > 0.0) {
-            return Err(SimError::invalid(
-                "simulation.trace_interval",
-                format!("{interval} is invalid: it must be finite and positive"),
-            ));
-        }
+        // The same rules as the scenario's trace interval (an interval of 0 would write rows at
+        // t = 0 for ever).
+        crate::budget::positive(Setting::TraceInterval, interval)?;
         let rows = (self.model.scenario().duration / interval).floor() + 1.0;
-        if rows > self.model.budget().max_trace_rows as f64 {
-            return Err(SimError::TooLarge {
-                what: "trace rows",
-                needed: rows,
-                cap: self.model.budget().max_trace_rows,
-                keys: "simulation.duration, simulation.trace_interval; the cap is \
-                       simulation.max_trace_rows",
-            });
+        let cap = self.model.budget().max_trace_rows;
+        if rows > cap as f64 {
+            return Err(crate::budget::trace_rows_too_large(rows, cap));
         }
         self.trace = Some(TraceRows::new(
             self.model.schema(),
@@ -580,7 +575,7 @@ impl<'s> Simulation<'s> {
         let t = self.data.t;
         let orbit_error = |e: deorbit_orbit::OrbitError| SimError::Diverged {
             time: t,
-            what: format!("re-centring the orbit frame: {e}"),
+            what: format!("re-centring the orbit frame: {e}").into(),
         };
         frame.recentre(t, &p, &v).map_err(orbit_error)?;
         obs.recentred();

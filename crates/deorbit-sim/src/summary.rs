@@ -3,6 +3,7 @@
 use deorbit_control::ImpedanceDesign;
 
 use crate::plant::{Plant, PlantState};
+use crate::{Message, Setting};
 
 /// What a run measured (the summary.json keys, and more).
 #[derive(Clone, Debug, PartialEq)]
@@ -87,7 +88,7 @@ impl Summary {
     /// than 10% from the planned one, or outside the contact-retention envelope `(0, v_max]`
     /// (where eq. 57's guarantee of no undershoot below zero does not hold), or a planned impact
     /// velocity outside it. Empty for a run that went as planned.
-    pub fn warnings(&self) -> Vec<String> {
+    pub fn warnings(&self) -> Vec<Message> {
         let mut out = Vec::new();
         let planned = self.planned_impact_velocity;
         let envelope = match self.v_max {
@@ -96,9 +97,13 @@ impl Summary {
         };
         let outside = |v: f64| v <= 0.0 || self.v_max.is_some_and(|m| v > m);
         if outside(planned) {
-            out.push(format!(
-                "the planned impact velocity {planned:.4e} m/s is outside the contact-retention envelope {envelope}: contact may be lost (trajectory.impact_velocity)"
-            ));
+            out.push(crate::message![
+                format!(
+                    "the planned impact velocity {planned:.4e} m/s is outside the contact-retention envelope {envelope}: contact may be lost ("
+                ),
+                Setting::ImpactVelocity,
+                ")",
+            ]);
         }
         if let Some(v) = self.impact_velocity {
             let off = (v - planned).abs() / planned.abs();
@@ -106,16 +111,16 @@ impl Summary {
                 out.push(format!(
                     "the impact velocity {v:.4e} m/s is {:.1}% from the planned {planned:.4e} m/s: the approach did not go as planned (a moving target, model errors, limits or tolerances)",
                     100.0 * off
-                ));
+                ).into());
             }
             if outside(v) && !outside(planned) {
                 out.push(format!(
                     "the impact velocity {v:.4e} m/s is outside the contact-retention envelope {envelope}: the first undershoot is not bounded by eq. (57)"
-                ));
+                ).into());
             }
         }
         if let Some(e) = &self.orbit_error {
-            out.push(format!("no orbit outcome: {e}"));
+            out.push(format!("no orbit outcome: {e}").into());
         }
         out
     }

@@ -177,7 +177,7 @@ const CONFIGURATION: [Column; 4] = [
     Column {
         name: "target_qw",
         unit: "1",
-        meaning: "target attitude quaternion, w (simulation.trace_configuration only)",
+        meaning: "target attitude quaternion, w (configuration traces only)",
     },
     Column {
         name: "target_qx",
@@ -298,7 +298,7 @@ impl TraceSchema {
         c.push(Column {
             name: "q_i",
             unit: "m or 1 or rad",
-            meaning: "configuration coordinate i (simulation.trace_configuration only)",
+            meaning: "configuration coordinate i (configuration traces only)",
         });
         c.extend(CONFIGURATION);
         c.extend(LVLH);

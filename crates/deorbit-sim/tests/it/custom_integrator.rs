@@ -118,7 +118,7 @@ fn a_method_defined_outside_the_engine_runs_the_paper_example() {
     // A bad setting is refused by name.
     s.integrator = IntegratorKind::Custom(Arc::new(HeunMethod { dt: -1.0 }));
     match simulate(&s, |_| {}) {
-        Err(SimError::Invalid { key, .. }) => assert_eq!(key, "simulation.dt"),
+        Err(SimError::Invalid { setting, .. }) => assert_eq!(setting, deorbit_sim::Setting::Dt),
         other => panic!("{other:?}"),
     }
 }

@@ -281,8 +281,8 @@ fn a_trace_sink_with_a_bad_interval_is_refused() {
     let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
     for bad in [0.0, -1.0, f64::NAN] {
         match sim.set_trace_sink(bad, Box::new(deorbit_sim::Trace::default())) {
-            Err(deorbit_sim::SimError::Invalid { key, .. }) => {
-                assert_eq!(key, "simulation.trace_interval")
+            Err(deorbit_sim::SimError::Invalid { setting, .. }) => {
+                assert_eq!(setting, deorbit_sim::Setting::TraceInterval)
             }
             other => panic!("{bad}: {other:?}"),
         }

@@ -1,6 +1,6 @@
 //! The paper's planar example in full multibody simulation against the closed-form theory.
 
-use deorbit_sim::{IntegratorKind, Scenario, SimError, TraceOptions, simulate};
+use deorbit_sim::{IntegratorKind, Scenario, Setting, SimError, TraceOptions, simulate};
 
 fn paper() -> Scenario {
     Scenario::paper_planar().unwrap()
@@ -195,11 +195,11 @@ fn rk4_agrees_with_dormand_prince() {
 }
 
 #[test]
-fn bad_scenarios_are_typed_errors_naming_the_key() {
+fn bad_scenarios_are_typed_errors_naming_the_setting() {
     let key_of = |s: &Scenario| match simulate(s, |_| {}) {
-        Err(SimError::Invalid { key, message }) => {
-            println!("{key}: {message}");
-            key
+        Err(SimError::Invalid { setting, message }) => {
+            println!("{setting}: {message}");
+            setting
         }
         other => panic!(
             "expected an invalid key, got {:?}",
@@ -208,20 +208,20 @@ fn bad_scenarios_are_typed_errors_naming_the_key() {
     };
     let mut s = paper();
     s.duration = -1.0;
-    assert_eq!(key_of(&s), "simulation.duration");
+    assert_eq!(key_of(&s), Setting::Duration);
     let mut s = paper();
     s.controller.delay_periods = 2;
-    assert_eq!(key_of(&s), "controller.delay_periods");
+    assert_eq!(key_of(&s), Setting::DelayPeriods);
     let mut s = paper();
     s.controller.period = Some(-1.0);
-    assert_eq!(key_of(&s), "controller.period");
+    assert_eq!(key_of(&s), Setting::ControllerPeriod);
     let mut s = paper();
     s.controller.period = Some(1e-3);
     s.controller.delay_periods = usize::MAX;
-    assert_eq!(key_of(&s), "controller.delay_periods");
+    assert_eq!(key_of(&s), Setting::DelayPeriods);
     let mut s = paper();
     s.integrator = IntegratorKind::Rk4 { dt: f64::NAN };
-    assert_eq!(key_of(&s), "simulation.dt");
+    assert_eq!(key_of(&s), Setting::Dt);
     let mut s = paper();
     s.design.k_e = 0.0;
     assert!(matches!(simulate(&s, |_| {}), Err(SimError::Control(_))));
@@ -230,38 +230,38 @@ fn bad_scenarios_are_typed_errors_naming_the_key() {
     assert!(matches!(simulate(&s, |_| {}), Err(SimError::Kinematics(_))));
     let mut s = paper();
     s.contact_attitude = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(-1.0, -1.0, 1.0));
-    assert_eq!(key_of(&s), "trajectory.contact_rpy_deg");
+    assert_eq!(key_of(&s), Setting::ContactAttitude);
     // A planar scenario keeps the target in the plane.
     let mut s = paper();
     s.target_state.angular_velocity.x = 1e-3;
-    assert_eq!(key_of(&s), "target.angular_velocity");
+    assert_eq!(key_of(&s), Setting::TargetAngularVelocity);
     let mut s = paper();
     s.target_state.velocity.z = 1e-3;
-    assert_eq!(key_of(&s), "target.velocity");
+    assert_eq!(key_of(&s), Setting::TargetVelocity);
     // NaN would read as "off" for noise and limits (it fails every `x > 0`): each is refused by
     // its key.
     let mut s = paper();
     s.controller.period = Some(1e-3);
     s.controller.noise.force = f64::NAN;
-    assert_eq!(key_of(&s), "controller.noise.force");
+    assert_eq!(key_of(&s), Setting::NoiseForce);
     let mut s = paper();
     s.controller.limits.joint_torque = Some(-1.0);
-    assert_eq!(key_of(&s), "controller.joint_torque_limit");
+    assert_eq!(key_of(&s), Setting::JointTorqueLimit);
     let mut s = paper();
     s.controller.limits.base_force = Some(f64::NAN);
-    assert_eq!(key_of(&s), "controller.base_force_limit");
+    assert_eq!(key_of(&s), Setting::BaseForceLimit);
     let mut s = paper();
     s.controller.period = Some(200.0);
-    assert_eq!(key_of(&s), "controller.period");
+    assert_eq!(key_of(&s), Setting::ControllerPeriod);
     let mut s = paper();
     s.trajectory.impact_velocity = Some(-1e-6);
-    assert_eq!(key_of(&s), "trajectory.impact_velocity");
+    assert_eq!(key_of(&s), Setting::ImpactVelocity);
     let mut s = paper();
     s.controller.posture = Some(deorbit_control::PostureControl {
         joint_reference: vec![0.0; 2],
         ..deorbit_control::PostureControl::uniform(3, 1.0, 1.0, 0.0, 0.0)
     });
-    assert_eq!(key_of(&s), "controller.posture.joint_reference");
+    assert_eq!(key_of(&s), Setting::PostureJointReference);
 }
 
 #[test]
@@ -434,9 +434,10 @@ fn a_step_far_too_large_is_refused_before_the_run() {
     s.integrator = IntegratorKind::Rk4 { dt: 200.0 };
     s.trace = TraceOptions::default();
     match simulate(&s, |_| {}) {
-        Err(SimError::Invalid { key, message }) => {
-            println!("{key}: {message}");
-            assert_eq!(key, "simulation.dt");
+        Err(SimError::Invalid { setting, message }) => {
+            println!("{setting}: {message}");
+            assert_eq!(setting, Setting::Dt);
+            let message = message.to_string();
             assert!(message.contains("2.8284e-1 s"), "{message}");
         }
         other => panic!(
@@ -452,14 +453,14 @@ fn warnings_name_an_impact_far_from_the_plan_or_outside_the_envelope() {
     s.duration = 102.0;
     s.trace = TraceOptions::default();
     let mut r = simulate(&s, |_| {}).unwrap().summary;
-    assert_eq!(r.warnings(), Vec::<String>::new());
+    assert!(r.warnings().is_empty());
     let planned = r.planned_impact_velocity;
     let v_max = r.v_max.unwrap();
     // 9% off the plan: no warning; 11%: one.
     r.impact_velocity = Some(1.09 * planned);
     assert!(r.warnings().is_empty());
     r.impact_velocity = Some(1.11 * planned);
-    let w = r.warnings();
+    let w: Vec<String> = r.warnings().iter().map(|m| m.to_string()).collect();
     assert_eq!(w.len(), 1);
     assert!(w[0].contains("11.0% from the planned"), "{w:?}");
     // Beyond v_max: off the plan and outside the envelope.
@@ -467,9 +468,8 @@ fn warnings_name_an_impact_far_from_the_plan_or_outside_the_envelope() {
     assert_eq!(r.warnings().len(), 2, "{:?}", r.warnings());
     // A negative (separating) impact velocity is outside too.
     r.impact_velocity = Some(-planned);
-    assert!(
-        r.warnings()
-            .iter()
-            .any(|w| w.contains("outside the contact-retention envelope"))
-    );
+    assert!(r.warnings().iter().any(|w| {
+        w.to_string()
+            .contains("outside the contact-retention envelope")
+    }));
 }
