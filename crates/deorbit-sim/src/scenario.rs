@@ -159,7 +159,7 @@ pub struct TraceOptions {
     /// Time between trace rows (s); `None`: no trace.
     pub interval: Option<f64>,
     /// Whether rows carry the configuration (`q_1 ... q_nq`, the target's attitude and, in
-    /// orbit, the LVLH attitude) that a replay is rebuilt from ([`TraceSchema::of`]).
+    /// orbit, the LVLH attitude) that a replay is rebuilt from ([`TraceSchema::of`](crate::TraceSchema::of)).
     pub configuration: bool,
 }
 

@@ -7,140 +7,119 @@
 use std::borrow::Cow;
 use std::fmt;
 
-/// One setting of a [`Scenario`](crate::Scenario).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Setting {
-    /// The chaser's root joint (`chaser`).
-    ChaserRoot,
-    /// The target's parameters as a whole (`target`).
-    Target,
-    /// The target's mass (`target.mass`).
-    TargetMass,
-    /// The target's initial velocity (`target_state.velocity`).
-    TargetVelocity,
-    /// The target's initial angular velocity (`target_state.angular_velocity`).
-    TargetAngularVelocity,
-    /// The contact normal in the target's frame (`normal_body`).
-    TargetNormal,
-    /// The contact model as a whole (`contact`).
-    Contact,
-    /// The wrist's contact stiffness k_e (`contact.stiffness`).
-    ContactStiffness,
-    /// The approach's duration (`trajectory.duration`).
-    TrajectoryDuration,
-    /// The planned impact velocity (`trajectory.impact_velocity`).
-    ImpactVelocity,
-    /// The end-effector's attitude at contact (`contact_attitude`).
-    ContactAttitude,
-    /// The controller as a whole (`controller`).
-    Controller,
-    /// The control period (`controller.period`).
-    ControllerPeriod,
-    /// The measurement delay in control periods (`controller.delay_periods`).
-    DelayPeriods,
-    /// The measurement noise as a whole (`controller.noise`).
-    Noise,
-    /// The force measurement's noise (`controller.noise.force`).
-    NoiseForce,
-    /// The position measurement's noise (`controller.noise.position`).
-    NoisePosition,
-    /// The attitude measurement's noise (`controller.noise.attitude`).
-    NoiseAttitude,
-    /// The velocity measurement's noise (`controller.noise.velocity`).
-    NoiseVelocity,
-    /// The angular velocity measurement's noise (`controller.noise.angular_velocity`).
-    NoiseAngularVelocity,
-    /// The force sensor's deadband (`controller.force_deadband`).
-    ForceDeadband,
-    /// The joint torque limit (`controller.limits.joint_torque`).
-    JointTorqueLimit,
-    /// The base force limit (`controller.limits.base_force`).
-    BaseForceLimit,
-    /// The base torque limit (`controller.limits.base_torque`).
-    BaseTorqueLimit,
-    /// The controller's estimate of the target's mass (`controller.target_mass_estimate`).
-    TargetMassEstimate,
-    /// The posture task's base velocity damping (`controller.posture.base_velocity_damping`).
-    PostureBaseVelocityDamping,
-    /// The posture task's base angular damping (`controller.posture.base_angular_damping`).
-    PostureBaseAngularDamping,
-    /// The posture task's joint stiffness (`controller.posture.joint_stiffness`).
-    PostureJointStiffness,
-    /// The posture task's joint damping (`controller.posture.joint_damping`).
-    PostureJointDamping,
-    /// The posture task's joint reference (`controller.posture.joint_reference`).
-    PostureJointReference,
-    /// The run's duration (`duration`).
-    Duration,
-    /// RK4's step (`integrator`, `Rk4 { dt }`).
-    Dt,
-    /// Dormand-Prince's relative tolerance (`integrator`, `Dopri5 { rtol }`).
-    Rtol,
-    /// Dormand-Prince's absolute tolerance (`integrator`, `Dopri5 { atol }`).
-    Atol,
-    /// Dormand-Prince's largest step (`integrator`, `Dopri5 { max_step }`).
-    MaxStep,
-    /// A setting of the caller's own integrator, by the name
-    /// [`IntegratorMethod::settings`](crate::IntegratorMethod::settings) gives it.
-    IntegratorSetting(&'static str),
-    /// The step tolerance the error scales derive from (`accuracy`, `Design { step_tolerance }`).
-    StepTolerance,
-    /// The step budget (`limits.max_steps`).
-    MaxSteps,
-    /// The trace-row budget (`limits.max_trace_rows`).
-    MaxTraceRows,
-    /// The trace's interval (`trace.interval`).
-    TraceInterval,
+/// The settings: each variant's doc, name and place in `Scenario` once; `Setting`, its `ALL` and
+/// `field` are made from the list.
+macro_rules! settings {
+    ($($(#[doc = $doc:expr])* $name:ident => $field:literal,)*) => {
+        /// One setting of a [`Scenario`](crate::Scenario).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum Setting {
+            $($(#[doc = $doc])* $name,)*
+            /// A setting of the caller's own integrator, by the name
+            /// [`IntegratorMethod::settings`](crate::IntegratorMethod::settings) gives it.
+            IntegratorSetting(&'static str),
+        }
+
+        impl Setting {
+            /// Every setting (a custom integrator's by an empty name).
+            pub const ALL: [Setting; [$(stringify!($name),)*].len() + 1] =
+                [$(Setting::$name,)* Setting::IntegratorSetting("")];
+
+            /// Where the setting is in a [`Scenario`](crate::Scenario) (what `Display` writes).
+            pub fn field(self) -> Cow<'static, str> {
+                match self {
+                    $(Setting::$name => Cow::Borrowed(concat!("scenario.", $field)),)*
+                    Setting::IntegratorSetting(name) => {
+                        Cow::Owned(format!("scenario.integrator ({name})"))
+                    }
+                }
+            }
+        }
+    };
+}
+
+settings! {
+    /// The chaser's root joint.
+    ChaserRoot => "chaser (root joint)",
+    /// The target's parameters as a whole.
+    Target => "target",
+    /// The target's mass.
+    TargetMass => "target.mass",
+    /// The target's initial velocity.
+    TargetVelocity => "target_state.velocity",
+    /// The target's initial angular velocity.
+    TargetAngularVelocity => "target_state.angular_velocity",
+    /// The contact normal in the target's frame.
+    TargetNormal => "normal_body",
+    /// The contact model as a whole.
+    Contact => "contact",
+    /// The wrist's contact stiffness k_e.
+    ContactStiffness => "contact.stiffness",
+    /// The approach's duration.
+    TrajectoryDuration => "trajectory.duration",
+    /// The planned impact velocity.
+    ImpactVelocity => "trajectory.impact_velocity",
+    /// The end-effector's attitude at contact.
+    ContactAttitude => "contact_attitude",
+    /// The controller as a whole.
+    Controller => "controller",
+    /// The control period.
+    ControllerPeriod => "controller.period",
+    /// The measurement delay in control periods.
+    DelayPeriods => "controller.delay_periods",
+    /// The measurement noise as a whole.
+    Noise => "controller.noise",
+    /// The force measurement's noise.
+    NoiseForce => "controller.noise.force",
+    /// The position measurement's noise.
+    NoisePosition => "controller.noise.position",
+    /// The attitude measurement's noise.
+    NoiseAttitude => "controller.noise.attitude",
+    /// The velocity measurement's noise.
+    NoiseVelocity => "controller.noise.velocity",
+    /// The angular velocity measurement's noise.
+    NoiseAngularVelocity => "controller.noise.angular_velocity",
+    /// The force sensor's deadband.
+    ForceDeadband => "controller.force_deadband",
+    /// The joint torque limit.
+    JointTorqueLimit => "controller.limits.joint_torque",
+    /// The base force limit.
+    BaseForceLimit => "controller.limits.base_force",
+    /// The base torque limit.
+    BaseTorqueLimit => "controller.limits.base_torque",
+    /// The controller's estimate of the target's mass.
+    TargetMassEstimate => "controller.target_mass_estimate",
+    /// The posture task's base velocity damping.
+    PostureBaseVelocityDamping => "controller.posture.base_velocity_damping",
+    /// The posture task's base angular damping.
+    PostureBaseAngularDamping => "controller.posture.base_angular_damping",
+    /// The posture task's joint stiffness.
+    PostureJointStiffness => "controller.posture.joint_stiffness",
+    /// The posture task's joint damping.
+    PostureJointDamping => "controller.posture.joint_damping",
+    /// The posture task's joint reference.
+    PostureJointReference => "controller.posture.joint_reference",
+    /// The run's duration.
+    Duration => "duration",
+    /// RK4's step.
+    Dt => "integrator (dt)",
+    /// Dormand-Prince's relative tolerance.
+    Rtol => "integrator (rtol)",
+    /// Dormand-Prince's absolute tolerance.
+    Atol => "integrator (atol)",
+    /// Dormand-Prince's largest step.
+    MaxStep => "integrator (max_step)",
+    /// The step tolerance the error scales derive from.
+    StepTolerance => "accuracy (step_tolerance)",
+    /// The step budget.
+    MaxSteps => "limits.max_steps",
+    /// The trace-row budget.
+    MaxTraceRows => "limits.max_trace_rows",
+    /// The trace's interval.
+    TraceInterval => "trace.interval",
 }
 
 impl Setting {
-    /// Every setting (a custom integrator's by an empty name).
-    pub const ALL: [Setting; 40] = {
-        use Setting::*;
-        [
-            ChaserRoot,
-            Target,
-            TargetMass,
-            TargetVelocity,
-            TargetAngularVelocity,
-            TargetNormal,
-            Contact,
-            ContactStiffness,
-            TrajectoryDuration,
-            ImpactVelocity,
-            ContactAttitude,
-            Controller,
-            ControllerPeriod,
-            DelayPeriods,
-            Noise,
-            NoiseForce,
-            NoisePosition,
-            NoiseAttitude,
-            NoiseVelocity,
-            NoiseAngularVelocity,
-            ForceDeadband,
-            JointTorqueLimit,
-            BaseForceLimit,
-            BaseTorqueLimit,
-            TargetMassEstimate,
-            PostureBaseVelocityDamping,
-            PostureBaseAngularDamping,
-            PostureJointStiffness,
-            PostureJointDamping,
-            PostureJointReference,
-            Duration,
-            Dt,
-            Rtol,
-            Atol,
-            MaxStep,
-            IntegratorSetting(""),
-            StepTolerance,
-            MaxSteps,
-            MaxTraceRows,
-            TraceInterval,
-        ]
-    };
-
     /// The setting of an integrator by the name its
     /// [`IntegratorMethod::settings`](crate::IntegratorMethod::settings) gives: the built-in
     /// methods' names as their own settings, any other as [`Setting::IntegratorSetting`].
@@ -152,53 +131,6 @@ impl Setting {
             "max_step" => Setting::MaxStep,
             other => Setting::IntegratorSetting(other),
         }
-    }
-
-    /// Where the setting is in a [`Scenario`](crate::Scenario) (what `Display` writes).
-    pub fn field(self) -> Cow<'static, str> {
-        use Setting::*;
-        Cow::Borrowed(match self {
-            ChaserRoot => "chaser (root joint)",
-            Target => "target",
-            TargetMass => "target.mass",
-            TargetVelocity => "target_state.velocity",
-            TargetAngularVelocity => "target_state.angular_velocity",
-            TargetNormal => "normal_body",
-            Contact => "contact",
-            ContactStiffness => "contact.stiffness",
-            TrajectoryDuration => "trajectory.duration",
-            ImpactVelocity => "trajectory.impact_velocity",
-            ContactAttitude => "contact_attitude",
-            Controller => "controller",
-            ControllerPeriod => "controller.period",
-            DelayPeriods => "controller.delay_periods",
-            Noise => "controller.noise",
-            NoiseForce => "controller.noise.force",
-            NoisePosition => "controller.noise.position",
-            NoiseAttitude => "controller.noise.attitude",
-            NoiseVelocity => "controller.noise.velocity",
-            NoiseAngularVelocity => "controller.noise.angular_velocity",
-            ForceDeadband => "controller.force_deadband",
-            JointTorqueLimit => "controller.limits.joint_torque",
-            BaseForceLimit => "controller.limits.base_force",
-            BaseTorqueLimit => "controller.limits.base_torque",
-            TargetMassEstimate => "controller.target_mass_estimate",
-            PostureBaseVelocityDamping => "controller.posture.base_velocity_damping",
-            PostureBaseAngularDamping => "controller.posture.base_angular_damping",
-            PostureJointStiffness => "controller.posture.joint_stiffness",
-            PostureJointDamping => "controller.posture.joint_damping",
-            PostureJointReference => "controller.posture.joint_reference",
-            Duration => "duration",
-            Dt => "integrator (dt)",
-            Rtol => "integrator (rtol)",
-            Atol => "integrator (atol)",
-            MaxStep => "integrator (max_step)",
-            IntegratorSetting(name) => return Cow::Owned(format!("integrator ({name})")),
-            StepTolerance => "accuracy (step_tolerance)",
-            MaxSteps => "limits.max_steps",
-            MaxTraceRows => "limits.max_trace_rows",
-            TraceInterval => "trace.interval",
-        })
     }
 }
 
