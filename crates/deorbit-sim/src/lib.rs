@@ -15,8 +15,9 @@
 //! Modules: `integrator` (the [`Integrator`] trait, RK4, Dormand-Prince), `events` (event
 //! location), `sensing` (samples, delay line, noise models), `controller`, `observers`,
 //! `trace` (the trace schema and sinks), `plant`, `simulation`, `summary`, `budget` (validation
-//! and the run budgets), `setting` (the settings errors name, never a file key), `scales` (error scales), `run` (`simulate`), `scenario`, `cases` (the
-//! parameterised cases and the design space), `random` (the one seeded generator).
+//! and the run budgets), `setting` (the settings errors name, never a file key), `scales`
+//! (error scales), `run` (`simulate`), `scenario`, `cases` (the parameterised cases and the
+//! design space), `random` (the one seeded generator).
 //!
 //! It uses every layer below and never reads or writes files (the root package does).
 

@@ -293,3 +293,33 @@ fn a_trace_sink_with_a_bad_interval_is_refused() {
         Err(deorbit_sim::SimError::TooLarge { .. })
     ));
 }
+
+#[test]
+fn an_error_names_its_settings_by_the_callers_names() {
+    let mut s = deorbit_sim::Scenario::paper_planar().unwrap();
+    s.trace.interval = None;
+    s.limits.max_steps = Some(300);
+    let e = deorbit_sim::simulate(&s, |_| {}).unwrap_err();
+    // By their places in `Scenario`, and by a caller's own names (a file's keys, say).
+    let text = e.to_string();
+    assert!(
+        text.contains("its budget (scenario.limits.max_steps)"),
+        "{text}"
+    );
+    assert!(text.contains("shorten scenario.duration"), "{text}");
+    let named = e.explain(&|s| format!("<{s:?}>").into());
+    assert!(named.contains("its budget (<MaxSteps>)"), "{named}");
+    assert!(named.contains("shorten <Duration>"), "{named}");
+    let invalid = deorbit_sim::SimError::invalid(
+        deorbit_sim::Setting::DelayPeriods,
+        deorbit_sim::message!["needs ", deorbit_sim::Setting::ControllerPeriod],
+    );
+    assert_eq!(
+        invalid.explain(&|s| format!("<{s:?}>").into()),
+        "<DelayPeriods>: needs <ControllerPeriod>"
+    );
+    assert_eq!(
+        invalid.to_string(),
+        "scenario.controller.delay_periods: needs scenario.controller.period"
+    );
+}
