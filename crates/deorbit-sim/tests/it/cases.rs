@@ -48,6 +48,26 @@ pub fn case_strategy() -> impl Strategy<Value = PlanarCase> {
         })
 }
 
+/// A run's first undershoot matches (57) within 1% of e_ss. A run whose contact error never
+/// turns (it settles onto e_ss without a minimum: `first_undershoot` is `None`) agrees when (57)'s
+/// undershoot is itself within 1% of e_ss: near zeta_c = 1 its depth below e_ss,
+/// `e_ss e^(-zeta_c omega_nc t_u)`, is below what the integration resolves (a drawn case with
+/// zeta_c = 0.991: 2e-16 e_ss, and no turn in the run).
+fn undershoot_agrees(r: &deorbit_sim::Summary) -> Result<(), TestCaseError> {
+    let d = r.design;
+    if let Some((e57, _)) = d.undershoot() {
+        let eu = r.first_undershoot.map_or(d.e_ss, |(e, _)| e);
+        prop_assert!(
+            (eu - e57).abs() < 0.01 * d.e_ss,
+            "undershoot {:?} vs (57) {} (e_ss {})",
+            r.first_undershoot,
+            e57,
+            d.e_ss
+        );
+    }
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
 
@@ -57,11 +77,13 @@ proptest! {
         let r = simulate(&scenario, |_| {}).unwrap().summary;
         let d = r.design;
         prop_assert!(r.contact_made && !r.contact_lost, "{:?}", case);
-        prop_assert!(r.min_contact_error.unwrap() > 0.0);
-        if let Some((e57, _)) = d.undershoot() {
-            let (eu, _) = r.first_undershoot.unwrap();
-            prop_assert!((eu - e57).abs() < 0.01 * d.e_ss, "undershoot {} vs (57) {} (e_ss {})", eu, e57, d.e_ss);
+        // The error never falls to zero after its first maximum; with no maximum it never
+        // turns at all and rises onto e_ss.
+        match r.min_contact_error {
+            Some(m) => prop_assert!(m > 0.0),
+            None => prop_assert!(r.first_undershoot.is_none()),
         }
+        undershoot_agrees(&r)?;
         let ss = r.steady_state_error.unwrap();
         prop_assert!((ss - d.e_ss).abs() < 0.01 * d.e_ss, "steady state {} vs (46) {}", ss, d.e_ss);
     }
@@ -122,10 +144,7 @@ proptest! {
         let d = r.design;
         prop_assert!(r.contact_made && !r.contact_lost, "{:?}", case);
         prop_assert!((r.impact_velocity.unwrap() - d.v_d).abs() < 1e-3 * d.v_d, "impact {} vs v_d {}", r.impact_velocity.unwrap(), d.v_d);
-        if let Some((e57, _)) = d.undershoot() {
-            let (eu, _) = r.first_undershoot.unwrap();
-            prop_assert!((eu - e57).abs() < 0.01 * d.e_ss, "undershoot {} vs (57) {} (e_ss {})", eu, e57, d.e_ss);
-        }
+        undershoot_agrees(&r)?;
         let ss = r.steady_state_error.unwrap();
         prop_assert!((ss - d.e_ss).abs() < 0.01 * d.e_ss, "steady state {} vs (46) {}", ss, d.e_ss);
     }
