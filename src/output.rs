@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use deorbit_sim::{Summary, Trace};
+use deorbit_sim::{Entry, Figure, Summary, Trace};
 use serde_json::{Value, json};
 
 pub use crate::files::{OutputError, ensure_dir, temp_path, write_atomic};
@@ -16,9 +16,7 @@ fn opt(v: Option<f64>) -> Value {
     }
 }
 
-/// The `summary.json` schema version (`docs/outputs.md`). 2: `trace_schema_version` added;
-/// 3: `warnings` added.
-pub const SUMMARY_SCHEMA_VERSION: u32 = 3;
+pub use deorbit_sim::SUMMARY_SCHEMA_VERSION;
 
 fn figures_json(f: &deorbit_sim::OrbitFigures) -> Value {
     json!({
@@ -55,75 +53,36 @@ pub fn orbit_json(o: &deorbit_sim::OrbitOutcome) -> Value {
     })
 }
 
-/// The summary as its `summary.json` object (`docs/outputs.md`). The `orbit` object is there
-/// for runs in orbit only.
+/// The summary as its `summary.json` object (`docs/outputs.md`): its fields as
+/// `deorbit_sim::summary_figures` declares them. The `orbit` object is there for runs in orbit
+/// only.
 pub fn summary_json(s: &Summary) -> Value {
-    let mut v = summary_json_void(s);
-    if let (Some(o), Some(map)) = (&s.orbit, v.as_object_mut()) {
-        map.insert("orbit".into(), orbit_json(o));
-    }
-    v
-}
-
-fn summary_json_void(s: &Summary) -> Value {
-    let d = &s.design;
-    json!({
-        "schema_version": SUMMARY_SCHEMA_VERSION,
-        "trace_schema_version": deorbit_sim::TRACE_SCHEMA_VERSION,
-        "m_d": d.m_d,
-        "b_d": d.b_d,
-        "k_d": d.params.k_d,
-        "zeta_c": d.zeta_c,
-        "omega_nc": d.omega_nc,
-        "v_d": d.v_d,
-        "e_ss": d.e_ss,
-        "v_max": opt(s.v_max),
-        "contact_made": s.contact_made,
-        "contact_onset_time": opt(s.contact_onset_time),
-        "impact_velocity": opt(s.impact_velocity),
-        "first_undershoot": opt(s.first_undershoot.map(|u| u.0)),
-        "contact_lost": s.contact_lost,
-        "contact_losses": s.contact_losses,
-        "steady_state_error": opt(s.steady_state_error),
-        "steady_state_force": opt(s.steady_state_force),
-        "peak_joint_torques": s.peak_joint_torques,
-        "peak_base_force": s.peak_base_force,
-        "peak_base_torque": s.peak_base_torque,
-        "target_final_velocity": s.target_final_velocity,
-        "wall_time_s": s.wall_time_s,
-        "first_undershoot_time": opt(s.first_undershoot.map(|u| u.1)),
-        "undershoot_eq57": opt(d.undershoot().map(|u| u.0)),
-        "planned_impact_velocity": s.planned_impact_velocity,
-        "min_contact_error": opt(s.min_contact_error),
-        "loss_times": s.loss_times,
-        "max_free_space_tracking_error": s.max_free_space_tracking_error,
-        "max_w_condition": s.max_w_condition,
-        "target_attitude_disturbance": s.target_attitude_disturbance,
-        "saturated": s.saturated,
-        "momentum_change": s.momentum_change,
-        "actuator_impulse": s.actuator_impulse,
-        "momentum_bookkeeping_error": s.momentum_bookkeeping_error,
-        "steps": s.steps,
-        "rejected_steps": s.rejected_steps,
-        "rhs_evaluations": s.rhs_evaluations,
-        "end_time": s.end_time,
-        "warnings": s.warnings().iter().map(crate::scenario::render).collect::<Vec<_>>(),
-    })
+    figures_object(deorbit_sim::summary_figures(s))
 }
 
 /// The design's figures as `deorbit design --json` prints them (`docs/outputs.md`).
 pub fn design_json(d: &deorbit_control::ImpedanceDesign) -> Value {
-    json!({
-        "m_d": d.m_d,
-        "b_d": d.b_d,
-        "k_d": d.params.k_d,
-        "zeta_c": d.zeta_c,
-        "omega_nc": d.omega_nc,
-        "v_d": d.v_d,
-        "e_ss": d.e_ss,
-        "a_c_min": d.amplitude_min(),
-        "undershoot": opt(d.undershoot().map(|u| u.0)),
-        "v_max": opt(d.envelope_max()),
+    figures_object(deorbit_sim::design_figures(d))
+}
+
+fn figures_object<'a>(entries: impl Iterator<Item = Entry<'a>>) -> Value {
+    let map = entries
+        .filter_map(|e| Some((e.key.to_string(), figure_json(e.figure)?)))
+        .collect();
+    Value::Object(map)
+}
+
+/// A figure's JSON value (`None`: the key is left out).
+fn figure_json(f: Figure<'_>) -> Option<Value> {
+    Some(match f {
+        Figure::Version(v) => json!(v),
+        Figure::Number(x) => json!(x),
+        Figure::Maybe(x) => opt(x),
+        Figure::Count(n) => json!(n),
+        Figure::Flag(b) => json!(b),
+        Figure::Numbers(v) => json!(v),
+        Figure::Sentences(m) => json!(m.iter().map(crate::scenario::render).collect::<Vec<_>>()),
+        Figure::Orbit(o) => orbit_json(o?),
     })
 }
 
@@ -179,15 +138,16 @@ pub fn write_streamed_run(
     Ok(files)
 }
 
-/// A readable table of a run's figures.
+/// A readable table of a run's figures: a row for every field with a label in its declaration
+/// (`deorbit_sim::summary_figures`), the orbit's rows, then the warnings.
 pub fn summary_table(s: &Summary) -> String {
-    let f = |v: Option<f64>, unit: &str| {
-        v.map(|x| format!("{x:.4e} {unit}"))
-            .unwrap_or_else(|| "-".into())
-    };
     let mut out = String::new();
     let mut line = |k: &str, v: String| out.push_str(&format!("  {k:<30} {v}\n"));
-    summary_lines(s, &f, &mut line);
+    for e in deorbit_sim::summary_figures(s) {
+        if let (Some(label), Some(v)) = (e.label, table_value(&e.figure, e.unit)) {
+            line(label, v);
+        }
+    }
     if let Some(o) = &s.orbit {
         orbit_lines(o, &mut line);
     }
@@ -195,6 +155,51 @@ pub fn summary_table(s: &Summary) -> String {
         out.push_str(&format!("  warning: {}\n", crate::scenario::render(&w)));
     }
     out
+}
+
+/// Lists longer than this print their first entries and their length.
+const TABLE_LIST: usize = 8;
+
+/// A number with five significant digits: fixed-point between 1e-3 and 1e5, else scientific.
+fn table_number(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 {
+        "0".into()
+    } else if (1e-3..1e5).contains(&a) {
+        let decimals = (4 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.4e}")
+    }
+}
+
+/// A figure as the table writes it (`None`: it has no row).
+fn table_value(f: &Figure<'_>, unit: &str) -> Option<String> {
+    let unit = match unit {
+        "-" | "bool" => String::new(),
+        u => format!(" {u}"),
+    };
+    Some(match f {
+        Figure::Number(x) | Figure::Maybe(Some(x)) => format!("{}{unit}", table_number(*x)),
+        Figure::Maybe(None) => "-".into(),
+        Figure::Count(n) => n.to_string(),
+        Figure::Flag(b) => if *b { "yes" } else { "no" }.into(),
+        Figure::Numbers([]) => "none".into(),
+        Figure::Numbers(v) => {
+            let shown: Vec<String> = v
+                .iter()
+                .take(TABLE_LIST)
+                .map(|x| table_number(*x))
+                .collect();
+            let more = if v.len() > TABLE_LIST {
+                format!(", ... ({} in all)", v.len())
+            } else {
+                String::new()
+            };
+            format!("[{}{more}]{unit}", shown.join(", "))
+        }
+        Figure::Version(_) | Figure::Sentences(_) | Figure::Orbit(_) => return None,
+    })
 }
 
 /// The `orbit` rows of [`summary_table`].
@@ -262,100 +267,4 @@ fn orbit_lines(o: &deorbit_sim::OrbitOutcome, line: &mut impl FnMut(&str, String
             }
         ),
     );
-}
-
-/// The rows of [`summary_table`] every run has.
-fn summary_lines(
-    s: &Summary,
-    f: &impl Fn(Option<f64>, &str) -> String,
-    line: &mut impl FnMut(&str, String),
-) {
-    let d = &s.design;
-    line("m_d, b_d", format!("{:.4} kg, {:.4} N s/m", d.m_d, d.b_d));
-    line(
-        "zeta_c, omega_nc",
-        format!("{:.4}, {:.4} rad/s", d.zeta_c, d.omega_nc),
-    );
-    line("v_d (eq. 55)", format!("{:.4e} m/s", d.v_d));
-    line("v_max (envelope)", f(s.v_max, "m/s"));
-    line("e_ss (eq. 46)", format!("{:.4e} m", d.e_ss));
-    line("contact onset", f(s.contact_onset_time, "s"));
-    line("impact velocity", f(s.impact_velocity, "m/s"));
-    line("first undershoot", f(s.first_undershoot.map(|u| u.0), "m"));
-    line(
-        "undershoot of eq. (57)",
-        f(d.undershoot().map(|u| u.0), "m"),
-    );
-    line(
-        "contact lost",
-        if s.contact_lost {
-            format!(
-                "yes, {} times (first at {:.4} s)",
-                s.contact_losses, s.loss_times[0]
-            )
-        } else if s.contact_made {
-            "never".into()
-        } else {
-            "no contact made".into()
-        },
-    );
-    line("steady-state error", f(s.steady_state_error, "m"));
-    line("steady-state force", f(s.steady_state_force, "N"));
-    actuation_lines(s, line);
-}
-
-/// The summary's lines on actuation, the target's motion and the run's bookkeeping.
-fn actuation_lines(s: &Summary, line: &mut impl FnMut(&str, String)) {
-    line(
-        "peak joint torques",
-        format!(
-            "{:?} N m",
-            s.peak_joint_torques
-                .iter()
-                .map(|v| format!("{v:.4}"))
-                .collect::<Vec<_>>()
-        ),
-    );
-    line(
-        "peak base force",
-        format!(
-            "[{:.4}, {:.4}, {:.4}] N",
-            s.peak_base_force[0], s.peak_base_force[1], s.peak_base_force[2]
-        ),
-    );
-    line(
-        "peak base torque",
-        format!(
-            "[{:.4}, {:.4}, {:.4}] N m",
-            s.peak_base_torque[0], s.peak_base_torque[1], s.peak_base_torque[2]
-        ),
-    );
-    line(
-        "target final velocity",
-        format!(
-            "[{:.4e}, {:.4e}, {:.4e}] m/s",
-            s.target_final_velocity[0], s.target_final_velocity[1], s.target_final_velocity[2]
-        ),
-    );
-    line(
-        "max free-space tracking error",
-        format!("{:.3e} m", s.max_free_space_tracking_error),
-    );
-    line("worst W condition", format!("{:.3e}", s.max_w_condition));
-    line(
-        "target attitude disturbance",
-        format!("{:.3e} rad", s.target_attitude_disturbance),
-    );
-    line(
-        "momentum bookkeeping",
-        format!(
-            "{:.2e} (|dP - impulse| / |impulse|, chaser + target)",
-            s.momentum_bookkeeping_error
-        ),
-    );
-    line(
-        "steps / rejected / RHS evals",
-        format!("{} / {} / {}", s.steps, s.rejected_steps, s.rhs_evaluations),
-    );
-    line("wall time", format!("{:.3} s", s.wall_time_s));
 }

@@ -1,5 +1,6 @@
-//! The contract documents cannot drift from the code: every `summary.json` key, every trace
-//! column and every scenario key has its entry in `docs/`.
+//! The contract documents cannot drift from the code: every `summary.json` field has the row its
+//! declaration writes (`deorbit_sim::documented_fields`), every trace column and every scenario
+//! key has its entry in `docs/`.
 
 use std::path::Path;
 
@@ -17,20 +18,44 @@ fn documented(text: &str, key: &str) -> bool {
     text.contains(&format!("`{key}`"))
 }
 
+/// The docs' row of a field, as its declaration writes it.
+fn row(key: &str, unit: &str, meaning: &str) -> String {
+    format!("| `{key}` | {unit} | {meaning} |")
+}
+
 #[test]
-fn every_summary_key_is_documented() {
+fn every_summary_field_is_documented_as_declared_in_file_order() {
+    let text = doc("outputs.md");
+    let mut at = 0;
+    for (key, unit, meaning) in deorbit::sim::documented_fields() {
+        let want = row(key, unit, meaning);
+        let found = text
+            .find(&want)
+            .unwrap_or_else(|| panic!("docs/outputs.md lacks the row {want}"));
+        assert!(
+            found > at,
+            "docs/outputs.md: the row of `{key}` is out of file order"
+        );
+        at = found;
+    }
+    for (key, unit, meaning) in deorbit::sim::documented_design_bounds() {
+        let want = row(key, unit, meaning);
+        assert!(text.contains(&want), "docs/outputs.md lacks the row {want}");
+    }
+}
+
+#[test]
+fn a_summary_has_the_declared_keys_in_their_order() {
     let mut s = deorbit::scenario::paper_planar().unwrap().into_scenario();
     s.trace.interval = None;
     s.duration = 101.0;
     let v = summary_json(&simulate(&s, |_| {}).unwrap().summary);
-    let text = doc("outputs.md");
-    let missing: Vec<&String> = v
-        .as_object()
-        .unwrap()
-        .keys()
-        .filter(|k| !documented(&text, k))
+    let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    let declared: Vec<&str> = deorbit::sim::documented_fields()
+        .map(|f| f.0)
+        .filter(|k| *k != "orbit")
         .collect();
-    assert!(missing.is_empty(), "docs/outputs.md lacks {missing:?}");
+    assert_eq!(keys, declared);
 }
 
 #[test]

@@ -14,10 +14,11 @@
 //!
 //! Modules: `integrator` (the [`Integrator`] trait, RK4, Dormand-Prince), `events` (event
 //! location), `sensing` (samples, delay line, noise models), `controller`, `observers`,
-//! `trace` (the trace schema and sinks), `plant`, `simulation`, `summary`, `budget` (validation
-//! and the run budgets), `setting` (the settings errors name, never a file key), `scales`
-//! (error scales), `run` (`simulate`), `scenario`, `cases` (the parameterised cases and the
-//! design space), `random` (the one seeded generator).
+//! `trace` (the trace schema and sinks), `plant`, `simulation`, `summary`, `fields` (each
+//! summary field's key, unit, meaning and value, declared once), `budget` (validation and the
+//! run budgets), `setting` (the settings errors name, never a file key), `scales` (error
+//! scales), `run` (`simulate`), `scenario`, `cases` (the parameterised cases and the design
+//! space), `random` (the one seeded generator).
 //!
 //! It uses every layer below and never reads or writes files (the root package does).
 
@@ -27,6 +28,7 @@ mod budget;
 mod cases;
 mod controller;
 pub mod events;
+mod fields;
 mod integrator;
 mod model;
 mod observers;
@@ -48,6 +50,10 @@ pub use budget::{
 };
 pub use cases::{DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
 pub use controller::{ControlReport, Controller, expected_contact_frame, target_model};
+pub use fields::{
+    DESIGN_BOUNDS, DESIGN_FIELDS, Entry, Field, Figure, RUN_FIELDS, SUMMARY_SCHEMA_VERSION,
+    design_figures, documented_design_bounds, documented_fields, summary_figures,
+};
 pub use integrator::{
     Dopri5, Integrator, IntegratorKind, IntegratorMethod, RateFn, Rk4, Trial, hermite_offset,
 };
