@@ -27,30 +27,9 @@ fn figures_json(f: &deorbit_sim::OrbitFigures) -> Value {
     })
 }
 
-/// The `orbit` object of `summary.json` (`docs/outputs.md`).
+/// The `orbit` object of `summary.json` (`docs/outputs.md`), from `deorbit_sim::ORBIT_FIELDS`.
 pub fn orbit_json(o: &deorbit_sim::OrbitOutcome) -> Value {
-    json!({
-        "orbits": o.orbits,
-        "delta_v": o.delta_v,
-        "delta_v_lvlh": o.delta_v_lvlh,
-        "contact_work": o.contact_work,
-        "energy_change": o.energy_change,
-        "initial": figures_json(&o.initial),
-        "final": figures_json(&o.last),
-        "initial_mean": o.initial_mean.as_ref().map(figures_json),
-        "final_mean": o.mean.as_ref().map(figures_json),
-        "inclination_deg": o.inclination.to_degrees(),
-        "thrust_impulse": o.thrust_impulse,
-        "propellant": o.propellant,
-        "wheel_momentum": o.wheel_momentum,
-        "peak_wheel_momentum": o.peak_wheel_momentum,
-        "lifetime_before_years": o.lifetime_before,
-        "lifetime_after_years": o.lifetime_after,
-        "decays": o.decays,
-        "within_25_years": o.decays && o.lifetime_after <= 25.0,
-        "within_5_years": o.decays && o.lifetime_after <= 5.0,
-        "recentrings": o.recentrings,
-    })
+    figures_object(deorbit_sim::orbit_figures(o))
 }
 
 /// The summary as its `summary.json` object (`docs/outputs.md`): its fields as
@@ -83,6 +62,7 @@ fn figure_json(f: Figure<'_>) -> Option<Value> {
         Figure::Numbers(v) => json!(v),
         Figure::Sentences(m) => json!(m.iter().map(crate::scenario::render).collect::<Vec<_>>()),
         Figure::Orbit(o) => orbit_json(o?),
+        Figure::Elements(f) => f.map_or(Value::Null, figures_json),
     })
 }
 
@@ -198,7 +178,9 @@ fn table_value(f: &Figure<'_>, unit: &str) -> Option<String> {
             };
             format!("[{}{more}]{unit}", shown.join(", "))
         }
-        Figure::Version(_) | Figure::Sentences(_) | Figure::Orbit(_) => return None,
+        Figure::Version(_) | Figure::Sentences(_) | Figure::Orbit(_) | Figure::Elements(_) => {
+            return None;
+        }
     })
 }
 

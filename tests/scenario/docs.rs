@@ -59,17 +59,43 @@ fn a_summary_has_the_declared_keys_in_their_order() {
 }
 
 #[test]
-fn every_orbit_summary_key_is_documented() {
+fn every_orbit_field_is_documented_as_declared_in_file_order() {
+    let text = doc("outputs.md");
+    let section = &text[text
+        .find("The `orbit` object (runs with")
+        .expect("the orbit section")..];
+    let mut at = 0;
+    for (key, unit, meaning) in deorbit::sim::documented_orbit_fields() {
+        let want = row(key, unit, meaning);
+        let found = section
+            .find(&want)
+            .unwrap_or_else(|| panic!("docs/outputs.md's orbit object lacks the row {want}"));
+        assert!(
+            found > at,
+            "docs/outputs.md: the row of `{key}` is out of file order"
+        );
+        at = found;
+    }
+}
+
+#[test]
+fn an_orbit_object_has_the_declared_keys_in_their_order() {
     let mut s = deorbit::scenario::load(Path::new("examples/leo_deorbit.toml"))
         .unwrap()
         .into_scenario();
     s.trace.interval = None;
     s.duration = 40.0;
     let v = summary_json(&simulate(&s, |_| {}).unwrap().summary);
-    let text = doc("outputs.md");
-    let orbit = v["orbit"].as_object().expect("an orbit object");
-    let missing: Vec<&String> = orbit.keys().filter(|k| !documented(&text, k)).collect();
-    assert!(missing.is_empty(), "docs/outputs.md lacks {missing:?}");
+    let keys: Vec<&str> = v["orbit"]
+        .as_object()
+        .expect("an orbit object")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    let declared: Vec<&str> = deorbit::sim::documented_orbit_fields()
+        .map(|f| f.0)
+        .collect();
+    assert_eq!(keys, declared);
 }
 
 #[test]

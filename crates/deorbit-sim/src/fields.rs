@@ -5,7 +5,7 @@
 
 use deorbit_control::ImpedanceDesign;
 
-use crate::{Message, OrbitOutcome, Summary, TRACE_SCHEMA_VERSION};
+use crate::{Message, OrbitFigures, OrbitOutcome, Summary, TRACE_SCHEMA_VERSION};
 
 /// The `summary.json` schema version (`docs/outputs.md`). 2: `trace_schema_version` added;
 /// 3: `warnings` added.
@@ -30,6 +30,8 @@ pub enum Figure<'a> {
     Sentences(Vec<Message>),
     /// The push's outcome in orbit (the key is left out when there is none).
     Orbit(Option<&'a OrbitOutcome>),
+    /// An orbit's figures (`null` when there are none).
+    Elements(Option<&'a OrbitFigures>),
 }
 
 /// One field of a figure list: what the docs say of it and how its value is read from a `T`.
@@ -80,6 +82,11 @@ pub fn summary_figures(s: &Summary) -> impl Iterator<Item = Entry<'_>> {
         .chain(RUN_FIELDS.iter().map(move |f| f.entry(s)))
 }
 
+/// The `orbit` object's fields with their values ([`ORBIT_FIELDS`]).
+pub fn orbit_figures(o: &OrbitOutcome) -> impl Iterator<Item = Entry<'_>> {
+    ORBIT_FIELDS.iter().map(move |f| f.entry(o))
+}
+
 /// What `deorbit design --json` writes: [`DESIGN_FIELDS`], then [`DESIGN_BOUNDS`].
 pub fn design_figures(d: &ImpedanceDesign) -> impl Iterator<Item = Entry<'_>> {
     DESIGN_FIELDS
@@ -96,6 +103,12 @@ pub fn documented_fields() -> impl Iterator<Item = (&'static str, &'static str, 
         .map(doc)
         .chain(DESIGN_FIELDS.iter().map(doc))
         .chain(RUN_FIELDS.iter().map(doc))
+}
+
+/// The key, unit and meaning of the `orbit` object's fields, in file order.
+pub fn documented_orbit_fields() -> impl Iterator<Item = (&'static str, &'static str, &'static str)>
+{
+    ORBIT_FIELDS.iter().map(doc)
 }
 
 /// The key, unit and meaning of the rows of `deorbit design --json` past the design's own
@@ -429,5 +442,150 @@ pub const RUN_FIELDS: &[Field<Summary>] = &[
         meaning: "runs in orbit only: the push's outcome, an object with the keys below",
         label: None,
         value: |s| Figure::Orbit(s.orbit.as_ref()),
+    },
+];
+
+/// The `orbit` object's fields (runs in orbit), in file order. The printed table writes the
+/// orbit's figures in rows of its own (altitudes in km, lifetimes with the disposal rules).
+pub const ORBIT_FIELDS: &[Field<OrbitOutcome>] = &[
+    Field {
+        key: "orbits",
+        unit: "-",
+        meaning: "orbits flown (run time over the initial period)",
+        label: None,
+        value: |o| Figure::Number(o.orbits),
+    },
+    Field {
+        key: "delta_v",
+        unit: "m/s",
+        meaning: "the target's velocity change from the contact, `|integral F_c dt| / m_t`",
+        label: None,
+        value: |o| Figure::Number(o.delta_v),
+    },
+    Field {
+        key: "delta_v_lvlh",
+        unit: "m/s",
+        meaning: "the same as a vector in the target's LVLH frame at each instant (radial, along-track, normal)",
+        label: None,
+        value: |o| Figure::Numbers(&o.delta_v_lvlh),
+    },
+    Field {
+        key: "contact_work",
+        unit: "J/kg",
+        meaning: "work of the contact force on the target per unit mass, `integral F_c . v dt / m_t` (inertial velocity)",
+        label: None,
+        value: |o| Figure::Number(o.contact_work),
+    },
+    Field {
+        key: "energy_change",
+        unit: "J/kg",
+        meaning: "change of the target's two-body specific orbital energy (equals `contact_work` without J2)",
+        label: None,
+        value: |o| Figure::Number(o.energy_change),
+    },
+    Field {
+        key: "initial",
+        unit: "m",
+        meaning: "the target's orbit at t = 0",
+        label: None,
+        value: |o| Figure::Elements(Some(&o.initial)),
+    },
+    Field {
+        key: "final",
+        unit: "m",
+        meaning: "its osculating two-body orbit at the end",
+        label: None,
+        value: |o| Figure::Elements(Some(&o.last)),
+    },
+    Field {
+        key: "initial_mean",
+        unit: "m",
+        meaning: "its mean orbit at t = 0 with J2 on (one orbit of two-body + J2 propagation, averaged); `null` without J2",
+        label: None,
+        value: |o| Figure::Elements(o.initial_mean.as_ref()),
+    },
+    Field {
+        key: "final_mean",
+        unit: "m",
+        meaning: "the same at the end; changes of the semi-major axis are read between the two mean orbits (J2's short-period terms swing the osculating one by kilometres)",
+        label: None,
+        value: |o| Figure::Elements(o.mean.as_ref()),
+    },
+    Field {
+        key: "inclination_deg",
+        unit: "deg",
+        meaning: "the target's inclination at the end",
+        label: None,
+        value: |o| Figure::Number(o.inclination.to_degrees()),
+    },
+    Field {
+        key: "thrust_impulse",
+        unit: "N s",
+        meaning: "`integral |F_thrusters| dt`",
+        label: None,
+        value: |o| Figure::Number(o.thrust_impulse),
+    },
+    Field {
+        key: "propellant",
+        unit: "kg",
+        meaning: "`thrust_impulse / (Isp g0)`",
+        label: None,
+        value: |o| Figure::Number(o.propellant),
+    },
+    Field {
+        key: "wheel_momentum",
+        unit: "N m s",
+        meaning: "the reaction wheels' stored momentum at the end, `-integral tau_w dt` (3, world)",
+        label: None,
+        value: |o| Figure::Numbers(&o.wheel_momentum),
+    },
+    Field {
+        key: "peak_wheel_momentum",
+        unit: "N m s",
+        meaning: "its largest magnitude over the run",
+        label: None,
+        value: |o| Figure::Number(o.peak_wheel_momentum),
+    },
+    Field {
+        key: "lifetime_before_years",
+        unit: "years",
+        meaning: "the target's orbital lifetime from its initial orbit (static exponential atmosphere, `C_D A / m` from `[orbit]`)",
+        label: None,
+        value: |o| Figure::Number(o.lifetime_before),
+    },
+    Field {
+        key: "lifetime_after_years",
+        unit: "years",
+        meaning: "from its orbit at the end (mean orbit with J2); the 500-year horizon when it does not decay",
+        label: None,
+        value: |o| Figure::Number(o.lifetime_after),
+    },
+    Field {
+        key: "decays",
+        unit: "bool",
+        meaning: "whether it decays within the horizon",
+        label: None,
+        value: |o| Figure::Flag(o.decays),
+    },
+    Field {
+        key: "within_25_years",
+        unit: "bool",
+        meaning: "the 25-year disposal guideline is met",
+        label: None,
+        value: |o| Figure::Flag(o.decays && o.lifetime_after <= 25.0),
+    },
+    Field {
+        key: "within_5_years",
+        unit: "bool",
+        meaning: "the 5-year guideline is met",
+        label: None,
+        value: |o| Figure::Flag(o.decays && o.lifetime_after <= 5.0),
+    },
+    Field {
+        key: "recentrings",
+        unit: "-",
+        meaning: "how many times the world origin was moved onto the target (`orbit.recentre_distance`)",
+        label: None,
+        value: |o| Figure::Count(o.recentrings),
     },
 ];

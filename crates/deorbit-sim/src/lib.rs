@@ -51,8 +51,9 @@ pub use budget::{
 pub use cases::{DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
 pub use controller::{ControlReport, Controller, expected_contact_frame, target_model};
 pub use fields::{
-    DESIGN_BOUNDS, DESIGN_FIELDS, Entry, Field, Figure, RUN_FIELDS, SUMMARY_SCHEMA_VERSION,
-    design_figures, documented_design_bounds, documented_fields, summary_figures,
+    DESIGN_BOUNDS, DESIGN_FIELDS, Entry, Field, Figure, ORBIT_FIELDS, RUN_FIELDS,
+    SUMMARY_SCHEMA_VERSION, design_figures, documented_design_bounds, documented_fields,
+    documented_orbit_fields, orbit_figures, summary_figures,
 };
 pub use integrator::{
     Dopri5, Integrator, IntegratorKind, IntegratorMethod, RateFn, Rk4, Trial, hermite_offset,
