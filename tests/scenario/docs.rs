@@ -23,21 +23,26 @@ fn row(key: &str, unit: &str, meaning: &str) -> String {
     format!("| `{key}` | {unit} | {meaning} |")
 }
 
-#[test]
-fn every_summary_field_is_documented_as_declared_in_file_order() {
-    let text = doc("outputs.md");
-    let mut at = 0;
-    for (key, unit, meaning) in deorbit::sim::documented_fields() {
+/// Each field's row is in `text`, in the fields' order.
+fn assert_rows_in_order<'a>(text: &str, fields: impl Iterator<Item = (&'a str, &'a str, &'a str)>) {
+    let mut at = None;
+    for (key, unit, meaning) in fields {
         let want = row(key, unit, meaning);
         let found = text
             .find(&want)
             .unwrap_or_else(|| panic!("docs/outputs.md lacks the row {want}"));
         assert!(
-            found > at,
+            at.is_none_or(|a| found > a),
             "docs/outputs.md: the row of `{key}` is out of file order"
         );
-        at = found;
+        at = Some(found);
     }
+}
+
+#[test]
+fn every_summary_field_is_documented_as_declared_in_file_order() {
+    let text = doc("outputs.md");
+    assert_rows_in_order(&text, deorbit::sim::documented_fields());
     for (key, unit, meaning) in deorbit::sim::documented_design_bounds() {
         let want = row(key, unit, meaning);
         assert!(text.contains(&want), "docs/outputs.md lacks the row {want}");
@@ -64,18 +69,7 @@ fn every_orbit_field_is_documented_as_declared_in_file_order() {
     let section = &text[text
         .find("The `orbit` object (runs with")
         .expect("the orbit section")..];
-    let mut at = 0;
-    for (key, unit, meaning) in deorbit::sim::documented_orbit_fields() {
-        let want = row(key, unit, meaning);
-        let found = section
-            .find(&want)
-            .unwrap_or_else(|| panic!("docs/outputs.md's orbit object lacks the row {want}"));
-        assert!(
-            found > at,
-            "docs/outputs.md: the row of `{key}` is out of file order"
-        );
-        at = found;
-    }
+    assert_rows_in_order(section, deorbit::sim::documented_orbit_fields());
 }
 
 #[test]
