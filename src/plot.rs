@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
-use deorbit_sim::Trace;
+use deorbit_sim::{Column, Trace, column};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -316,7 +316,7 @@ pub fn plot_run(
     trace: &Trace,
     onset: Option<f64>,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let t_all = col(trace, "t")?;
+    let t_all = col(trace, column::T.name)?;
     let onset = match onset {
         Some(t) => Some(t),
         None => first_contact(trace)?,
@@ -332,7 +332,10 @@ pub fn plot_run(
 }
 
 fn first_contact(trace: &Trace) -> Result<Option<f64>, OutputError> {
-    let (t, ic) = (col(trace, "t")?, col(trace, "in_contact")?);
+    let (t, ic) = (
+        col(trace, column::T.name)?,
+        col(trace, column::IN_CONTACT.name)?,
+    );
     Ok(t.iter().zip(&ic).find(|(_, c)| **c > 0.5).map(|(t, _)| *t))
 }
 
@@ -351,7 +354,8 @@ pub fn plot_run_file(
             let mut onset = None;
             let mut ic = None;
             crate::tracefile::stream_trace_csv(path, |cols, row| {
-                let j = *ic.get_or_insert_with(|| cols.iter().position(|c| c == "in_contact"));
+                let j = *ic
+                    .get_or_insert_with(|| cols.iter().position(|c| c == column::IN_CONTACT.name));
                 end = end.max(row[0]);
                 if onset.is_none() && j.is_some_and(|j| row[j] > 0.5) {
                     onset = Some(row[0]);
@@ -396,7 +400,7 @@ fn plot_windows(
 ) -> Result<Vec<PathBuf>, OutputError> {
     let mut files = contact_figures(dir, &contact)?;
     files.extend(approach_figure(dir, &approach_rows)?);
-    let wt = col(&whole, "t")?;
+    let wt = col(&whole, column::T.name)?;
     let title = match onset {
         Some(t) => format!("Actuation over the whole run (contact at t = {t:.2} s)"),
         None => "Actuation over the whole run (no contact)".to_string(),
@@ -409,7 +413,11 @@ fn plot_windows(
         &actuation_panels(&whole)?,
         (900, 1000),
     )?);
-    if whole.columns.iter().any(|c| c == "orbit_perigee_altitude") {
+    if whole
+        .columns
+        .iter()
+        .any(|c| c == column::ORBIT_PERIGEE_ALTITUDE.name)
+    {
         files.extend(orbit_figure(dir, &whole, &wt)?);
     }
     Ok(files)
@@ -417,29 +425,32 @@ fn plot_windows(
 
 /// Fig. 4 (a)-(c) from the contact window's rows.
 fn contact_figures(dir: &Path, contact: &Trace) -> Result<Vec<PathBuf>, OutputError> {
-    let t = col(contact, "t")?;
+    let t = col(contact, column::T.name)?;
     let pick = |name: &str| col(contact, name);
     let mut files = Vec::new();
     let a = [
         Panel {
             title: "position error along n".into(),
             y_label: "e (m)",
-            series: vec![("e".into(), pick("contact_error")?)],
+            series: vec![("e".into(), pick(column::CONTACT_ERROR.name)?)],
         },
         Panel {
             title: "velocities along n".into(),
             y_label: "v (m/s)",
             series: vec![
-                ("chaser end-effector".into(), pick("ee_velocity_n")?),
-                ("target".into(), pick("target_velocity_n")?),
+                (
+                    "chaser end-effector".into(),
+                    pick(column::EE_VELOCITY_N.name)?,
+                ),
+                ("target".into(), pick(column::TARGET_VELOCITY_N.name)?),
             ],
         },
         Panel {
             title: "contact force".into(),
             y_label: "F_ext (N)",
             series: vec![
-                ("F_ext".into(), pick("f_ext")?),
-                ("F_des".into(), pick("f_des")?),
+                ("F_ext".into(), pick(column::F_EXT.name)?),
+                ("F_des".into(), pick(column::F_DES.name)?),
             ],
         },
     ];
@@ -473,28 +484,28 @@ fn contact_figures(dir: &Path, contact: &Trace) -> Result<Vec<PathBuf>, OutputEr
 
 /// The free-space approach figure from the approach window's rows (none for a single row).
 fn approach_figure(dir: &Path, rows: &Trace) -> Result<Vec<PathBuf>, OutputError> {
-    let ft = col(rows, "t")?;
+    let ft = col(rows, column::T.name)?;
     let fpick = |name: &str| col(rows, name);
     let approach = [
         Panel {
             title: "end-effector and target positions".into(),
             y_label: "position (m)",
             series: vec![
-                ("EE x".into(), fpick("ee_x")?),
-                ("EE y".into(), fpick("ee_y")?),
-                ("target x".into(), fpick("target_x")?),
-                ("target y".into(), fpick("target_y")?),
+                ("EE x".into(), fpick(column::EE_X.name)?),
+                ("EE y".into(), fpick(column::EE_Y.name)?),
+                ("target x".into(), fpick(column::TARGET_X.name)?),
+                ("target y".into(), fpick(column::TARGET_Y.name)?),
             ],
         },
         Panel {
             title: "free-space tracking error |e|".into(),
             y_label: "|e| (m)",
-            series: vec![("|e|".into(), fpick("tracking_error")?)],
+            series: vec![("|e|".into(), fpick(column::TRACKING_ERROR.name)?)],
         },
         Panel {
             title: "contact error (negative: gap)".into(),
             y_label: "e (m)",
-            series: vec![("e".into(), fpick("contact_error")?)],
+            series: vec![("e".into(), fpick(column::CONTACT_ERROR.name)?)],
         },
     ];
     if ft.len() <= 1 {
@@ -516,7 +527,7 @@ fn orbit_figure(dir: &Path, whole: &Trace, wt: &[f64]) -> Result<Vec<PathBuf>, O
         Ok(col(whole, name)?.iter().map(|v| v / 1e3).collect())
     };
     let radius = deorbit_orbit::Earth::WGS84.radius / 1e3;
-    let mean_altitude: Vec<f64> = km("orbit_semi_major_axis")?
+    let mean_altitude: Vec<f64> = km(column::ORBIT_SEMI_MAJOR_AXIS.name)?
         .iter()
         .map(|a| a - radius)
         .collect();
@@ -524,9 +535,9 @@ fn orbit_figure(dir: &Path, whole: &Trace, wt: &[f64]) -> Result<Vec<PathBuf>, O
         title: "the target's osculating orbit".into(),
         y_label: "altitude (km)",
         series: vec![
-            ("apogee".into(), km("orbit_apogee_altitude")?),
+            ("apogee".into(), km(column::ORBIT_APOGEE_ALTITUDE.name)?),
             ("a - R".into(), mean_altitude),
-            ("perigee".into(), km("orbit_perigee_altitude")?),
+            ("perigee".into(), km(column::ORBIT_PERIGEE_ALTITUDE.name)?),
         ],
     }];
     figure(
@@ -542,17 +553,18 @@ fn orbit_figure(dir: &Path, whole: &Trace, wt: &[f64]) -> Result<Vec<PathBuf>, O
 /// Joint torques, base force and base moment from a trace's rows.
 fn actuation_panels(rows: &Trace) -> Result<[Panel<'_>; 3], OutputError> {
     let pick = |name: &str| col(rows, name);
-    let axes = |prefix: &str, label: &str| -> Result<Vec<(String, Vec<f64>)>, OutputError> {
+    let axes = |cols: [Column; 3], label: &str| -> Result<Vec<(String, Vec<f64>)>, OutputError> {
         ["x", "y", "z"]
             .iter()
-            .map(|a| Ok((format!("{label}_{a}"), pick(&format!("{prefix}_{a}"))?)))
+            .zip(cols)
+            .map(|(a, c)| Ok((format!("{label}_{a}"), pick(c.name)?)))
             .collect()
     };
     let taus: Vec<(String, Vec<f64>)> = rows
         .columns
         .iter()
-        .filter(|c| c.starts_with("tau_"))
-        .map(|c| Ok((format!("joint {}", &c[4..]), pick(c)?)))
+        .filter_map(|c| Some((column::tau_joint(c)?, c)))
+        .map(|(j, c)| Ok((format!("joint {j}"), pick(c)?)))
         .collect::<Result<_, OutputError>>()?;
     Ok([
         Panel {
@@ -563,12 +575,26 @@ fn actuation_panels(rows: &Trace) -> Result<[Panel<'_>; 3], OutputError> {
         Panel {
             title: "base force (thrusters)".into(),
             y_label: "F_s (N)",
-            series: axes("base_force", "F")?,
+            series: axes(
+                [
+                    column::BASE_FORCE_X,
+                    column::BASE_FORCE_Y,
+                    column::BASE_FORCE_Z,
+                ],
+                "F",
+            )?,
         },
         Panel {
             title: "base moment (reaction wheels)".into(),
             y_label: "n_s (N m)",
-            series: axes("base_torque", "n")?,
+            series: axes(
+                [
+                    column::BASE_TORQUE_X,
+                    column::BASE_TORQUE_Y,
+                    column::BASE_TORQUE_Z,
+                ],
+                "n",
+            )?,
         },
     ])
 }

@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use deorbit_sim::column;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 
 use super::{FrameData, Recorder, ReplayError, ReplayOptions, Scene};
@@ -45,7 +46,7 @@ impl Columns {
             ])
         };
         let nq = scene.model.nq();
-        if find(columns, "q_1").is_none() && nq > 0 {
+        if find(columns, &column::q(1)).is_none() && nq > 0 {
             return Err(
                 "has no configuration columns (q_1 ...): run the scenario with \
                         simulation.trace_configuration = true to replay it from its trace"
@@ -73,17 +74,21 @@ impl Columns {
             None
         };
         Ok(Self {
-            t: get("t")?,
-            error: get("contact_error")?,
-            f_ext: get("f_ext")?,
-            f_des: get("f_des")?,
-            in_contact: get("in_contact")?,
-            tau: many((1..=scene.num_joints).map(|i| format!("tau_{i}")).collect())?,
+            t: get(column::T.name)?,
+            error: get(column::CONTACT_ERROR.name)?,
+            f_ext: get(column::F_EXT.name)?,
+            f_des: get(column::F_DES.name)?,
+            in_contact: get(column::IN_CONTACT.name)?,
+            tau: many((1..=scene.num_joints).map(column::tau).collect())?,
             base,
-            tracking: get("tracking_error")?,
-            condition: get("w_condition")?,
-            target: [get("target_x")?, get("target_y")?, get("target_z")?],
-            q: many((1..=nq).map(|i| format!("q_{i}")).collect())?,
+            tracking: get(column::TRACKING_ERROR.name)?,
+            condition: get(column::W_CONDITION.name)?,
+            target: [
+                get(column::TARGET_X.name)?,
+                get(column::TARGET_Y.name)?,
+                get(column::TARGET_Z.name)?,
+            ],
+            q: many((1..=nq).map(column::q).collect())?,
             attitude: four("target_q")?,
             lvlh: if scene.orbit {
                 Some(four("lvlh_q")?)

@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use deorbit_kinematics::KinematicsWorkspace;
+use deorbit_sim::column;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 
@@ -185,9 +186,7 @@ impl Recorder {
         let xyz = |p: &str| ["x", "y", "z"].map(|a| format!("{p}_{a}")).to_vec();
         names("plots/contact_error", vec!["contact error e (um)".into()])?;
         names("plots/force", vec!["f_ext (N)".into(), "f_des (N)".into()])?;
-        let tau = (1..=self.scene.num_joints)
-            .map(|i| format!("tau_{i}"))
-            .collect();
+        let tau = (1..=self.scene.num_joints).map(column::tau).collect();
         names("plots/joint_torques", tau)?;
         if self.scene.model.root().base_dofs() > 0 {
             names("plots/base_force", xyz("F"))?;

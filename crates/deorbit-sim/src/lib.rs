@@ -76,7 +76,8 @@ pub use setting::{Message, Piece, Setting};
 pub use simulation::{RunUntil, Simulation, Step, StepInfo};
 pub use summary::Summary;
 pub use trace::{
-    Column, TRACE_SCHEMA_VERSION, Trace, TraceSchema, TraceSink, TraceSinkError, trace_columns,
+    Column, TRACE_SCHEMA_VERSION, Trace, TraceSchema, TraceSink, TraceSinkError, column,
+    trace_columns,
 };
 
 /// Errors of a simulation run.

@@ -17,207 +17,303 @@ pub struct Column {
     pub meaning: &'static str,
 }
 
-const HEAD: [Column; 8] = [
-    Column {
+/// Every fixed trace column by name, for the writers and the readers of a trace (the plots, the
+/// replay's rebuild) to name them by: `column::CONTACT_ERROR.name` is `"contact_error"`.
+pub mod column {
+    use super::Column;
+
+    /// The name of joint `i`'s effort column (1-based): `tau_1`, `tau_2`, ...
+    pub fn tau(i: usize) -> String {
+        format!("tau_{i}")
+    }
+
+    /// The joint (1-based) whose effort column `name` is, if it is one.
+    pub fn tau_joint(name: &str) -> Option<usize> {
+        name.strip_prefix("tau_")?.parse().ok()
+    }
+
+    /// The name of configuration coordinate `i`'s column (1-based): `q_1`, `q_2`, ...
+    pub fn q(i: usize) -> String {
+        format!("q_{i}")
+    }
+
+    /// `t`.
+    pub const T: Column = Column {
         name: "t",
         unit: "s",
         meaning: "time",
-    },
-    Column {
+    };
+    /// `contact_error`.
+    pub const CONTACT_ERROR: Column = Column {
         name: "contact_error",
         unit: "m",
         meaning: "contact error e, eq. (42)",
-    },
-    Column {
+    };
+    /// `contact_error_rate`.
+    pub const CONTACT_ERROR_RATE: Column = Column {
         name: "contact_error_rate",
         unit: "m/s",
         meaning: "its rate",
-    },
-    Column {
+    };
+    /// `f_ext`.
+    pub const F_EXT: Column = Column {
         name: "f_ext",
         unit: "N",
         meaning: "contact force magnitude",
-    },
-    Column {
+    };
+    /// `f_des`.
+    pub const F_DES: Column = Column {
         name: "f_des",
         unit: "N",
         meaning: "desired force magnitude, eq. (45)",
-    },
-    Column {
+    };
+    /// `ee_velocity_n`.
+    pub const EE_VELOCITY_N: Column = Column {
         name: "ee_velocity_n",
         unit: "m/s",
         meaning: "end-effector velocity along n",
-    },
-    Column {
+    };
+    /// `target_velocity_n`.
+    pub const TARGET_VELOCITY_N: Column = Column {
         name: "target_velocity_n",
         unit: "m/s",
         meaning: "target contact-point velocity along n",
-    },
-    Column {
+    };
+    /// `in_contact`.
+    pub const IN_CONTACT: Column = Column {
         name: "in_contact",
         unit: "1",
         meaning: "1 while e > 0, else 0",
-    },
-];
-
-const TAIL: [Column; 18] = [
-    Column {
+    };
+    /// `base_force_x`.
+    pub const BASE_FORCE_X: Column = Column {
         name: "base_force_x",
         unit: "N",
         meaning: "base thruster force, world x",
-    },
-    Column {
+    };
+    /// `base_force_y`.
+    pub const BASE_FORCE_Y: Column = Column {
         name: "base_force_y",
         unit: "N",
         meaning: "base thruster force, world y",
-    },
-    Column {
+    };
+    /// `base_force_z`.
+    pub const BASE_FORCE_Z: Column = Column {
         name: "base_force_z",
         unit: "N",
         meaning: "base thruster force, world z",
-    },
-    Column {
+    };
+    /// `base_torque_x`.
+    pub const BASE_TORQUE_X: Column = Column {
         name: "base_torque_x",
         unit: "N m",
         meaning: "base torque, world x",
-    },
-    Column {
+    };
+    /// `base_torque_y`.
+    pub const BASE_TORQUE_Y: Column = Column {
         name: "base_torque_y",
         unit: "N m",
         meaning: "base torque, world y",
-    },
-    Column {
+    };
+    /// `base_torque_z`.
+    pub const BASE_TORQUE_Z: Column = Column {
         name: "base_torque_z",
         unit: "N m",
         meaning: "base torque, world z",
-    },
-    Column {
+    };
+    /// `ee_x`.
+    pub const EE_X: Column = Column {
         name: "ee_x",
         unit: "m",
         meaning: "end-effector position, world x",
-    },
-    Column {
+    };
+    /// `ee_y`.
+    pub const EE_Y: Column = Column {
         name: "ee_y",
         unit: "m",
         meaning: "end-effector position, world y",
-    },
-    Column {
+    };
+    /// `ee_z`.
+    pub const EE_Z: Column = Column {
         name: "ee_z",
         unit: "m",
         meaning: "end-effector position, world z",
-    },
-    Column {
+    };
+    /// `target_x`.
+    pub const TARGET_X: Column = Column {
         name: "target_x",
         unit: "m",
         meaning: "target CoM, world x",
-    },
-    Column {
+    };
+    /// `target_y`.
+    pub const TARGET_Y: Column = Column {
         name: "target_y",
         unit: "m",
         meaning: "target CoM, world y",
-    },
-    Column {
+    };
+    /// `target_z`.
+    pub const TARGET_Z: Column = Column {
         name: "target_z",
         unit: "m",
         meaning: "target CoM, world z",
-    },
-    Column {
+    };
+    /// `tracking_error`.
+    pub const TRACKING_ERROR: Column = Column {
         name: "tracking_error",
         unit: "m",
         meaning: "norm of the position part of the task error",
-    },
-    Column {
+    };
+    /// `w_c`.
+    pub const W_C: Column = Column {
         name: "w_c",
         unit: "1",
         meaning: "contact-trajectory weight of eq. (44)",
-    },
-    Column {
+    };
+    /// `w_condition`.
+    pub const W_CONDITION: Column = Column {
         name: "w_condition",
         unit: "1",
         meaning: "condition estimate of Lambda^-1",
-    },
-    Column {
+    };
+    /// `target_torque_x`.
+    pub const TARGET_TORQUE_X: Column = Column {
         name: "target_torque_x",
         unit: "N m",
         meaning: "target attitude-control torque, world x",
-    },
-    Column {
+    };
+    /// `target_torque_y`.
+    pub const TARGET_TORQUE_Y: Column = Column {
         name: "target_torque_y",
         unit: "N m",
         meaning: "target attitude-control torque, world y",
-    },
-    Column {
+    };
+    /// `target_torque_z`.
+    pub const TARGET_TORQUE_Z: Column = Column {
         name: "target_torque_z",
         unit: "N m",
         meaning: "target attitude-control torque, world z",
-    },
+    };
+    /// `orbit_semi_major_axis`.
+    pub const ORBIT_SEMI_MAJOR_AXIS: Column = Column {
+        name: "orbit_semi_major_axis",
+        unit: "m",
+        meaning: "target's osculating semi-major axis (runs in orbit only)",
+    };
+    /// `orbit_perigee_altitude`.
+    pub const ORBIT_PERIGEE_ALTITUDE: Column = Column {
+        name: "orbit_perigee_altitude",
+        unit: "m",
+        meaning: "target's osculating perigee altitude (runs in orbit only)",
+    };
+    /// `orbit_apogee_altitude`.
+    pub const ORBIT_APOGEE_ALTITUDE: Column = Column {
+        name: "orbit_apogee_altitude",
+        unit: "m",
+        meaning: "target's osculating apogee altitude (runs in orbit only)",
+    };
+    /// `target_qw`.
+    pub const TARGET_QW: Column = Column {
+        name: "target_qw",
+        unit: "1",
+        meaning: "target attitude quaternion, w (configuration traces only)",
+    };
+    /// `target_qx`.
+    pub const TARGET_QX: Column = Column {
+        name: "target_qx",
+        unit: "1",
+        meaning: "target attitude quaternion, x",
+    };
+    /// `target_qy`.
+    pub const TARGET_QY: Column = Column {
+        name: "target_qy",
+        unit: "1",
+        meaning: "target attitude quaternion, y",
+    };
+    /// `target_qz`.
+    pub const TARGET_QZ: Column = Column {
+        name: "target_qz",
+        unit: "1",
+        meaning: "target attitude quaternion, z",
+    };
+    /// `lvlh_qw`.
+    pub const LVLH_QW: Column = Column {
+        name: "lvlh_qw",
+        unit: "1",
+        meaning: "rotation from world axes to the target's LVLH axes, w (in orbit, with the configuration)",
+    };
+    /// `lvlh_qx`.
+    pub const LVLH_QX: Column = Column {
+        name: "lvlh_qx",
+        unit: "1",
+        meaning: "the same, x",
+    };
+    /// `lvlh_qy`.
+    pub const LVLH_QY: Column = Column {
+        name: "lvlh_qy",
+        unit: "1",
+        meaning: "the same, y",
+    };
+    /// `lvlh_qz`.
+    pub const LVLH_QZ: Column = Column {
+        name: "lvlh_qz",
+        unit: "1",
+        meaning: "the same, z",
+    };
+}
+
+const HEAD: [Column; 8] = [
+    column::T,
+    column::CONTACT_ERROR,
+    column::CONTACT_ERROR_RATE,
+    column::F_EXT,
+    column::F_DES,
+    column::EE_VELOCITY_N,
+    column::TARGET_VELOCITY_N,
+    column::IN_CONTACT,
+];
+
+const TAIL: [Column; 18] = [
+    column::BASE_FORCE_X,
+    column::BASE_FORCE_Y,
+    column::BASE_FORCE_Z,
+    column::BASE_TORQUE_X,
+    column::BASE_TORQUE_Y,
+    column::BASE_TORQUE_Z,
+    column::EE_X,
+    column::EE_Y,
+    column::EE_Z,
+    column::TARGET_X,
+    column::TARGET_Y,
+    column::TARGET_Z,
+    column::TRACKING_ERROR,
+    column::W_C,
+    column::W_CONDITION,
+    column::TARGET_TORQUE_X,
+    column::TARGET_TORQUE_Y,
+    column::TARGET_TORQUE_Z,
 ];
 
 /// Appended in runs in orbit: the target's osculating two-body orbit.
 const ORBIT: [Column; 3] = [
-    Column {
-        name: "orbit_semi_major_axis",
-        unit: "m",
-        meaning: "target's osculating semi-major axis (runs in orbit only)",
-    },
-    Column {
-        name: "orbit_perigee_altitude",
-        unit: "m",
-        meaning: "target's osculating perigee altitude (runs in orbit only)",
-    },
-    Column {
-        name: "orbit_apogee_altitude",
-        unit: "m",
-        meaning: "target's osculating apogee altitude (runs in orbit only)",
-    },
+    column::ORBIT_SEMI_MAJOR_AXIS,
+    column::ORBIT_PERIGEE_ALTITUDE,
+    column::ORBIT_APOGEE_ALTITUDE,
 ];
 
 /// Appended with the configuration (`simulation.trace_configuration`), after `q_1 ... q_nq`.
 const CONFIGURATION: [Column; 4] = [
-    Column {
-        name: "target_qw",
-        unit: "1",
-        meaning: "target attitude quaternion, w (configuration traces only)",
-    },
-    Column {
-        name: "target_qx",
-        unit: "1",
-        meaning: "target attitude quaternion, x",
-    },
-    Column {
-        name: "target_qy",
-        unit: "1",
-        meaning: "target attitude quaternion, y",
-    },
-    Column {
-        name: "target_qz",
-        unit: "1",
-        meaning: "target attitude quaternion, z",
-    },
+    column::TARGET_QW,
+    column::TARGET_QX,
+    column::TARGET_QY,
+    column::TARGET_QZ,
 ];
 
 /// Appended with the configuration in orbit: the rotation from world axes to the target's LVLH.
 const LVLH: [Column; 4] = [
-    Column {
-        name: "lvlh_qw",
-        unit: "1",
-        meaning: "rotation from world axes to the target's LVLH axes, w (in orbit, with the configuration)",
-    },
-    Column {
-        name: "lvlh_qx",
-        unit: "1",
-        meaning: "the same, x",
-    },
-    Column {
-        name: "lvlh_qy",
-        unit: "1",
-        meaning: "the same, y",
-    },
-    Column {
-        name: "lvlh_qz",
-        unit: "1",
-        meaning: "the same, z",
-    },
+    column::LVLH_QW,
+    column::LVLH_QX,
+    column::LVLH_QY,
+    column::LVLH_QZ,
 ];
 
 /// The trace columns of a chaser with `num_joints` joints: the head, `tau_1 ... tau_n` (N m or N),
@@ -232,7 +328,7 @@ impl TraceSchema {
     /// The schema of a chaser with `num_joints` joints.
     pub fn new(num_joints: usize) -> Self {
         let mut names: Vec<String> = HEAD.iter().map(|c| c.name.to_string()).collect();
-        names.extend((1..=num_joints).map(|i| format!("tau_{i}")));
+        names.extend((1..=num_joints).map(column::tau));
         names.extend(TAIL.iter().map(|c| c.name.to_string()));
         Self {
             names,
@@ -255,7 +351,7 @@ impl TraceSchema {
     /// quaternion `x, y, z, w` first), the target's attitude `target_qw ... target_qz` and, in
     /// orbit, the rotation from world to the target's LVLH axes `lvlh_qw ... lvlh_qz`.
     pub fn with_configuration(mut self, nq: usize, orbit: bool) -> Self {
-        self.names.extend((1..=nq).map(|i| format!("q_{i}")));
+        self.names.extend((1..=nq).map(column::q));
         self.names
             .extend(CONFIGURATION.iter().map(|c| c.name.to_string()));
         if orbit {

@@ -323,3 +323,83 @@ fn an_error_names_its_settings_by_the_callers_names() {
         "scenario.controller.delay_periods: needs scenario.controller.period"
     );
 }
+
+#[test]
+fn each_trace_column_holds_what_its_declaration_says() {
+    use deorbit_kinematics::RootJoint;
+    use deorbit_sim::{Column, Simulation, column};
+    let mut s = deorbit_sim::Scenario::paper_planar().unwrap();
+    s.trace.interval = Some(1.0);
+    s.duration = 3.0;
+    let r = simulate(&s, |_| {}).unwrap();
+    // The same run stepped to its end: the last row (t = 3 s) is its end state.
+    let mut sim = Simulation::new(&s).unwrap();
+    while !sim.is_finished() {
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.time(), 3.0);
+    let last = |name: &str| *r.trace.column(name).unwrap().last().unwrap();
+    let check = |c: Column, want: f64| {
+        let got = last(c.name);
+        assert!(
+            (got - want).abs() <= 1e-9 * (1.0 + want.abs()),
+            "{}: {got} vs {want}",
+            c.name
+        )
+    };
+    let axes = |cols: [Column; 3], v: nalgebra::Vector3<f64>| {
+        cols.into_iter()
+            .zip(v.iter())
+            .for_each(|(c, x)| check(c, *x))
+    };
+    let (c, st) = (*sim.contact(), sim.state().clone());
+    check(column::T, 3.0);
+    check(column::CONTACT_ERROR, c.error);
+    check(column::CONTACT_ERROR_RATE, c.error_rate);
+    check(column::F_EXT, c.force);
+    check(column::IN_CONTACT, f64::from(u8::from(c.error > 0.0)));
+    check(
+        column::EE_VELOCITY_N,
+        c.normal.dot(&c.ee_twist.fixed_rows::<3>(0)),
+    );
+    check(
+        column::TARGET_VELOCITY_N,
+        c.normal.dot(&c.target_point_velocity),
+    );
+    axes([column::EE_X, column::EE_Y, column::EE_Z], c.ee_position);
+    axes(
+        [column::TARGET_X, column::TARGET_Y, column::TARGET_Z],
+        st.target.position,
+    );
+    let (cmd, report) = sim.command();
+    check(column::F_DES, report.f_des);
+    check(column::TRACKING_ERROR, report.tracking_error);
+    check(column::W_C, report.w_c);
+    check(column::W_CONDITION, report.condition);
+    let root = RootJoint::Planar;
+    for (i, v) in cmd[root.base_dofs()..].iter().enumerate() {
+        let got = last(&column::tau(i + 1));
+        assert!(
+            (got - v).abs() <= 1e-9 * (1.0 + v.abs()),
+            "tau_{}: {got} vs {v}",
+            i + 1
+        );
+    }
+    let (bf, bt) = root.base_wrench(cmd);
+    axes(
+        [
+            column::BASE_FORCE_X,
+            column::BASE_FORCE_Y,
+            column::BASE_FORCE_Z,
+        ],
+        bf,
+    );
+    axes(
+        [
+            column::BASE_TORQUE_X,
+            column::BASE_TORQUE_Y,
+            column::BASE_TORQUE_Z,
+        ],
+        bt,
+    );
+}
