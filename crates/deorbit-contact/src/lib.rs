@@ -4,15 +4,21 @@
 //! compliant wrist: the contact frame {n} (eq. 33) and the unilateral spring of natural length
 //! `l0` and stiffness `k_e` (eqs. 38-39, 42), optionally with Hunt-Crossley damping.
 //!
-//! It depends on no other deorbit crate (contact is described by points, normals and velocities
-//! in world coordinates). It gives the forces and rates the closed loop's integrator uses, and
-//! the contact error whose sign changes that integrator locates; the one motion it integrates
-//! itself is the target's contact-free one ([`TargetBody::coast`], its own RK4 sub-steps), the
+//! It holds the target's physics: its body and free motion, the contact with it and the orbit's
+//! gravity on it ([`target_gravity`], in the orbiting frame [`deorbit_orbit::OrbitFrame`]). It
+//! depends only on `deorbit-orbit`; contact is described by points, normals and velocities in
+//! world coordinates. It gives the forces and rates the closed loop's integrator uses, and the
+//! contact error whose sign changes that integrator locates; the one motion it integrates itself
+//! is the target's contact-free one ([`TargetBody::coast`], its own RK4 sub-steps), the
 //! reference the engine measures the contact's attitude disturbance against and the tests check
 //! the controller's target model with.
 //!
 //! Sign convention: `F_ext` is the force the end-effector exerts **on the target**, along `+n`
 //! while in contact; the chaser feels `-F_ext` (eq. 3, `Q_ext = J_v^T F_ext`).
+
+mod gravity;
+
+pub use gravity::target_gravity;
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 

@@ -438,7 +438,7 @@ impl ImpedanceController {
             .acceleration_at(ts, &m.f_ext, &app, &cfg.target_reference);
         if let Some(frame) = &cfg.orbit {
             let r_ref = frame.reference_at(m.t);
-            crate::target_gravity(frame, &r_ref, &cfg.target, ts, &mut acc);
+            deorbit_contact::target_gravity(frame, &r_ref, &cfg.target, ts, &mut acc);
         }
         let (w, al) = (ts.angular_velocity, acc.angular);
         // The contact pose's origin, l0 short of the target's point along n: a target-fixed

@@ -21,7 +21,6 @@
 
 mod design;
 mod law;
-mod orbit;
 mod posture;
 
 pub use design::{DesignParams, ImpedanceDesign};
@@ -29,7 +28,6 @@ pub use law::{
     ActuatorLimits, BLEND_FRACTION, BlendDerivatives, BlendParams, ControlOutput, ControllerConfig,
     ImpedanceController, Measurement, saturate,
 };
-pub use orbit::target_gravity;
 pub use posture::PostureControl;
 
 use deorbit_dynamics::DynamicsError;

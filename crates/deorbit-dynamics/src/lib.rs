@@ -24,10 +24,10 @@ mod opspace;
 mod orbit;
 mod rigid;
 
+pub use deorbit_orbit::OrbitFrame;
 pub use error::DynamicsError;
 pub use momentum::MomentumState;
 pub use opspace::{OperationalSpace, SINGULARITY_CONDITION};
-pub use orbit::OrbitFrame;
 pub use rigid::{DynamicsWorkspace, H_PIVOT_TOLERANCE, coordinate_name};
 
 use deorbit_kinematics::ChaserModel;

@@ -3,7 +3,8 @@
 //! The orbit the push is for: two-body orbits (classical elements and Cartesian states, Kepler
 //! propagation), the gravity a body feels relative to a point on a Keplerian reference orbit
 //! (Encke's differential gravity, J2), the gravity-gradient torque, the local orbital frame
-//! (LVLH), Gauss's variational equations for a push, a static exponential atmosphere with an
+//! (LVLH), the orbiting simulation frame the bodies are integrated in (`OrbitFrame`, Encke's
+//! method), Gauss's variational equations for a push, a static exponential atmosphere with an
 //! orbital-lifetime estimate, and the mission sizer built on them.
 //!
 //! It depends on no other deorbit crate: vectors are in an Earth-centred inertial frame (ECI,
@@ -16,6 +17,7 @@
 
 mod atmosphere;
 mod elements;
+mod frame;
 mod gauss;
 mod gravity;
 mod kepler;
@@ -27,6 +29,7 @@ pub use atmosphere::{
     lifetime,
 };
 pub use elements::{Elements, mean_elements_j2};
+pub use frame::OrbitFrame;
 pub use gauss::{InPlaneState, PushDirection, in_plane_rates};
 pub use gravity::{differential_gravity, gravity_gradient_torque, j2_acceleration, point_gravity};
 pub use kepler::KeplerOrbit;

@@ -1,9 +1,9 @@
-//! The orbit's gravity on the target model: shared by the plant (its true target) and the
-//! controller (its model of it, from its own orbit knowledge).
+//! The orbit's gravity on the target: used by the plant (on its true target) and by the
+//! controller (on its model of it, from its own orbit knowledge).
 
-use deorbit_contact::{AttitudeMode, TargetAcceleration, TargetBody, TargetState};
-use deorbit_dynamics::OrbitFrame;
-use deorbit_orbit::{lvlh_angular_acceleration, point_gravity};
+use deorbit_orbit::{OrbitFrame, lvlh_angular_acceleration, point_gravity};
+
+use crate::{AttitudeMode, TargetAcceleration, TargetBody, TargetState};
 use nalgebra::{Matrix3, Vector3};
 
 /// The orbit's gravity on the target, added to its accelerations `acc` (and, for a target
