@@ -60,8 +60,8 @@ pub use integrator::{
 };
 pub use model::{IntoRunModel, RunModel};
 pub use observers::{
-    AttitudeDisturbance, ContactEvent, Dense, Observer, Peaks, SteadyState, StepView, TraceRows,
-    Undershoot, continuous_measurement,
+    AttitudeDisturbance, ContactEvent, Dense, Observer, Peaks, RunEnd, SteadyState, StepView,
+    TraceRows, Undershoot, continuous_measurement,
 };
 pub use orbit::{OrbitFigures, OrbitObserver, OrbitOutcome};
 pub use plant::{ContactState, Plant, PlantState, TangentLayout};

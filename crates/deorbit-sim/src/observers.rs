@@ -12,7 +12,7 @@ use crate::events::golden_minimum;
 use crate::integrator::Integrator;
 use crate::plant::{ContactState, Plant, PlantState};
 use crate::trace::{TraceSchema, TraceSink};
-use crate::{SimError, SteadyStateOptions};
+use crate::{SimError, SteadyStateOptions, Summary};
 
 /// A contact event at a step's end.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -167,10 +167,30 @@ pub struct StepView<'a> {
     pub dense: Dense<'a>,
 }
 
-/// Receives every accepted step.
+/// The run as it stands when its summary is written: what an observer's figures may need
+/// besides what it saw step by step.
+pub struct RunEnd<'a> {
+    /// The time reached (s).
+    pub t: f64,
+    /// The plant state at `t`.
+    pub state: &'a PlantState,
+    /// In orbit: the simulation frame at `t`.
+    pub orbit: Option<&'a deorbit_orbit::OrbitFrame>,
+    /// How many times the world origin was moved onto the target.
+    pub recentrings: usize,
+}
+
+/// Receives every accepted step, and writes its figures into the run's summary. The built-in
+/// figures (undershoot, steady state, peaks, attitude disturbance, the orbit's outcome) are
+/// observers attached to every run; a caller's are attached with
+/// [`crate::Simulation::add_observer`] and see the same steps, after them.
 pub trait Observer {
     /// Called once per accepted step.
     fn on_step(&mut self, step: &mut StepView<'_>) -> Result<(), SimError>;
+
+    /// Writes this observer's figures into `summary` (the fields it owns; called in attachment
+    /// order, the built-ins first). The default writes nothing.
+    fn summarize(&self, _end: &RunEnd<'_>, _summary: &mut Summary) {}
 }
 
 /// The first local minimum of the contact error after onset (golden section on the dense
@@ -211,6 +231,11 @@ impl Undershoot {
 }
 
 impl Observer for Undershoot {
+    fn summarize(&self, _end: &RunEnd<'_>, summary: &mut Summary) {
+        summary.first_undershoot = self.first;
+        summary.min_contact_error = self.min_error;
+    }
+
     fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
         if !(s.contact_made && !s.contact_lost && s.contact) {
             return Ok(());
@@ -317,6 +342,12 @@ impl SteadyState {
 }
 
 impl Observer for SteadyState {
+    fn summarize(&self, _end: &RunEnd<'_>, summary: &mut Summary) {
+        let means = self.means();
+        summary.steady_state_error = means.map(|m| m.0);
+        summary.steady_state_force = means.map(|m| m.1);
+    }
+
     fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
         let first_onset = match s.event {
             Some(ContactEvent::Onset { time, .. }) if !s.contact_made => Some(time),
@@ -389,6 +420,15 @@ impl Peaks {
 }
 
 impl Observer for Peaks {
+    fn summarize(&self, _end: &RunEnd<'_>, summary: &mut Summary) {
+        summary.peak_joint_torques.clone_from(&self.joint_torques);
+        summary.peak_base_force = self.base_force;
+        summary.peak_base_torque = self.base_torque;
+        summary.max_free_space_tracking_error = self.free_space_tracking_error;
+        summary.max_w_condition = self.w_condition;
+        summary.saturated = self.saturated;
+    }
+
     fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
         self.record(s.end_command, &s.end_report, !s.contact_made);
         Ok(())
@@ -427,6 +467,10 @@ impl AttitudeDisturbance {
 }
 
 impl Observer for AttitudeDisturbance {
+    fn summarize(&self, _end: &RunEnd<'_>, summary: &mut Summary) {
+        summary.target_attitude_disturbance = self.max;
+    }
+
     fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
         self.update(s.t1 - s.t0, &s.end_state.target.attitude);
         Ok(())

@@ -11,9 +11,9 @@ use deorbit_kinematics::RootJoint;
 use deorbit_orbit::{Elements, G0, lifetime, lvlh_rotation, mean_elements_j2};
 use nalgebra::Vector3;
 
-use crate::observers::{Observer, StepView};
+use crate::observers::{Observer, RunEnd, StepView};
 use crate::plant::{ContactState, PlantState};
-use crate::{OrbitOptions, SimError};
+use crate::{OrbitOptions, SimError, Summary};
 
 /// Semi-major axis, eccentricity, perigee and apogee altitude (m) of a two-body orbit.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,7 +95,6 @@ pub struct OrbitObserver {
     thrust_impulse: f64,
     wheel: Vector3<f64>,
     peak_wheel: f64,
-    recentrings: usize,
 }
 
 impl OrbitObserver {
@@ -111,18 +110,7 @@ impl OrbitObserver {
             thrust_impulse: 0.0,
             wheel: Vector3::zeros(),
             peak_wheel: 0.0,
-            recentrings: 0,
         }
-    }
-
-    /// The distance from the origin beyond which the run moves it onto the target.
-    pub fn recentre_distance(&self) -> f64 {
-        self.options.recentre_distance
-    }
-
-    /// Counts a re-centring.
-    pub fn recentred(&mut self) {
-        self.recentrings += 1;
     }
 
     /// The contact force's impulse rate (LVLH) and power at a state.
@@ -133,14 +121,10 @@ impl OrbitObserver {
         (lvlh_rotation(&r, &v).transpose() * f, f.dot(&v))
     }
 
-    /// The outcome so far, with `end`, the state at `t` in `frame` (the run's current one), as
-    /// the end.
-    pub fn outcome(
-        &self,
-        frame: &OrbitFrame,
-        t: f64,
-        end: &PlantState,
-    ) -> Result<OrbitOutcome, SimError> {
+    /// The outcome so far, with the run's state at `run.t` in `frame` (the run's current one)
+    /// as the end.
+    pub fn outcome(&self, frame: &OrbitFrame, run: &RunEnd<'_>) -> Result<OrbitOutcome, SimError> {
+        let (t, end) = (run.t, run.state);
         let o = &self.options;
         let earth = o.frame.earth;
         let orbit_error = |e: deorbit_orbit::OrbitError| SimError::Diverged {
@@ -189,12 +173,22 @@ impl OrbitObserver {
             lifetime_before: before.years,
             lifetime_after: after.years,
             decays: after.decays,
-            recentrings: self.recentrings,
+            recentrings: run.recentrings,
         })
     }
 }
 
 impl Observer for OrbitObserver {
+    fn summarize(&self, run: &RunEnd<'_>, summary: &mut Summary) {
+        let Some(frame) = run.orbit else {
+            return;
+        };
+        match self.outcome(frame, run) {
+            Ok(o) => summary.orbit = Some(o),
+            Err(e) => summary.orbit_error = Some(e.to_string()),
+        }
+    }
+
     fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
         let (t0, t1) = (s.t0, s.t1);
         let h = t1 - t0;

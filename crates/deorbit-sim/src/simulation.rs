@@ -16,8 +16,8 @@ use crate::events::{self, golden_minimum};
 use crate::integrator::{Integrator, Trial};
 use crate::model::{IntoRunModel, RunModel};
 use crate::observers::{
-    AttitudeDisturbance, ContactEvent, Dense, Observer, Peaks, SteadyState, StepView, TraceRows,
-    Undershoot, continuous_measurement,
+    AttitudeDisturbance, ContactEvent, Dense, Observer, Peaks, RunEnd, SteadyState, StepView,
+    TraceRows, Undershoot, continuous_measurement,
 };
 use crate::plant::{ContactState, Plant, PlantState};
 use crate::scales::fill_scale;
@@ -163,7 +163,9 @@ pub struct Simulation<'s> {
     controller: Box<dyn Controller + 's>,
     integrator: Box<dyn Integrator>,
     data: RunData,
-    figures: Figures,
+    /// The built-in figures' observers, then the trace rows, then the caller's observers: each
+    /// accepted step goes to them in that order, and the summary is written by them in it.
+    builtins: Vec<Box<dyn Observer>>,
     trace: Option<TraceRows<'s>>,
     observers: Vec<Box<dyn Observer + 's>>,
 }
@@ -185,6 +187,8 @@ struct RunData {
     /// The first onset (time, impact velocity) and every loss's time.
     onset: Option<(f64, f64)>,
     losses: Vec<f64>,
+    /// How many times the world origin was moved onto the target (in orbit).
+    recentrings: usize,
     sensors: Option<Sensors>,
     held: Vec<f64>,
     held_report: ControlReport,
@@ -195,15 +199,6 @@ struct RunData {
     probe: PlantState,
     scratch: PlantState,
     started: Instant,
-}
-
-/// The built-in observers: the summary's figures.
-struct Figures {
-    undershoot: Undershoot,
-    steady: SteadyState,
-    peaks: Peaks,
-    disturbance: AttitudeDisturbance,
-    orbit: Option<OrbitObserver>,
 }
 
 impl RunData {
@@ -232,6 +227,7 @@ impl RunData {
             end_contact,
             onset: None,
             losses: Vec::new(),
+            recentrings: 0,
             sensors,
             held: vec![0.0; nv],
             held_report: ControlReport::default(),
@@ -246,25 +242,33 @@ impl RunData {
     }
 }
 
-impl Figures {
-    fn new(model: &RunModel, plant: &Plant) -> Self {
-        let scenario = model.scenario();
-        let root = scenario.chaser.root();
-        Self {
-            undershoot: Undershoot::default(),
-            steady: SteadyState::new(model.design(), scenario.duration, scenario.steady_state),
-            peaks: Peaks::new(root, scenario.chaser.num_joints()),
-            disturbance: AttitudeDisturbance::new(
-                scenario.target.clone(),
-                scenario.target_state,
-                plant.target_reference,
-            ),
-            orbit: scenario
-                .orbit
-                .clone()
-                .map(|o| OrbitObserver::new(o, root, scenario.target.mass)),
-        }
+/// The built-in figures of a run of `model`, as observers: the undershoot, the steady state,
+/// the peaks, the target's attitude disturbance and, in orbit, the push's outcome.
+fn builtin_observers(model: &RunModel, plant: &Plant) -> Vec<Box<dyn Observer>> {
+    let scenario = model.scenario();
+    let root = scenario.chaser.root();
+    let mut out: Vec<Box<dyn Observer>> = vec![
+        Box::new(Undershoot::default()),
+        Box::new(SteadyState::new(
+            model.design(),
+            scenario.duration,
+            scenario.steady_state,
+        )),
+        Box::new(Peaks::new(root, scenario.chaser.num_joints())),
+        Box::new(AttitudeDisturbance::new(
+            scenario.target.clone(),
+            scenario.target_state,
+            plant.target_reference,
+        )),
+    ];
+    if let Some(o) = &scenario.orbit {
+        out.push(Box::new(OrbitObserver::new(
+            o.clone(),
+            root,
+            scenario.target.mass,
+        )));
     }
+    out
 }
 
 /// The fastest speed a state may reach (m/s) before the run counts as diverged.
@@ -347,14 +351,14 @@ impl<'s> Simulation<'s> {
             .integrator
             .build(Plant::tangent_dim(&model.scenario().chaser));
         let data = RunData::new(&model, &mut plant, started);
-        let figures = Figures::new(&model, &plant);
+        let builtins = builtin_observers(&model, &plant);
         Ok(Self {
             model,
             plant,
             controller,
             integrator,
             data,
-            figures,
+            builtins,
             trace: None,
             observers: Vec::new(),
         })
@@ -561,15 +565,17 @@ impl<'s> Simulation<'s> {
     /// frame, not a force) goes into the impulse, so the bookkeeping still closes; the
     /// integrator evaluates its next first stage anew.
     fn recentre_if_due(&mut self) -> Result<(), SimError> {
-        let (Some(frame), Some(obs)) = (self.plant.orbit.as_mut(), self.figures.orbit.as_mut())
-        else {
+        let (Some(frame), Some(options)) = (
+            self.plant.orbit.as_mut(),
+            self.model.scenario().orbit.as_ref(),
+        ) else {
             return Ok(());
         };
         let (p, v) = (
             self.plant.start.target.position,
             self.plant.start.target.velocity,
         );
-        if p.norm() <= obs.recentre_distance() {
+        if p.norm() <= options.recentre_distance {
             return Ok(());
         }
         let t = self.data.t;
@@ -578,7 +584,7 @@ impl<'s> Simulation<'s> {
             what: format!("re-centring the orbit frame: {e}").into(),
         };
         frame.recentre(t, &p, &v).map_err(orbit_error)?;
-        obs.recentred();
+        self.data.recentrings += 1;
         let root = self.plant.model.root();
         let mut state = self.plant.start.clone();
         let before = total_momentum(&mut self.plant, &state);
@@ -769,15 +775,11 @@ impl<'s> Simulation<'s> {
                 error_accel,
             },
         };
-        self.figures.undershoot.on_step(&mut view)?;
-        self.figures.steady.on_step(&mut view)?;
+        for o in &mut self.builtins {
+            o.on_step(&mut view)?;
+        }
         if let Some(tr) = &mut self.trace {
             tr.on_step(&mut view)?;
-        }
-        self.figures.peaks.on_step(&mut view)?;
-        self.figures.disturbance.on_step(&mut view)?;
-        if let Some(o) = &mut self.figures.orbit {
-            o.on_step(&mut view)?;
         }
         for o in &mut self.observers {
             o.on_step(&mut view)?;
@@ -847,7 +849,8 @@ impl<'s> Simulation<'s> {
     }
 }
 
-/// The summary of a run so far.
+/// The summary of a run so far: the engine's own figures (the design, contact onset and losses,
+/// momentum, step counts, times), then each observer's ([`Observer::summarize`]).
 fn summary_of(sim: &mut Simulation<'_>) -> Summary {
     let design: ImpedanceDesign = *sim.design();
     let end_state = sim.state().clone();
@@ -863,45 +866,48 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
     let scale = norm(&imp)
         .max(norm(&momentum_change))
         .max(f64::MIN_POSITIVE);
-    let momentum_bookkeeping_error = norm(&diff) / scale;
     let v = end_state.target.velocity;
-    let orbit = match (&sim.figures.orbit, &sim.plant.orbit) {
-        (Some(o), Some(frame)) => Some(o.outcome(frame, sim.data.t, &end_state)).transpose(),
-        _ => Ok(None),
-    };
-    let steady = sim.figures.steady.means();
-    let p = &sim.figures.peaks;
-    Summary {
+    let mut summary = Summary {
         design,
         v_max: design.envelope_max(),
         planned_impact_velocity: sim.model.planned_impact_velocity(),
         contact_made: sim.data.onset.is_some(),
         contact_onset_time: sim.data.onset.map(|o| o.0),
         impact_velocity: sim.data.onset.map(|o| o.1),
-        first_undershoot: sim.figures.undershoot.first,
-        min_contact_error: sim.figures.undershoot.min_error,
+        first_undershoot: None,
+        min_contact_error: None,
         contact_lost: !sim.data.losses.is_empty(),
         contact_losses: sim.data.losses.len(),
         loss_times: sim.data.losses.clone(),
-        steady_state_error: steady.map(|s| s.0),
-        steady_state_force: steady.map(|s| s.1),
-        peak_joint_torques: p.joint_torques.clone(),
-        peak_base_force: p.base_force,
-        peak_base_torque: p.base_torque,
+        steady_state_error: None,
+        steady_state_force: None,
+        peak_joint_torques: Vec::new(),
+        peak_base_force: [0.0; 3],
+        peak_base_torque: [0.0; 3],
         target_final_velocity: [v.x, v.y, v.z],
-        max_free_space_tracking_error: p.free_space_tracking_error,
-        max_w_condition: p.w_condition,
-        target_attitude_disturbance: sim.figures.disturbance.max,
-        saturated: p.saturated,
+        max_free_space_tracking_error: 0.0,
+        target_attitude_disturbance: 0.0,
+        max_w_condition: 0.0,
+        saturated: false,
         momentum_change,
         actuator_impulse: imp,
-        momentum_bookkeeping_error,
+        momentum_bookkeeping_error: norm(&diff) / scale,
         steps: sim.data.steps,
         rejected_steps: sim.data.rejected,
         rhs_evaluations: sim.rhs_evaluations(),
         end_time: sim.time(),
         wall_time_s: sim.data.started.elapsed().as_secs_f64(),
-        orbit: orbit.as_ref().ok().cloned().flatten(),
-        orbit_error: orbit.err().map(|e| e.to_string()),
+        orbit: None,
+        orbit_error: None,
+    };
+    let end = RunEnd {
+        t: sim.data.t,
+        state: &end_state,
+        orbit: sim.plant.orbit.as_ref(),
+        recentrings: sim.data.recentrings,
+    };
+    for o in sim.builtins.iter().chain(&sim.observers) {
+        o.summarize(&end, &mut summary);
     }
+    summary
 }

@@ -403,3 +403,50 @@ fn each_trace_column_holds_what_its_declaration_says() {
         bt,
     );
 }
+
+#[test]
+fn an_observer_writes_its_figures_into_the_summary_after_the_built_ins() {
+    use deorbit_sim::{Observer, RunEnd, SimError, Simulation, StepView, Summary};
+    use std::cell::Cell;
+    use std::rc::Rc;
+    struct Count {
+        steps: usize,
+        saw: Rc<Cell<Option<f64>>>,
+    }
+    impl Observer for Count {
+        fn on_step(&mut self, _: &mut StepView<'_>) -> Result<(), SimError> {
+            self.steps += 1;
+            Ok(())
+        }
+        fn summarize(&self, end: &RunEnd<'_>, summary: &mut Summary) {
+            assert_eq!(self.steps, summary.steps);
+            assert_eq!(end.t, summary.end_time);
+            // The built-in undershoot observer has written its figure already.
+            self.saw.set(summary.first_undershoot.map(|u| u.0));
+            summary.orbit_error = Some(format!("{} steps counted", self.steps));
+        }
+    }
+    let mut s = deorbit_sim::Scenario::paper_planar().unwrap();
+    s.trace.interval = None;
+    s.duration = 110.0;
+    let saw = Rc::new(Cell::new(None));
+    let mut sim = Simulation::new(&s).unwrap();
+    sim.add_observer(Box::new(Count {
+        steps: 0,
+        saw: saw.clone(),
+    }));
+    while !sim.is_finished() {
+        sim.step().unwrap();
+    }
+    let summary = sim.summary();
+    assert!(summary.first_undershoot.is_some());
+    assert_eq!(saw.get(), summary.first_undershoot.map(|u| u.0));
+    assert_eq!(
+        summary.orbit_error,
+        Some(format!("{} steps counted", summary.steps))
+    );
+    // The same run without the observer has the same figures.
+    let plain = simulate(&s, |_| {}).unwrap().summary;
+    assert_eq!(plain.first_undershoot, summary.first_undershoot);
+    assert_eq!(plain.steady_state_error, summary.steady_state_error);
+}
