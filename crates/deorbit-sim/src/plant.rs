@@ -1,7 +1,7 @@
 //! The plant: the chaser's dynamics, the target's (eqs. 1-2) and the contact between them, as a
 //! tangent-space rate for the integrators, plus the observables a trace records.
 
-use deorbit_contact::{ContactLaw, TargetBody, TargetState};
+use deorbit_contact::{ContactLaw, TargetBody, TargetState, target_gravity};
 use deorbit_dynamics::{DynamicsWorkspace, OrbitFrame};
 use deorbit_kinematics::{ChaserModel, EndEffector, RootJoint, dexp_inv, integrate_configuration};
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
@@ -338,13 +338,7 @@ impl Plant {
         );
         let mut gravity_wrench = [Vector3::zeros(); 2];
         if let Some((frame, r_ref, fc, mc)) = gravity {
-            let [tf, tm] = deorbit_contact::target_gravity(
-                &frame,
-                &r_ref,
-                &self.target,
-                &stage.target,
-                &mut acc,
-            );
+            let [tf, tm] = target_gravity(&frame, &r_ref, &self.target, &stage.target, &mut acc);
             gravity_wrench = [fc + tf, mc + tm];
         }
         self.last_error_accel = if self.contact.hunt_crossley > 0.0 && cs.error > 0.0 {
