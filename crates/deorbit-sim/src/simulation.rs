@@ -868,27 +868,14 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         .max(f64::MIN_POSITIVE);
     let v = end_state.target.velocity;
     let mut summary = Summary {
-        design,
-        v_max: design.envelope_max(),
         planned_impact_velocity: sim.model.planned_impact_velocity(),
         contact_made: sim.data.onset.is_some(),
         contact_onset_time: sim.data.onset.map(|o| o.0),
         impact_velocity: sim.data.onset.map(|o| o.1),
-        first_undershoot: None,
-        min_contact_error: None,
         contact_lost: !sim.data.losses.is_empty(),
         contact_losses: sim.data.losses.len(),
         loss_times: sim.data.losses.clone(),
-        steady_state_error: None,
-        steady_state_force: None,
-        peak_joint_torques: Vec::new(),
-        peak_base_force: [0.0; 3],
-        peak_base_torque: [0.0; 3],
         target_final_velocity: [v.x, v.y, v.z],
-        max_free_space_tracking_error: 0.0,
-        target_attitude_disturbance: 0.0,
-        max_w_condition: 0.0,
-        saturated: false,
         momentum_change,
         actuator_impulse: imp,
         momentum_bookkeeping_error: norm(&diff) / scale,
@@ -897,8 +884,7 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         rhs_evaluations: sim.rhs_evaluations(),
         end_time: sim.time(),
         wall_time_s: sim.data.started.elapsed().as_secs_f64(),
-        orbit: None,
-        orbit_error: None,
+        ..Summary::of_design(design)
     };
     let end = RunEnd {
         t: sim.data.t,

@@ -84,6 +84,44 @@ pub struct Summary {
 pub const IMPACT_VELOCITY_WARNING: f64 = 0.1;
 
 impl Summary {
+    /// The summary of a run of `design` before anything is measured: no contact, every peak
+    /// zero, no figure of an observer yet. The engine and the observers fill it in.
+    pub fn of_design(design: ImpedanceDesign) -> Self {
+        Self {
+            design,
+            v_max: design.envelope_max(),
+            planned_impact_velocity: design.v_d,
+            contact_made: false,
+            contact_onset_time: None,
+            impact_velocity: None,
+            first_undershoot: None,
+            min_contact_error: None,
+            contact_lost: false,
+            contact_losses: 0,
+            loss_times: Vec::new(),
+            steady_state_error: None,
+            steady_state_force: None,
+            peak_joint_torques: Vec::new(),
+            peak_base_force: [0.0; 3],
+            peak_base_torque: [0.0; 3],
+            target_final_velocity: [0.0; 3],
+            max_free_space_tracking_error: 0.0,
+            target_attitude_disturbance: 0.0,
+            max_w_condition: 0.0,
+            saturated: false,
+            momentum_change: [0.0; 6],
+            actuator_impulse: [0.0; 6],
+            momentum_bookkeeping_error: 0.0,
+            steps: 0,
+            rejected_steps: 0,
+            rhs_evaluations: 0,
+            end_time: 0.0,
+            wall_time_s: 0.0,
+            orbit: None,
+            orbit_error: None,
+        }
+    }
+
     /// What a reader of the run should not miss, one sentence each: an impact velocity more
     /// than 10% from the planned one, or outside the contact-retention envelope `(0, v_max]`
     /// (where eq. 57's guarantee of no undershoot below zero does not hold), or a planned impact
