@@ -14,9 +14,9 @@
 //!
 //! Modules: `integrator` (the [`Integrator`] trait, RK4, Dormand-Prince), `events` (event
 //! location), `sensing` (samples, delay line, noise models), `controller`, `observers`,
-//! `trace` (the trace schema and sinks), `plant`, `simulation`, `summary`, `fields` (each
-//! summary field's key, unit, meaning and value, declared once), `budget` (validation and the
-//! run budgets), `setting` (the settings errors name, never a file key), `scales` (error
+//! `trace` (the trace schema and sinks), `plant`, `simulation`, `summary` (the summary and
+//! each of its fields' key, unit, meaning and value, declared once), `budget` (validation and
+//! the run budgets), `setting` (the settings errors name, never a file key), `scales` (error
 //! scales), `run` (`simulate`), `scenario`, `cases` (the parameterised cases and the design
 //! space), `random` (the one seeded generator).
 //!
@@ -28,7 +28,6 @@ mod budget;
 mod cases;
 mod controller;
 pub mod events;
-mod fields;
 mod integrator;
 mod model;
 mod observers;
@@ -50,11 +49,6 @@ pub use budget::{
 };
 pub use cases::{DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
 pub use controller::{ControlReport, Controller, expected_contact_frame, target_model};
-pub use fields::{
-    DESIGN_BOUNDS, DESIGN_FIELDS, Entry, Field, Figure, ORBIT_FIELDS, RUN_FIELDS,
-    SUMMARY_SCHEMA_VERSION, design_figures, documented_design_bounds, documented_fields,
-    documented_orbit_fields, orbit_figures, summary_figures,
-};
 pub use integrator::{
     Dopri5, Integrator, IntegratorKind, IntegratorMethod, RateFn, Rk4, Trial, hermite_offset,
 };
@@ -74,7 +68,11 @@ pub use scenario::{
 };
 pub use setting::{Message, Piece, Setting};
 pub use simulation::{RunUntil, Simulation, Step, StepInfo};
-pub use summary::Summary;
+pub use summary::{
+    DESIGN_BOUNDS, DESIGN_FIELDS, Entry, Field, Figure, ORBIT_FIELDS, RUN_FIELDS,
+    SUMMARY_SCHEMA_VERSION, Summary, design_figures, documented_design_bounds, documented_fields,
+    documented_orbit_fields, orbit_figures, summary_figures,
+};
 pub use trace::{
     Column, TRACE_SCHEMA_VERSION, Trace, TraceSchema, TraceSink, TraceSinkError, column,
     trace_columns,

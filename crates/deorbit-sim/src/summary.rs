@@ -1,9 +1,13 @@
-//! The run's [`Summary`] and the figures computed from the end state.
+//! The run's [`Summary`], and each of its fields declared once: its `summary.json` key, unit,
+//! meaning, its row in the printed table and how its value is read ([`summary_figures`],
+//! [`RUN_FIELDS`], ...). The JSON writer, the printed table, the Python package's dict (the
+//! JSON's) and the test of `docs/outputs.md` read these lists; a new figure is a field of
+//! [`Summary`], its entry here, and the observer that measures it.
 
 use deorbit_control::ImpedanceDesign;
 
 use crate::plant::{Plant, PlantState};
-use crate::{Message, Setting};
+use crate::{Message, OrbitFigures, OrbitOutcome, Setting, TRACE_SCHEMA_VERSION};
 
 /// What a run measured (the summary.json keys, and more).
 #[derive(Clone, Debug, PartialEq)]
@@ -175,3 +179,586 @@ pub(crate) fn total_momentum(plant: &mut Plant, state: &PlantState) -> [f64; 6] 
     let l = m.angular + m.com.cross(&m.linear) + lt;
     [p.x, p.y, p.z, l.x, l.y, l.z]
 }
+
+/// The `summary.json` schema version (`docs/outputs.md`). 2: `trace_schema_version` added;
+/// 3: `warnings` added.
+pub const SUMMARY_SCHEMA_VERSION: u32 = 3;
+
+/// One field's value, by kind: how the JSON and the table write it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Figure<'a> {
+    /// A schema version.
+    Version(u32),
+    /// A number (`null` in JSON when not finite).
+    Number(f64),
+    /// A number that may be missing (`null`).
+    Maybe(Option<f64>),
+    /// A count.
+    Count(usize),
+    /// Yes or no.
+    Flag(bool),
+    /// A list of numbers (per joint, per axis, per event).
+    Numbers(&'a [f64]),
+    /// Sentences naming settings (rendered by the caller's key names).
+    Sentences(Vec<Message>),
+    /// The push's outcome in orbit (the key is left out when there is none).
+    Orbit(Option<&'a OrbitOutcome>),
+    /// An orbit's figures (`null` when there are none).
+    Elements(Option<&'a OrbitFigures>),
+}
+
+/// One field of a figure list: what the docs say of it and how its value is read from a `T`.
+pub struct Field<T: 'static> {
+    /// The `summary.json` key.
+    pub key: &'static str,
+    /// Its unit as `docs/outputs.md` writes it ("-" for none).
+    pub unit: &'static str,
+    /// What it means, as `docs/outputs.md`'s row says.
+    pub meaning: &'static str,
+    /// Its row in the printed table (`None`: not printed there).
+    pub label: Option<&'static str>,
+    /// Its value.
+    pub value: for<'a> fn(&'a T) -> Figure<'a>,
+}
+
+/// A field with its value: what [`summary_figures`] yields.
+pub struct Entry<'a> {
+    /// The field's key.
+    pub key: &'static str,
+    /// Its unit.
+    pub unit: &'static str,
+    /// Its row in the printed table.
+    pub label: Option<&'static str>,
+    /// Its value.
+    pub figure: Figure<'a>,
+}
+
+impl<T> Field<T> {
+    fn entry<'a>(&self, of: &'a T) -> Entry<'a> {
+        Entry {
+            key: self.key,
+            unit: self.unit,
+            label: self.label,
+            figure: (self.value)(of),
+        }
+    }
+}
+
+/// A summary's fields in `summary.json`'s order, with their values: the versions, the design's
+/// [`DESIGN_FIELDS`], then the run's [`RUN_FIELDS`] (the `orbit` entry is there for every run;
+/// its figure is `Orbit(None)` without an orbit).
+pub fn summary_figures(s: &Summary) -> impl Iterator<Item = Entry<'_>> {
+    VERSION_FIELDS
+        .iter()
+        .map(move |f| f.entry(s))
+        .chain(DESIGN_FIELDS.iter().map(move |f| f.entry(&s.design)))
+        .chain(RUN_FIELDS.iter().map(move |f| f.entry(s)))
+}
+
+/// The `orbit` object's fields with their values ([`ORBIT_FIELDS`]).
+pub fn orbit_figures(o: &OrbitOutcome) -> impl Iterator<Item = Entry<'_>> {
+    ORBIT_FIELDS.iter().map(move |f| f.entry(o))
+}
+
+/// What `deorbit design --json` writes: [`DESIGN_FIELDS`], then [`DESIGN_BOUNDS`].
+pub fn design_figures(d: &ImpedanceDesign) -> impl Iterator<Item = Entry<'_>> {
+    DESIGN_FIELDS
+        .iter()
+        .chain(DESIGN_BOUNDS)
+        .map(move |f| f.entry(d))
+}
+
+/// The key, unit and meaning of every field of `summary.json` (the `orbit` object's own keys
+/// aside), in file order: for the docs' test.
+pub fn documented_fields() -> impl Iterator<Item = (&'static str, &'static str, &'static str)> {
+    VERSION_FIELDS
+        .iter()
+        .map(doc)
+        .chain(DESIGN_FIELDS.iter().map(doc))
+        .chain(RUN_FIELDS.iter().map(doc))
+}
+
+/// The key, unit and meaning of the `orbit` object's fields, in file order.
+pub fn documented_orbit_fields() -> impl Iterator<Item = (&'static str, &'static str, &'static str)>
+{
+    ORBIT_FIELDS.iter().map(doc)
+}
+
+/// The key, unit and meaning of the rows of `deorbit design --json` past the design's own
+/// fields.
+pub fn documented_design_bounds() -> impl Iterator<Item = (&'static str, &'static str, &'static str)>
+{
+    DESIGN_BOUNDS.iter().map(doc)
+}
+
+fn doc<T>(f: &Field<T>) -> (&'static str, &'static str, &'static str) {
+    (f.key, f.unit, f.meaning)
+}
+
+const VERSION_FIELDS: &[Field<Summary>] = &[
+    Field {
+        key: "schema_version",
+        unit: "-",
+        meaning: "3 (version 2 had no `warnings`, version 1 no `trace_schema_version`)",
+        label: None,
+        value: |_| Figure::Version(SUMMARY_SCHEMA_VERSION),
+    },
+    Field {
+        key: "trace_schema_version",
+        unit: "-",
+        meaning: "version of the `traces.csv` columns beside it (1, below)",
+        label: None,
+        value: |_| Figure::Version(TRACE_SCHEMA_VERSION),
+    },
+];
+
+/// The gain design's figures, in `summary.json` and `deorbit design --json` alike.
+pub const DESIGN_FIELDS: &[Field<ImpedanceDesign>] = &[
+    Field {
+        key: "m_d",
+        unit: "kg",
+        meaning: "desired mass, eq. (29)",
+        label: Some("m_d (eq. 29)"),
+        value: |d| Figure::Number(d.m_d),
+    },
+    Field {
+        key: "b_d",
+        unit: "N s/m",
+        meaning: "desired damping, eq. (30)",
+        label: Some("b_d (eq. 30)"),
+        value: |d| Figure::Number(d.b_d),
+    },
+    Field {
+        key: "k_d",
+        unit: "N/m",
+        meaning: "desired stiffness (an input)",
+        label: Some("k_d"),
+        value: |d| Figure::Number(d.params.k_d),
+    },
+    Field {
+        key: "zeta_c",
+        unit: "-",
+        meaning: "contact-phase damping ratio, eq. (47)",
+        label: Some("zeta_c (eq. 47)"),
+        value: |d| Figure::Number(d.zeta_c),
+    },
+    Field {
+        key: "omega_nc",
+        unit: "rad/s",
+        meaning: "contact-phase natural frequency, eq. (48)",
+        label: Some("omega_nc (eq. 48)"),
+        value: |d| Figure::Number(d.omega_nc),
+    },
+    Field {
+        key: "v_d",
+        unit: "m/s",
+        meaning: "the impact velocity of eq. (55)",
+        label: Some("v_d (eq. 55)"),
+        value: |d| Figure::Number(d.v_d),
+    },
+    Field {
+        key: "e_ss",
+        unit: "m",
+        meaning: "steady-state contact error of eq. (46), `F_d / (k_d + k_e)`",
+        label: Some("e_ss (eq. 46)"),
+        value: |d| Figure::Number(d.e_ss),
+    },
+];
+
+/// The design's bounds that `deorbit design --json` adds to [`DESIGN_FIELDS`].
+pub const DESIGN_BOUNDS: &[Field<ImpedanceDesign>] = &[
+    Field {
+        key: "a_c_min",
+        unit: "m",
+        meaning: "`A_c,min = F_d / (k_d + k_e)` of eq. (56), the smallest amplitude of the contact oscillation (reached at `v0 = v_d`)",
+        label: None,
+        value: |d| Figure::Number(d.amplitude_min()),
+    },
+    Field {
+        key: "undershoot",
+        unit: "m",
+        meaning: "`e_u,c` of (57) at `v0 = v_d`; `null` when `zeta_c >= 1`",
+        label: None,
+        value: |d| Figure::Maybe(d.undershoot().map(|u| u.0)),
+    },
+    Field {
+        key: "v_max",
+        unit: "m/s",
+        meaning: "upper end of the safe impact velocities; `null` when `zeta_c >= 1`",
+        label: None,
+        value: |d| Figure::Maybe(d.envelope_max()),
+    },
+];
+
+/// The run's figures, in `summary.json`'s order after the design's.
+pub const RUN_FIELDS: &[Field<Summary>] = &[
+    Field {
+        key: "v_max",
+        unit: "m/s",
+        meaning: "upper end of the safe impact velocities `(0, v_max]`; `null` when `zeta_c >= 1` (no undershoot, no bound)",
+        label: Some("v_max (envelope)"),
+        value: |s| Figure::Maybe(s.v_max),
+    },
+    Field {
+        key: "contact_made",
+        unit: "bool",
+        meaning: "whether contact was made",
+        label: Some("contact made"),
+        value: |s| Figure::Flag(s.contact_made),
+    },
+    Field {
+        key: "contact_onset_time",
+        unit: "s",
+        meaning: "first contact onset; `null` without contact",
+        label: Some("contact onset"),
+        value: |s| Figure::Maybe(s.contact_onset_time),
+    },
+    Field {
+        key: "impact_velocity",
+        unit: "m/s",
+        meaning: "relative velocity along n at onset (the contact error's rate); `null` without contact",
+        label: Some("impact velocity"),
+        value: |s| Figure::Maybe(s.impact_velocity),
+    },
+    Field {
+        key: "first_undershoot",
+        unit: "m",
+        meaning: "contact error at its first local minimum after onset (the paper's `e_u,c`, Fig. 3); `null` if not reached",
+        label: Some("first undershoot"),
+        value: |s| Figure::Maybe(s.first_undershoot.map(|u| u.0)),
+    },
+    Field {
+        key: "contact_lost",
+        unit: "bool",
+        meaning: "whether contact was lost after onset",
+        label: Some("contact lost"),
+        value: |s| Figure::Flag(s.contact_lost),
+    },
+    Field {
+        key: "contact_losses",
+        unit: "-",
+        meaning: "number of losses",
+        label: Some("contact losses"),
+        value: |s| Figure::Count(s.contact_losses),
+    },
+    Field {
+        key: "steady_state_error",
+        unit: "m",
+        meaning: "mean contact error over whole contact periods from `onset + 5 / (zeta_c omega_nc)` to the end; `null` if the run ends before one period",
+        label: Some("steady-state error"),
+        value: |s| Figure::Maybe(s.steady_state_error),
+    },
+    Field {
+        key: "steady_state_force",
+        unit: "N",
+        meaning: "mean contact force over the same window; `null` likewise",
+        label: Some("steady-state force"),
+        value: |s| Figure::Maybe(s.steady_state_force),
+    },
+    Field {
+        key: "peak_joint_torques",
+        unit: "N m (N)",
+        meaning: "largest absolute joint effort per joint (N entries)",
+        label: Some("peak joint torques"),
+        value: |s| Figure::Numbers(&s.peak_joint_torques),
+    },
+    Field {
+        key: "peak_base_force",
+        unit: "N",
+        meaning: "largest absolute base (thruster) force per world axis (3; planar runs fill z with 0)",
+        label: Some("peak base force"),
+        value: |s| Figure::Numbers(&s.peak_base_force),
+    },
+    Field {
+        key: "peak_base_torque",
+        unit: "N m",
+        meaning: "largest absolute base torque per world axis (3)",
+        label: Some("peak base torque"),
+        value: |s| Figure::Numbers(&s.peak_base_torque),
+    },
+    Field {
+        key: "target_final_velocity",
+        unit: "m/s",
+        meaning: "the target CoM's velocity at the end (3, world)",
+        label: Some("target final velocity"),
+        value: |s| Figure::Numbers(&s.target_final_velocity),
+    },
+    Field {
+        key: "wall_time_s",
+        unit: "s",
+        meaning: "wall time of the run",
+        label: Some("wall time"),
+        value: |s| Figure::Number(s.wall_time_s),
+    },
+    Field {
+        key: "first_undershoot_time",
+        unit: "s",
+        meaning: "when the first undershoot occurs; `null` with it",
+        label: Some("first undershoot at"),
+        value: |s| Figure::Maybe(s.first_undershoot.map(|u| u.1)),
+    },
+    Field {
+        key: "undershoot_eq57",
+        unit: "m",
+        meaning: "the closed-form undershoot of eq. (57) at `v0 = v_d`; `null` when `zeta_c >= 1`",
+        label: Some("undershoot of eq. (57)"),
+        value: |s| Figure::Maybe(s.design.undershoot().map(|u| u.0)),
+    },
+    Field {
+        key: "planned_impact_velocity",
+        unit: "m/s",
+        meaning: "the impact velocity the approach was planned for",
+        label: Some("planned impact velocity"),
+        value: |s| Figure::Number(s.planned_impact_velocity),
+    },
+    Field {
+        key: "min_contact_error",
+        unit: "m",
+        meaning: "smallest contact error after the first maximum following onset, until contact is first lost; `null` if not reached",
+        label: Some("min contact error"),
+        value: |s| Figure::Maybe(s.min_contact_error),
+    },
+    Field {
+        key: "loss_times",
+        unit: "s",
+        meaning: "times of the contact losses (array)",
+        label: Some("loss times"),
+        value: |s| Figure::Numbers(&s.loss_times),
+    },
+    Field {
+        key: "max_free_space_tracking_error",
+        unit: "m",
+        meaning: "largest norm of the position part of the task error before contact",
+        label: Some("max free-space tracking error"),
+        value: |s| Figure::Number(s.max_free_space_tracking_error),
+    },
+    Field {
+        key: "max_w_condition",
+        unit: "-",
+        meaning: "largest condition estimate of `Lambda^-1 = J_v H^-1 J_v^T` seen",
+        label: Some("worst W condition"),
+        value: |s| Figure::Number(s.max_w_condition),
+    },
+    Field {
+        key: "target_attitude_disturbance",
+        unit: "rad",
+        meaning: "largest rotation of the target away from the attitude it would have without contact",
+        label: Some("target attitude disturbance"),
+        value: |s| Figure::Number(s.target_attitude_disturbance),
+    },
+    Field {
+        key: "saturated",
+        unit: "bool",
+        meaning: "whether an actuator limit clipped the command",
+        label: Some("saturated"),
+        value: |s| Figure::Flag(s.saturated),
+    },
+    Field {
+        key: "momentum_change",
+        unit: "N s, N m s",
+        meaning: "change of chaser + target momentum: linear (3), angular about the world origin (3)",
+        label: None,
+        value: |s| Figure::Numbers(&s.momentum_change),
+    },
+    Field {
+        key: "actuator_impulse",
+        unit: "N s, N m s",
+        meaning: "impulse of the actuators' external wrench (thrusters, wheels, the target's attitude control), same layout",
+        label: None,
+        value: |s| Figure::Numbers(&s.actuator_impulse),
+    },
+    Field {
+        key: "momentum_bookkeeping_error",
+        unit: "-",
+        meaning: "`|momentum_change - actuator_impulse| / max(|actuator_impulse|, |momentum_change|)`: zero up to integration error",
+        label: Some("momentum bookkeeping error"),
+        value: |s| Figure::Number(s.momentum_bookkeeping_error),
+    },
+    Field {
+        key: "steps",
+        unit: "-",
+        meaning: "accepted integrator steps",
+        label: Some("steps"),
+        value: |s| Figure::Count(s.steps),
+    },
+    Field {
+        key: "rejected_steps",
+        unit: "-",
+        meaning: "rejected steps",
+        label: Some("rejected steps"),
+        value: |s| Figure::Count(s.rejected_steps),
+    },
+    Field {
+        key: "rhs_evaluations",
+        unit: "-",
+        meaning: "right-hand-side evaluations",
+        label: Some("RHS evaluations"),
+        value: |s| Figure::Count(s.rhs_evaluations),
+    },
+    Field {
+        key: "end_time",
+        unit: "s",
+        meaning: "the time the run reached",
+        label: Some("end time"),
+        value: |s| Figure::Number(s.end_time),
+    },
+    Field {
+        key: "warnings",
+        unit: "-",
+        meaning: "sentences a reader should not miss (empty when the run went as planned): an impact velocity more than 10% from `planned_impact_velocity`, or outside the contact-retention envelope `(0, v_max]`, or a planned impact velocity outside it; `deorbit simulate` prints them under its table",
+        label: None,
+        value: |s| Figure::Sentences(s.warnings()),
+    },
+    Field {
+        key: "orbit",
+        unit: "-",
+        meaning: "runs in orbit only: the push's outcome, an object with the keys below",
+        label: None,
+        value: |s| Figure::Orbit(s.orbit.as_ref()),
+    },
+];
+
+/// The `orbit` object's fields (runs in orbit), in file order. The printed table writes the
+/// orbit's figures in rows of its own (altitudes in km, lifetimes with the disposal rules).
+pub const ORBIT_FIELDS: &[Field<OrbitOutcome>] = &[
+    Field {
+        key: "orbits",
+        unit: "-",
+        meaning: "orbits flown (run time over the initial period)",
+        label: None,
+        value: |o| Figure::Number(o.orbits),
+    },
+    Field {
+        key: "delta_v",
+        unit: "m/s",
+        meaning: "the target's velocity change from the contact, `|integral F_c dt| / m_t`",
+        label: None,
+        value: |o| Figure::Number(o.delta_v),
+    },
+    Field {
+        key: "delta_v_lvlh",
+        unit: "m/s",
+        meaning: "the same as a vector in the target's LVLH frame at each instant (radial, along-track, normal)",
+        label: None,
+        value: |o| Figure::Numbers(&o.delta_v_lvlh),
+    },
+    Field {
+        key: "contact_work",
+        unit: "J/kg",
+        meaning: "work of the contact force on the target per unit mass, `integral F_c . v dt / m_t` (inertial velocity)",
+        label: None,
+        value: |o| Figure::Number(o.contact_work),
+    },
+    Field {
+        key: "energy_change",
+        unit: "J/kg",
+        meaning: "change of the target's two-body specific orbital energy (equals `contact_work` without J2)",
+        label: None,
+        value: |o| Figure::Number(o.energy_change),
+    },
+    Field {
+        key: "initial",
+        unit: "m",
+        meaning: "the target's orbit at t = 0",
+        label: None,
+        value: |o| Figure::Elements(Some(&o.initial)),
+    },
+    Field {
+        key: "final",
+        unit: "m",
+        meaning: "its osculating two-body orbit at the end",
+        label: None,
+        value: |o| Figure::Elements(Some(&o.last)),
+    },
+    Field {
+        key: "initial_mean",
+        unit: "m",
+        meaning: "its mean orbit at t = 0 with J2 on (one orbit of two-body + J2 propagation, averaged); `null` without J2",
+        label: None,
+        value: |o| Figure::Elements(o.initial_mean.as_ref()),
+    },
+    Field {
+        key: "final_mean",
+        unit: "m",
+        meaning: "the same at the end; changes of the semi-major axis are read between the two mean orbits (J2's short-period terms swing the osculating one by kilometres)",
+        label: None,
+        value: |o| Figure::Elements(o.mean.as_ref()),
+    },
+    Field {
+        key: "inclination_deg",
+        unit: "deg",
+        meaning: "the target's inclination at the end",
+        label: None,
+        value: |o| Figure::Number(o.inclination.to_degrees()),
+    },
+    Field {
+        key: "thrust_impulse",
+        unit: "N s",
+        meaning: "`integral |F_thrusters| dt`",
+        label: None,
+        value: |o| Figure::Number(o.thrust_impulse),
+    },
+    Field {
+        key: "propellant",
+        unit: "kg",
+        meaning: "`thrust_impulse / (Isp g0)`",
+        label: None,
+        value: |o| Figure::Number(o.propellant),
+    },
+    Field {
+        key: "wheel_momentum",
+        unit: "N m s",
+        meaning: "the reaction wheels' stored momentum at the end, `-integral tau_w dt` (3, world)",
+        label: None,
+        value: |o| Figure::Numbers(&o.wheel_momentum),
+    },
+    Field {
+        key: "peak_wheel_momentum",
+        unit: "N m s",
+        meaning: "its largest magnitude over the run",
+        label: None,
+        value: |o| Figure::Number(o.peak_wheel_momentum),
+    },
+    Field {
+        key: "lifetime_before_years",
+        unit: "years",
+        meaning: "the target's orbital lifetime from its initial orbit (static exponential atmosphere, `C_D A / m` from `[orbit]`)",
+        label: None,
+        value: |o| Figure::Number(o.lifetime_before),
+    },
+    Field {
+        key: "lifetime_after_years",
+        unit: "years",
+        meaning: "from its orbit at the end (mean orbit with J2); the 500-year horizon when it does not decay",
+        label: None,
+        value: |o| Figure::Number(o.lifetime_after),
+    },
+    Field {
+        key: "decays",
+        unit: "bool",
+        meaning: "whether it decays within the horizon",
+        label: None,
+        value: |o| Figure::Flag(o.decays),
+    },
+    Field {
+        key: "within_25_years",
+        unit: "bool",
+        meaning: "the 25-year disposal guideline is met",
+        label: None,
+        value: |o| Figure::Flag(o.decays && o.lifetime_after <= 25.0),
+    },
+    Field {
+        key: "within_5_years",
+        unit: "bool",
+        meaning: "the 5-year guideline is met",
+        label: None,
+        value: |o| Figure::Flag(o.decays && o.lifetime_after <= 5.0),
+    },
+    Field {
+        key: "recentrings",
+        unit: "-",
+        meaning: "how many times the world origin was moved onto the target (`orbit.recentre_distance`)",
+        label: None,
+        value: |o| Figure::Count(o.recentrings),
+    },
+];
