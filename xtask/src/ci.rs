@@ -151,9 +151,16 @@ fn lock_packages(path: &Path) -> anyhow::Result<Vec<(String, String, bool)>> {
         .collect())
 }
 
-/// Every crate of this repository (the local packages of the three lock files) is optimised at
-/// level 3 in the dev profile of `.cargo/config.toml`, where dependencies default to level 1: a
-/// crate left out would run the tests and sweeps several times slower.
+/// The dev profile's settings for every crate of ours (`.cargo/config.toml`): optimised, where
+/// dependencies default to level 1 (a crate left out would run the tests and sweeps several
+/// times slower), with the profile's checks and line tables, which the `"*"` entry takes away
+/// from dependencies and from our crates where they are not members (in `fuzz/` and `python/`):
+/// a crate of ours built with other settings there is compiled a second time.
+const OURS: &str =
+    r#"{ opt-level = 3, debug-assertions = true, overflow-checks = true, debug = "line-tables-only" }"#;
+
+/// Every crate of this repository (the local packages of the three lock files) has the settings
+/// [`OURS`] in the dev profile of `.cargo/config.toml`.
 fn local_crates_optimised(root: &Path) -> anyhow::Result<bool> {
     let path = root.join(".cargo/config.toml");
     let text = std::fs::read_to_string(&path)?;
@@ -162,18 +169,13 @@ fn local_crates_optimised(root: &Path) -> anyhow::Result<bool> {
         .get("profile")
         .and_then(|p| p.get("dev"))
         .and_then(|d| d.get("package"));
-    let level = |name: &str| {
-        packages
-            .and_then(|p| p.get(name))
-            .and_then(|p| p.get("opt-level"))
-            .and_then(|l| l.as_integer())
-    };
+    let wanted: toml::Table = toml::from_str(&format!("x = {OURS}"))?;
     let mut ok = true;
     for lock in ["Cargo.lock", "python/Cargo.lock", "fuzz/Cargo.lock"] {
         for (name, _, local) in lock_packages(&root.join(lock))? {
-            if local && level(&name) != Some(3) {
+            if local && packages.and_then(|p| p.get(&name)) != wanted.get("x") {
                 println!(
-                    "{lock}: {name} is ours: add `{name} = {{ opt-level = 3 }}` under [profile.dev.package] in .cargo/config.toml"
+                    "{lock}: {name} is ours: set `{name} = {OURS}` under [profile.dev.package] in .cargo/config.toml"
                 );
                 ok = false;
             }
