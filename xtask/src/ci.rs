@@ -156,8 +156,7 @@ fn lock_packages(path: &Path) -> anyhow::Result<Vec<(String, String, bool)>> {
 /// times slower), with the profile's checks and line tables, which the `"*"` entry takes away
 /// from dependencies and from our crates where they are not members (in `fuzz/` and `python/`):
 /// a crate of ours built with other settings there is compiled a second time.
-const OURS: &str =
-    r#"{ opt-level = 3, debug-assertions = true, overflow-checks = true, debug = "line-tables-only" }"#;
+const OURS: &str = r#"{ opt-level = 3, debug-assertions = true, overflow-checks = true, debug = "line-tables-only" }"#;
 
 /// Every crate of this repository (the local packages of the three lock files) has the settings
 /// [`OURS`] in the dev profile of `.cargo/config.toml`.
