@@ -2,7 +2,7 @@
 //! chaser and target models, limits, blends, the null-space posture).
 
 use deorbit_contact::{AttitudeMode, TargetBody};
-use deorbit_control::{ActuatorLimits, PostureControl};
+use deorbit_control::{ActuatorLimits, LawSettings, PostureControl};
 use deorbit_kinematics::{ChaserModel, RigidInertia, TaskSpace};
 use deorbit_sim::{ControllerOptions, NoiseOptions};
 use serde::{Deserialize, Serialize};
@@ -247,15 +247,17 @@ impl ControllerFile {
                 TargetAttitudeModelFile::Held => AttitudeMode::Held,
                 TargetAttitudeModelFile::Free => AttitudeMode::Free,
             }),
-            limits: ActuatorLimits {
-                joint_torque: cf.joint_torque_limit,
-                base_force: cf.base_force_limit,
-                base_torque: cf.base_torque_limit,
-            },
             blend: design.blend,
-            derivatives: design.derivatives,
-            force_deadband: cf.force_deadband.unwrap_or(0.0),
-            posture,
+            law: LawSettings {
+                derivatives: design.derivatives,
+                limits: ActuatorLimits {
+                    joint_torque: cf.joint_torque_limit,
+                    base_force: cf.base_force_limit,
+                    base_torque: cf.base_torque_limit,
+                },
+                force_deadband: cf.force_deadband.unwrap_or(0.0),
+                posture,
+            },
         };
         Ok(controller)
     }

@@ -123,7 +123,7 @@ fn ten_minute_spatial_push_keeps_w_well_conditioned_with_the_null_space_posture(
                 .into_scenario();
         s.trace = TraceOptions::default();
         if !posture {
-            s.controller.posture = None;
+            s.controller.law.posture = None;
         }
         simulate(&s, |_| {}).unwrap().summary
     };

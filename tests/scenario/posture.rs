@@ -22,7 +22,7 @@ fn the_default_posture_term_removes_the_heavy_kinova_thrust_spike() {
         .unwrap()
         .into_scenario();
     let mut without = with.clone();
-    without.controller.posture = None;
+    without.controller.law.posture = None;
     let (f_with, r_with) = peak_base_force(&with);
     let (f_without, r_without) = peak_base_force(&without);
     let f_d = r_with.design.params.f_d;
@@ -51,7 +51,7 @@ fn default_gains_are_omega_nf_squared_times_the_joint_inertia() {
     let s = deorbit::scenario::load(Path::new(HEAVY))
         .unwrap()
         .into_scenario();
-    let p = s.controller.posture.as_ref().expect("on by default");
+    let p = s.controller.law.posture.as_ref().expect("on by default");
     let mut dy = DynamicsWorkspace::new(&s.chaser);
     dy.update(&s.chaser, &s.q0, &vec![0.0; s.chaser.nv()])
         .unwrap();
@@ -73,6 +73,7 @@ fn default_gains_are_omega_nf_squared_times_the_joint_inertia() {
             .unwrap()
             .into_scenario()
             .controller
+            .law
             .posture
             .is_none()
     );
@@ -115,5 +116,5 @@ fn posture_keys_are_checked_by_name() {
         "[simulation]",
         "[controller.posture]\nenabled = false\n\n[simulation]",
     );
-    assert!(build(&off).unwrap().controller.posture.is_none());
+    assert!(build(&off).unwrap().controller.law.posture.is_none());
 }

@@ -192,9 +192,9 @@ fn apply(
             let tau = p.peak_joint_torques.iter().copied().fold(0.0, f64::max);
             let f = p.peak_base_force.iter().copied().fold(0.0, f64::max);
             let n = p.peak_base_torque.iter().copied().fold(0.0, f64::max);
-            s.controller.limits.joint_torque = Some(x * tau);
-            s.controller.limits.base_force = Some(x * f);
-            s.controller.limits.base_torque = Some(x * n);
+            s.controller.law.limits.joint_torque = Some(x * tau);
+            s.controller.law.limits.base_force = Some(x * f);
+            s.controller.law.limits.base_torque = Some(x * n);
         }
         Campaign::Velocity => s.trajectory.impact_velocity = Some(x * d.v_d),
     }

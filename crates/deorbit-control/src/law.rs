@@ -120,6 +120,40 @@ pub struct ActuatorLimits {
     pub base_torque: Option<f64>,
 }
 
+/// The law's settings beyond its gains and frames: what a scenario's `[controller]` section
+/// sets and the compiled run hands to the law as it is (a new setting of the law is a field
+/// here, read in this file, and a key of the scenario file).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LawSettings {
+    /// Blend-derivative handling.
+    pub derivatives: BlendDerivatives,
+    /// Actuator limits.
+    pub limits: ActuatorLimits,
+    /// Force-sensor deadband (N) for the blends (44)-(45): they see `max(|F_ext| - deadband, 0)`.
+    /// 0 (default) is the paper's law. A deadband of a few noise standard deviations keeps sensor
+    /// noise from moving `x_d` in free space; it is continuous, so nothing switches.
+    pub force_deadband: f64,
+    /// Null-space posture control (`None`: the paper's law, `Q_act = J_v^T F_act`).
+    pub posture: Option<PostureControl>,
+}
+
+impl LawSettings {
+    /// Checks the settings for a chaser of `joints` joints: the posture gains and the deadband.
+    pub fn validate(&self, joints: usize) -> Result<(), ControlError> {
+        if let Some(p) = &self.posture {
+            p.validate(joints)?;
+        }
+        if !(self.force_deadband.is_finite() && self.force_deadband >= 0.0) {
+            return Err(ControlError::InvalidParameter {
+                name: "force deadband",
+                value: self.force_deadband,
+                reason: "must be finite and non-negative",
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Everything the controller is configured with (its own model is passed to
 /// [`ImpedanceController::new`]).
 #[derive(Clone, Debug, PartialEq)]
@@ -128,10 +162,8 @@ pub struct ControllerConfig {
     pub design: ImpedanceDesign,
     /// Blend parameters.
     pub blend: BlendParams,
-    /// Blend-derivative handling.
-    pub derivatives: BlendDerivatives,
-    /// Actuator limits.
-    pub limits: ActuatorLimits,
+    /// Deadband, derivatives, limits and posture.
+    pub law: LawSettings,
     /// The controller's model of the target (module docs, "Moving targets"): its mass and
     /// inertia estimates, its attitude behaviour and the contact point on it (body frame). It
     /// gives the target's accelerations under the measured contact force, for the acceleration
@@ -152,12 +184,6 @@ pub struct ControllerConfig {
     pub plan: ApproachPlan,
     /// Task space.
     pub space: TaskSpace,
-    /// Null-space posture control (`None`: the paper's law, `Q_act = J_v^T F_act`).
-    pub posture: Option<PostureControl>,
-    /// Force-sensor deadband (N) for the blends (44)-(45): they see `max(|F_ext| - deadband, 0)`.
-    /// 0 (default) is the paper's law. A deadband of a few noise standard deviations keeps sensor
-    /// noise from moving `x_d` in free space; it is continuous, so nothing switches.
-    pub force_deadband: f64,
     /// The controller's knowledge of the orbit (`None`: none, the law as in an inertial void).
     /// With it, the gravity of the orbiting frame is part of the bias the law cancels: `c` is
     /// replaced by `c - Q_g(q, t)` (the generalized gravity on its own chaser model), and the
@@ -179,16 +205,7 @@ impl ControllerConfig {
             });
         }
         self.target.validate()?;
-        if let Some(p) = &self.posture {
-            p.validate(joints)?;
-        }
-        if !(self.force_deadband.is_finite() && self.force_deadband >= 0.0) {
-            return Err(ControlError::InvalidParameter {
-                name: "force deadband",
-                value: self.force_deadband,
-                reason: "must be finite and non-negative",
-            });
-        }
+        self.law.validate(joints)?;
         for (name, v) in [("blend a", self.blend.a), ("blend a2", self.blend.a2)] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(ControlError::InvalidParameter {
@@ -569,7 +586,7 @@ impl ImpedanceController {
         let dim = self.config.space.dim();
         let (x, x_dot) = self.task_state(m)?;
         let drift = self.drift();
-        let fmag = (m.f_ext.norm() - self.config.force_deadband).max(0.0);
+        let fmag = (m.f_ext.norm() - self.config.law.force_deadband).max(0.0);
         let blended = self.blended_references(m, fmag, &x)?;
         let [xd, xd_dot, xd_ddot] = blended.x_d;
         let e = x - xd;
@@ -591,11 +608,15 @@ impl ImpedanceController {
         self.opspace.apply_w_inverse(&mut y);
         let f_act = f_ext_task + y;
         self.generalized_force(&f_act);
-        if self.config.posture.is_some() {
+        if self.config.law.posture.is_some() {
             self.add_posture(m);
         }
         let cfg = &self.config;
-        let saturated = saturate(&self.model, &cfg.limits, &mut self.out.generalized_force);
+        let saturated = saturate(
+            &self.model,
+            &cfg.law.limits,
+            &mut self.out.generalized_force,
+        );
         self.out.f_act = f_act;
         self.out.error = e;
         self.out.error_rate = e_dot;
@@ -668,7 +689,7 @@ impl ImpedanceController {
         let mut xd = free[0] * wf + contact[0] * wc;
         let mut xd_dot = free[1] * wf + contact[1] * wc;
         let mut xd_ddot = free[2] * wf + contact[2] * wc;
-        if cfg.derivatives == BlendDerivatives::WithForceRate && fmag > 0.0 {
+        if cfg.law.derivatives == BlendDerivatives::WithForceRate && fmag > 0.0 {
             let fdot = m.f_ext.dot(&m.f_ext_rate) / fmag;
             let wc_dot = cfg.blend.weight_slope(fmag) * fdot;
             xd_dot += (contact[0] - free[0]) * wc_dot;
@@ -703,7 +724,7 @@ impl ImpedanceController {
     /// The null-space posture term: `Q_act += Q_0 - J^T Lambda (J H^-1 Q_0)`, with `Q_0` the
     /// base damping (towards the target's velocity) and the joints' springs and dampers.
     fn add_posture(&mut self, m: &Measurement<'_>) {
-        let Some(p) = &self.config.posture else {
+        let Some(p) = &self.config.law.posture else {
             return;
         };
         let model = &self.model;

@@ -26,7 +26,7 @@ mod posture;
 pub use design::{DesignParams, ImpedanceDesign};
 pub use law::{
     ActuatorLimits, BLEND_FRACTION, BlendDerivatives, BlendParams, ControlOutput, ControllerConfig,
-    ImpedanceController, Measurement, saturate,
+    ImpedanceController, LawSettings, Measurement, saturate,
 };
 pub use posture::PostureControl;
 

@@ -254,14 +254,14 @@ fn validate_controller_options(s: &Scenario) -> Result<(), SimError> {
         (NoiseAttitude, n.attitude),
         (NoiseVelocity, n.velocity),
         (NoiseAngularVelocity, n.angular_velocity),
-        (ForceDeadband, c.force_deadband),
+        (ForceDeadband, c.law.force_deadband),
     ] {
         non_negative(setting, v)?;
     }
     for (setting, v) in [
-        (JointTorqueLimit, c.limits.joint_torque),
-        (BaseForceLimit, c.limits.base_force),
-        (BaseTorqueLimit, c.limits.base_torque),
+        (JointTorqueLimit, c.law.limits.joint_torque),
+        (BaseForceLimit, c.law.limits.base_force),
+        (BaseTorqueLimit, c.law.limits.base_torque),
         (TargetMassEstimate, c.target_mass_estimate),
     ] {
         if let Some(v) = v {
@@ -280,7 +280,7 @@ fn validate_controller_options(s: &Scenario) -> Result<(), SimError> {
             ],
         ));
     }
-    if let Some(p) = &c.posture {
+    if let Some(p) = &c.law.posture {
         non_negative(PostureBaseVelocityDamping, p.base_velocity_damping)?;
         non_negative(PostureBaseAngularDamping, p.base_angular_damping)?;
         let nj = s.chaser.num_joints();

@@ -2,7 +2,9 @@
 //! writing the generalized actuator force, and its default implementation, the impedance
 //! controller of eq. (24), configured from a scenario when it is compiled (module `model`).
 
-use deorbit_control::{ControllerConfig, ImpedanceController, ImpedanceDesign, Measurement};
+use deorbit_control::{
+    ControllerConfig, ImpedanceController, ImpedanceDesign, LawSettings, Measurement,
+};
 use deorbit_dynamics::DynamicsWorkspace;
 use deorbit_kinematics::TaskSpace;
 use deorbit_planner::ApproachPlan;
@@ -134,17 +136,18 @@ pub(crate) fn controller_config(
     Ok(ControllerConfig {
         design,
         blend: c.blend.resolve(&design),
-        derivatives: c.derivatives,
-        force_deadband: c.force_deadband,
+        law: LawSettings {
+            // The posture holds the initial joints unless a reference is given.
+            posture: c.law.posture.clone().map(|mut p| {
+                if p.joint_reference.is_empty() {
+                    p.joint_reference =
+                        scenario.q0[scenario.chaser.root().base_coords()..].to_vec();
+                }
+                p
+            }),
+            ..c.law.clone()
+        },
         orbit: scenario.orbit.as_ref().and_then(|o| o.controller_frame),
-        // The posture holds the initial joints unless a reference is given.
-        posture: c.posture.clone().map(|mut p| {
-            if p.joint_reference.is_empty() {
-                p.joint_reference = scenario.q0[scenario.chaser.root().base_coords()..].to_vec();
-            }
-            p
-        }),
-        limits: c.limits,
         target: target_model(scenario),
         target_reference: ts.attitude,
         natural_length: scenario.contact.natural_length,

@@ -2,7 +2,7 @@
 //! integrator settings, and the paper's planar example as the default.
 
 use deorbit_contact::{ContactLaw, TargetBody, TargetState};
-use deorbit_control::{ActuatorLimits, BlendDerivatives, BlendParams, DesignParams};
+use deorbit_control::{BlendParams, DesignParams, LawSettings};
 use deorbit_kinematics::{
     ChaserModel, EndEffector, IkOptions, RootJoint, TABLE1_EE_LINK, TaskSpace, planar_table1,
     solve_ik,
@@ -41,7 +41,7 @@ impl NoiseOptions {
 }
 
 /// How the controller is run and what it believes.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ControllerOptions {
     /// Control period (s); `None`: the law is evaluated at every right-hand-side evaluation.
     pub period: Option<f64>,
@@ -59,35 +59,11 @@ pub struct ControllerOptions {
     /// `Some(AttitudeMode::Held)` drops the angular-acceleration term from the `x_d,c`
     /// feed-forward (the target's mass alone), for comparison.
     pub target_attitude_estimate: Option<deorbit_contact::AttitudeMode>,
-    /// Actuator limits.
-    pub limits: ActuatorLimits,
     /// Blend parameters (44)-(45); each one not given is `BlendParams::for_design`'s.
     pub blend: BlendOptions,
-    /// Blend-derivative handling.
-    pub derivatives: BlendDerivatives,
-    /// Force deadband of the blends (N), see `ControllerConfig::force_deadband`.
-    pub force_deadband: f64,
-    /// Null-space posture control (an empty joint reference means the initial joints).
-    pub posture: Option<deorbit_control::PostureControl>,
-}
-
-impl Default for ControllerOptions {
-    fn default() -> Self {
-        Self {
-            period: None,
-            delay_periods: 0,
-            noise: NoiseOptions::default(),
-            model: None,
-            target_mass_estimate: None,
-            target_inertia_estimate: None,
-            target_attitude_estimate: None,
-            limits: ActuatorLimits::default(),
-            blend: BlendOptions::default(),
-            derivatives: BlendDerivatives::Frozen,
-            force_deadband: 0.0,
-            posture: None,
-        }
-    }
+    /// The law's deadband, blend derivatives, actuator limits and null-space posture, handed to
+    /// it as they are (a posture's empty joint reference means the initial joints).
+    pub law: LawSettings,
 }
 
 /// The blend parameters `a`, `a2` of (44)-(45) a scenario sets; the others are the design's

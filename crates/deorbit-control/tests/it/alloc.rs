@@ -2,7 +2,7 @@
 
 use deorbit_control::{
     ActuatorLimits, BlendDerivatives, BlendParams, ControllerConfig, DesignParams,
-    ImpedanceController, ImpedanceDesign, Measurement, PostureControl,
+    ImpedanceController, ImpedanceDesign, LawSettings, Measurement, PostureControl,
 };
 use deorbit_kinematics::catalog::planar_table1_model;
 use deorbit_kinematics::{RootJoint, TABLE1_EE_LINK, TaskSpace};
@@ -21,10 +21,20 @@ fn the_control_step_does_not_allocate() {
     let config = ControllerConfig {
         design,
         blend: BlendParams::for_design(&design),
-        derivatives: BlendDerivatives::WithForceRate,
-        limits: ActuatorLimits {
-            joint_torque: Some(1.0),
-            ..ActuatorLimits::default()
+        law: LawSettings {
+            derivatives: BlendDerivatives::WithForceRate,
+            limits: ActuatorLimits {
+                joint_torque: Some(1.0),
+                ..ActuatorLimits::default()
+            },
+            force_deadband: 1e-6,
+            posture: Some(PostureControl {
+                joint_reference: vec![0.5, -1.0, 1.0],
+                joint_stiffness: vec![10.0; 3],
+                joint_damping: vec![10.0; 3],
+                base_velocity_damping: 10.0,
+                base_angular_damping: 10.0,
+            }),
         },
         target: deorbit_contact::TargetBody::new(100.0, Matrix3::identity() * 50.0).unwrap(),
         target_reference: nalgebra::UnitQuaternion::identity(),
@@ -40,15 +50,7 @@ fn the_control_step_does_not_allocate() {
         )
         .unwrap(),
         space: TaskSpace::Planar,
-        force_deadband: 1e-6,
         orbit: None,
-        posture: Some(PostureControl {
-            joint_reference: vec![0.5, -1.0, 1.0],
-            joint_stiffness: vec![10.0; 3],
-            joint_damping: vec![10.0; 3],
-            base_velocity_damping: 10.0,
-            base_angular_damping: 10.0,
-        }),
     };
     let mut ctl = ImpedanceController::new(config, model, ee).unwrap();
     let q = [-2.0, 0.05, 0.1, 0.5, -1.0, 1.0];

@@ -2,8 +2,8 @@
 //! acceleration the impedance (23) prescribes, planar and 3-D.
 
 use deorbit_control::{
-    ActuatorLimits, BlendDerivatives, BlendParams, ControllerConfig, DesignParams,
-    ImpedanceController, ImpedanceDesign, Measurement,
+    BlendDerivatives, BlendParams, ControllerConfig, DesignParams, ImpedanceController,
+    ImpedanceDesign, LawSettings, Measurement,
 };
 use deorbit_dynamics::{DynamicsWorkspace, OperationalSpace};
 use deorbit_kinematics::catalog::{UR5_EE_LINK, planar_table1_model, ur5_on_base};
@@ -46,8 +46,17 @@ fn controller(
     let config = ControllerConfig {
         design,
         blend: BlendParams::for_design(&design),
-        derivatives,
-        limits: ActuatorLimits::default(),
+        law: LawSettings {
+            derivatives,
+            posture: posture_joints.map(|joints| deorbit_control::PostureControl {
+                joint_reference: joints.iter().map(|j| j + 0.3).collect(),
+                joint_stiffness: vec![50.0; joints.len()],
+                joint_damping: vec![20.0; joints.len()],
+                base_velocity_damping: 100.0,
+                base_angular_damping: 30.0,
+            }),
+            ..LawSettings::default()
+        },
         target: deorbit_contact::TargetBody::new(100.0, Matrix3::identity() * 50.0).unwrap(),
         target_reference: nalgebra::UnitQuaternion::identity(),
         natural_length: 0.1,
@@ -55,15 +64,7 @@ fn controller(
         contact_frame_body: contact_frame,
         plan,
         space,
-        force_deadband: 0.0,
         orbit: None,
-        posture: posture_joints.map(|joints| deorbit_control::PostureControl {
-            joint_reference: joints.iter().map(|j| j + 0.3).collect(),
-            joint_stiffness: vec![50.0; joints.len()],
-            joint_damping: vec![20.0; joints.len()],
-            base_velocity_damping: 100.0,
-            base_angular_damping: 30.0,
-        }),
     };
     ImpedanceController::new(config, model.clone(), ee.clone()).unwrap()
 }

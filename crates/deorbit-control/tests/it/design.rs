@@ -93,7 +93,7 @@ fn planar_controller_setup() -> (
     deorbit_kinematics::EndEffector,
     deorbit_control::ControllerConfig,
 ) {
-    use deorbit_control::{ActuatorLimits, BlendDerivatives, BlendParams, ControllerConfig};
+    use deorbit_control::{BlendParams, ControllerConfig, LawSettings};
     use deorbit_kinematics::{RootJoint, TABLE1_EE_LINK, TaskSpace, catalog::planar_table1_model};
     use deorbit_planner::{ApproachPlan, PolynomialOrder};
     let model = planar_table1_model(RootJoint::Planar).unwrap();
@@ -104,8 +104,7 @@ fn planar_controller_setup() -> (
     let good = ControllerConfig {
         design,
         blend: BlendParams::for_design(&design),
-        derivatives: BlendDerivatives::Frozen,
-        limits: ActuatorLimits::default(),
+        law: LawSettings::default(),
         target: deorbit_contact::TargetBody::new(100.0, nalgebra::Matrix3::identity() * 50.0)
             .unwrap(),
         target_reference: nalgebra::UnitQuaternion::identity(),
@@ -121,9 +120,7 @@ fn planar_controller_setup() -> (
         )
         .unwrap(),
         space: TaskSpace::Planar,
-        force_deadband: 0.0,
         orbit: None,
-        posture: None,
     };
     (model, ee, good)
 }

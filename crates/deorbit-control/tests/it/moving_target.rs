@@ -6,8 +6,8 @@
 
 use deorbit_contact::{AttitudeMode, TargetBody, TargetState};
 use deorbit_control::{
-    ActuatorLimits, BlendDerivatives, BlendParams, ControllerConfig, DesignParams,
-    ImpedanceController, ImpedanceDesign, Measurement,
+    BlendParams, ControllerConfig, DesignParams, ImpedanceController, ImpedanceDesign, LawSettings,
+    Measurement,
 };
 use deorbit_kinematics::catalog::{UR5_EE_LINK, planar_table1_model, ur5_on_base};
 use deorbit_kinematics::{ChaserModel, EndEffector, RootJoint, TABLE1_EE_LINK, TaskSpace};
@@ -35,8 +35,7 @@ fn controller(case: &Case) -> ImpedanceController {
     let config = ControllerConfig {
         design,
         blend: BlendParams::for_design(&design),
-        derivatives: BlendDerivatives::Frozen,
-        limits: ActuatorLimits::default(),
+        law: LawSettings::default(),
         target: case.target.clone(),
         target_reference: UnitQuaternion::identity(),
         natural_length: 0.1,
@@ -44,9 +43,7 @@ fn controller(case: &Case) -> ImpedanceController {
         contact_frame_body: case.frame_body,
         plan,
         space: case.space,
-        force_deadband: 0.0,
         orbit: None,
-        posture: None,
     };
     ImpedanceController::new(config, case.model.clone(), case.ee.clone()).unwrap()
 }

@@ -101,7 +101,7 @@ fn controller_model_errors_and_mass_estimate_are_used() {
 fn actuator_limits_clip_and_are_reported() {
     let mut s = short();
     // The unlimited run peaks at 0.62 N m on joint 1 just after onset.
-    s.controller.limits.joint_torque = Some(0.5);
+    s.controller.law.limits.joint_torque = Some(0.5);
     let r = simulate(&s, |_| {}).unwrap().summary;
     assert!(r.saturated);
     assert!(
@@ -175,7 +175,7 @@ fn a_force_deadband_is_the_remedy_for_sensor_noise() {
             seed: 3,
             ..NoiseOptions::default()
         };
-        s.controller.force_deadband = deadband;
+        s.controller.law.force_deadband = deadband;
         simulate(&s, |_| {}).unwrap().summary
     };
     let without = noisy(0.0);

@@ -245,10 +245,10 @@ fn bad_scenarios_are_typed_errors_naming_the_setting() {
     s.controller.noise.force = f64::NAN;
     assert_eq!(key_of(&s), Setting::NoiseForce);
     let mut s = paper();
-    s.controller.limits.joint_torque = Some(-1.0);
+    s.controller.law.limits.joint_torque = Some(-1.0);
     assert_eq!(key_of(&s), Setting::JointTorqueLimit);
     let mut s = paper();
-    s.controller.limits.base_force = Some(f64::NAN);
+    s.controller.law.limits.base_force = Some(f64::NAN);
     assert_eq!(key_of(&s), Setting::BaseForceLimit);
     let mut s = paper();
     s.controller.period = Some(200.0);
@@ -257,7 +257,7 @@ fn bad_scenarios_are_typed_errors_naming_the_setting() {
     s.trajectory.impact_velocity = Some(-1e-6);
     assert_eq!(key_of(&s), Setting::ImpactVelocity);
     let mut s = paper();
-    s.controller.posture = Some(deorbit_control::PostureControl {
+    s.controller.law.posture = Some(deorbit_control::PostureControl {
         joint_reference: vec![0.0; 2],
         ..deorbit_control::PostureControl::uniform(3, 1.0, 1.0, 0.0, 0.0)
     });
@@ -301,7 +301,7 @@ fn blend_derivative_choices_both_keep_contact_and_converge() {
     s.duration = 110.0;
     s.trace = TraceOptions::default();
     let frozen = simulate(&s, |_| {}).unwrap().summary;
-    s.controller.derivatives = deorbit_control::BlendDerivatives::WithForceRate;
+    s.controller.law.derivatives = deorbit_control::BlendDerivatives::WithForceRate;
     let rate = simulate(&s, |_| {}).unwrap().summary;
     s.integrator = deorbit_sim::IntegratorKind::Dopri5 {
         rtol: 1e-10,
@@ -328,9 +328,9 @@ fn blend_derivative_choices_both_keep_contact_and_converge() {
         a2: 1e-2 * 0.099,
     };
     s.controller.blend = wide.into();
-    s.controller.derivatives = deorbit_control::BlendDerivatives::Frozen;
+    s.controller.law.derivatives = deorbit_control::BlendDerivatives::Frozen;
     let wf = simulate(&s, |_| {}).unwrap().summary;
-    s.controller.derivatives = deorbit_control::BlendDerivatives::WithForceRate;
+    s.controller.law.derivatives = deorbit_control::BlendDerivatives::WithForceRate;
     let wr = simulate(&s, |_| {}).unwrap().summary;
     let du = (wf.first_undershoot.unwrap().0 - wr.first_undershoot.unwrap().0).abs() / e_ss;
     println!(

@@ -9,7 +9,7 @@ pub fn sustained(posture: bool) -> deorbit_sim::Summary {
     s.duration = 700.0;
     s.trace = TraceOptions::default();
     if posture {
-        s.controller.posture = Some(PostureControl::uniform(3, 200.0, 400.0, 400.0, 400.0));
+        s.controller.law.posture = Some(PostureControl::uniform(3, 200.0, 400.0, 400.0, 400.0));
     }
     simulate(&s, |_| {}).unwrap().summary
 }
