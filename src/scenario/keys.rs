@@ -1,12 +1,13 @@
 //! The one table from the engine's settings ([`Setting`]) to the scenario file's key paths: the
 //! engine's errors and warnings name a setting, and the scenario layer, the CLI and the Python
 //! package render them with [`key`]. `docs/scenario.md` documents every key of the table (its
-//! test reads [`Setting::ALL`]); the design's inputs and derived figures are named by the gain
-//! design ([`design_key`]), the target body's and the orbit's by theirs ([`target_key`],
-//! [`orbit_key`]).
+//! test reads [`Setting::ALL`]); the lower crates name their parameters by typed values, mapped
+//! here too: the gain design's inputs and derived figures ([`design_key`]), the contact's and
+//! the target body's parameters ([`contact_key`]) and the orbit's ([`orbit_key`]).
 
 use std::borrow::Cow;
 
+use deorbit_control::DesignFigure;
 use deorbit_sim::{Message, Setting, SimError};
 
 /// The key path of `setting` in a scenario file.
@@ -56,46 +57,51 @@ pub fn key(setting: Setting) -> Cow<'static, str> {
     })
 }
 
-/// The key of a gain-design error by the name the design gives it: the input's key, or `design`
-/// for a derived figure (m_d, b_d, zeta_c, omega_nc, e_ss, v_d) that overflows or underflows.
-pub(crate) fn design_key(name: &str) -> Option<&'static str> {
-    Some(match name {
-        "zeta_f" => "design.zeta_f",
-        "omega_nf" => "design.omega_nf",
-        "k_d" => "design.k_d",
-        "k_e" => "contact.k_e",
-        "f_d" => "design.f_d",
-        "m_d" | "b_d" | "zeta_c" | "omega_nc" | "e_ss" | "v_d" => "design",
-        _ => return None,
-    })
+/// The key of a gain-design figure: the input's key, or `design` for a derived figure (m_d,
+/// b_d, zeta_c, omega_nc, e_ss, v_d) that overflows or underflows.
+pub(crate) fn design_key(figure: DesignFigure) -> &'static str {
+    use DesignFigure::*;
+    match figure {
+        ZetaF => "design.zeta_f",
+        OmegaNf => "design.omega_nf",
+        Kd => "design.k_d",
+        Ke => "contact.k_e",
+        Fd => "design.f_d",
+        Md | Bd | ZetaC | OmegaNc | Ess | Vd => "design",
+    }
 }
 
-/// The key of a target-body error.
-pub(crate) fn target_key(e: &deorbit_contact::ContactError) -> &'static str {
+/// The key of a contact or target-body parameter.
+pub(crate) fn contact_key(e: &deorbit_contact::ContactError) -> &'static str {
+    use deorbit_contact::ContactParam::*;
     match e {
-        deorbit_contact::ContactError::InvalidParameter { name, .. } => match *name {
-            "target mass" => "target.mass",
-            "target attitude kp" => "target.attitude_kp",
-            "target attitude kd" => "target.attitude_kd",
-            n if n.starts_with("target inertia") => "target.inertia_diag",
-            _ => "target",
+        deorbit_contact::ContactError::InvalidParameter { param, .. } => match param {
+            TargetMass => "target.mass",
+            AttitudeKp => "target.attitude_kp",
+            AttitudeKd => "target.attitude_kd",
+            TargetInertia => "target.inertia_diag",
+            Stiffness => "contact.k_e",
+            NaturalLength => "contact.l0",
+            HuntCrossley => "contact.hunt_crossley",
         },
         _ => "target",
     }
 }
 
-/// The key of an orbit-layer error.
-pub(crate) fn orbit_key(e: &deorbit_orbit::OrbitError) -> &'static str {
+/// The key of an orbit-layer error in the `[orbit]` table; `by_altitude`: the orbit's size is
+/// given as `orbit.altitude` (else `orbit.semi_major_axis`).
+pub(crate) fn orbit_key(e: &deorbit_orbit::OrbitError, by_altitude: bool) -> &'static str {
+    use deorbit_orbit::OrbitParam::*;
     match e {
-        deorbit_orbit::OrbitError::InvalidParameter { name, .. } => match *name {
-            "eccentricity" => "orbit.eccentricity",
-            "inclination" => "orbit.inclination_deg",
-            "raan" => "orbit.raan_deg",
-            "arg_perigee" => "orbit.arg_perigee_deg",
-            "true_anomaly" => "orbit.true_anomaly_deg",
+        deorbit_orbit::OrbitError::InvalidParameter { param, .. } => match param {
+            Eccentricity => "orbit.eccentricity",
+            Inclination => "orbit.inclination_deg",
+            Raan => "orbit.raan_deg",
+            ArgPerigee => "orbit.arg_perigee_deg",
+            TrueAnomaly => "orbit.true_anomaly_deg",
+            SemiMajorAxis if !by_altitude => "orbit.semi_major_axis",
             _ => "orbit.altitude",
         },
-        deorbit_orbit::OrbitError::NotBound(_) => "orbit",
         _ => "orbit",
     }
 }

@@ -312,10 +312,8 @@ pub fn compile(scenario: Scenario, path: &str) -> Result<RunModel, ScenarioError
         deorbit_sim::SimError::Invalid { setting, message } => {
             k.invalid(&key(setting), render(&message))
         }
-        deorbit_sim::SimError::Control(e @ ControlError::InvalidParameter { name, .. })
-            if design_key(name).is_some() =>
-        {
-            k.invalid(design_key(name).unwrap_or("design"), e.to_string())
+        deorbit_sim::SimError::Control(e @ ControlError::InvalidDesign { figure, .. }) => {
+            k.invalid(design_key(figure), e.to_string())
         }
         e @ deorbit_sim::SimError::TooLarge { what, .. } => {
             k.invalid(&key(what.cap()), explain(&e))

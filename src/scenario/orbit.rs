@@ -112,13 +112,8 @@ impl OrbitFile {
             argp: self.arg_perigee_deg.to_radians(),
             nu: self.true_anomaly_deg.to_radians(),
         };
-        el.validate(earth).map_err(|e| {
-            let key = match (orbit_key(&e), self.altitude.is_some()) {
-                ("orbit.altitude", false) => "orbit.semi_major_axis",
-                (key, _) => key,
-            };
-            k.invalid(key, e.to_string())
-        })?;
+        el.validate(earth)
+            .map_err(|e| k.invalid(orbit_key(&e, self.altitude.is_some()), e.to_string()))?;
         Ok(el)
     }
 

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use super::common::{Keys, ScenarioError, rpy_deg};
 use super::design::TrajectoryFile;
-use super::keys::target_key;
+use super::keys::contact_key;
 
 /// `target.attitude`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -96,7 +96,7 @@ impl TargetFile {
             t.mass,
             Matrix3::from_diagonal(&Vector3::from(t.inertia_diag)),
         )
-        .map_err(|e| k.invalid(target_key(&e), e.to_string()))?;
+        .map_err(|e| k.invalid(contact_key(&e), e.to_string()))?;
         target.contact_point = Vector3::from(t.contact_point);
         target.attitude_mode = match t.attitude {
             AttitudeFile::Held => AttitudeMode::Held,
@@ -119,7 +119,7 @@ impl TargetFile {
         };
         target
             .validate()
-            .map_err(|e| k.invalid(target_key(&e), e.to_string()))?;
+            .map_err(|e| k.invalid(contact_key(&e), e.to_string()))?;
         if let Some(size) = t.size
             && size.iter().any(|v| v.is_nan() || *v <= 0.0)
         {
@@ -148,7 +148,7 @@ impl ContactFile {
         };
         contact
             .validate()
-            .map_err(|e| k.invalid("contact", e.to_string()))?;
+            .map_err(|e| k.invalid(contact_key(&e), e.to_string()))?;
         Ok(contact)
     }
 }

@@ -111,7 +111,7 @@ fn a_refused_scenario_writes_nothing_and_names_the_key_and_line() {
             "--out",
             out_dir.to_str().unwrap(),
         ]),
-        "contact",
+        "contact.k_e",
     );
     assert_one_line_error(
         &deorbit(&["simulate", "no/such/file.toml"]),

@@ -64,25 +64,60 @@ fn the_model_holds_what_plan_check_and_the_summary_read() {
     );
 }
 
+/// The key a build of the paper's example with `from` replaced by `to` names in its error.
+fn key_of(from: &str, to: &str) -> String {
+    use deorbit::scenario::{PAPER_PLANAR_TOML, ScenarioError, ScenarioFile};
+    let text = PAPER_PLANAR_TOML.replace(from, to);
+    assert_ne!(text, PAPER_PLANAR_TOML, "{from} is not in the example");
+    match ScenarioFile::parse(&text, "t.toml")
+        .unwrap()
+        .build(Path::new("."), "t.toml")
+    {
+        Err(ScenarioError::Invalid { key, message, .. }) => {
+            println!("{key}: {message}");
+            key
+        }
+        other => panic!("{to}: expected a key, got {other:?}"),
+    }
+}
+
+/// Each edit of the paper's example (from, to) and the key its error must name.
+fn assert_keys(cases: &[(&str, &str, &str)]) {
+    for (from, to, key) in cases {
+        assert_eq!(key_of(from, to), *key, "{to}");
+    }
+}
+
 #[test]
 fn the_designs_errors_name_their_keys() {
-    use deorbit::scenario::{PAPER_PLANAR_TOML, ScenarioError, ScenarioFile};
-    let key_of = |from: &str, to: &str| {
-        let text = PAPER_PLANAR_TOML.replace(from, to);
-        match ScenarioFile::parse(&text, "t.toml")
-            .unwrap()
-            .build(Path::new("."), "t.toml")
-        {
-            Err(ScenarioError::Invalid { key, message, .. }) => {
-                println!("{key}: {message}");
-                key
-            }
-            other => panic!("{to}: expected a key, got {other:?}"),
-        }
-    };
-    assert_eq!(key_of("k_d = 100.0", "k_d = -1.0"), "design.k_d");
-    assert_eq!(key_of("zeta_f = 1.0", "zeta_f = 0.0"), "design.zeta_f");
-    // Inputs each fine, a derived figure out of range (m_d = k_d / omega_nf^2 overflows): the
-    // table.
-    assert_eq!(key_of("omega_nf = 0.6", "omega_nf = 1e-200"), "design");
+    assert_keys(&[
+        ("k_d = 100.0", "k_d = -1.0", "design.k_d"),
+        ("zeta_f = 1.0", "zeta_f = 0.0", "design.zeta_f"),
+        // Every input by its key, F_d too (the design writes it `F_d`, the file `f_d`).
+        ("f_d = 0.1 ", "f_d = -1.0 ", "design.f_d"),
+        ("omega_nf = 0.6", "omega_nf = -0.6", "design.omega_nf"),
+        // Inputs each fine, a derived figure out of range (m_d = k_d / omega_nf^2 overflows):
+        // the table.
+        ("omega_nf = 0.6", "omega_nf = 1e-200", "design"),
+    ]);
+}
+
+#[test]
+fn the_contacts_and_the_targets_errors_name_their_keys() {
+    let inertia = "inertia_diag = [50.0, 50.0, 50.0]";
+    assert_keys(&[
+        ("k_e = 10000.0", "k_e = 0.0", "contact.k_e"),
+        ("l0 = 0.1 ", "l0 = -0.1 ", "contact.l0"),
+        (
+            "l0 = 0.1 ",
+            "l0 = 0.1\nhunt_crossley = -1.0 ",
+            "contact.hunt_crossley",
+        ),
+        ("mass = 100.0", "mass = 0.0", "target.mass"),
+        (
+            inertia,
+            "inertia_diag = [50.0, -1.0, 50.0]",
+            "target.inertia_diag",
+        ),
+    ]);
 }

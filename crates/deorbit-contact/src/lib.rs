@@ -22,15 +22,49 @@ pub use gravity::target_gravity;
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
+/// A parameter of the contact or of the target body, by name: what a [`ContactError`] names,
+/// and what a caller maps to its own names (the scenario file's keys) by matching the variant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ContactParam {
+    /// The wrist's contact stiffness `k_e`.
+    Stiffness,
+    /// The wrist spring's natural length `l0`.
+    NaturalLength,
+    /// The Hunt-Crossley damping coefficient.
+    HuntCrossley,
+    /// The target's mass.
+    TargetMass,
+    /// The target's inertia (its smallest principal moment).
+    TargetInertia,
+    /// The proportional gain of the target's attitude controller.
+    AttitudeKp,
+    /// The derivative gain of the target's attitude controller.
+    AttitudeKd,
+}
+
+impl std::fmt::Display for ContactParam {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Stiffness => "contact stiffness k_e",
+            Self::NaturalLength => "natural length l0",
+            Self::HuntCrossley => "Hunt-Crossley damping",
+            Self::TargetMass => "target mass",
+            Self::TargetInertia => "target inertia (smallest principal moment)",
+            Self::AttitudeKp => "target attitude kp",
+            Self::AttitudeKd => "target attitude kd",
+        })
+    }
+}
+
 /// Errors of the contact layer.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ContactError {
     /// A parameter is out of its physical range.
-    #[error("invalid {name} = {value}: {reason}")]
+    #[error("invalid {param} = {value}: {reason}")]
     InvalidParameter {
-        /// Parameter name.
-        name: &'static str,
+        /// The parameter.
+        param: ContactParam,
         /// Value given.
         value: f64,
         /// What it must satisfy.
@@ -38,12 +72,12 @@ pub enum ContactError {
     },
 }
 
-fn positive(name: &'static str, value: f64) -> Result<(), ContactError> {
+fn positive(param: ContactParam, value: f64) -> Result<(), ContactError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
         Err(ContactError::InvalidParameter {
-            name,
+            param,
             value,
             reason: "must be positive and finite",
         })
@@ -94,17 +128,17 @@ impl ContactLaw {
 
     /// Checks the parameters.
     pub fn validate(&self) -> Result<(), ContactError> {
-        positive("contact stiffness k_e", self.stiffness)?;
+        positive(ContactParam::Stiffness, self.stiffness)?;
         if !(self.natural_length.is_finite() && self.natural_length >= 0.0) {
             return Err(ContactError::InvalidParameter {
-                name: "natural length l0",
+                param: ContactParam::NaturalLength,
                 value: self.natural_length,
                 reason: "must be finite and non-negative",
             });
         }
         if !(self.hunt_crossley.is_finite() && self.hunt_crossley >= 0.0) {
             return Err(ContactError::InvalidParameter {
-                name: "Hunt-Crossley damping",
+                param: ContactParam::HuntCrossley,
                 value: self.hunt_crossley,
                 reason: "must be finite and non-negative",
             });
@@ -221,7 +255,7 @@ pub struct TargetAcceleration {
 impl TargetBody {
     /// A target with the given mass properties, attitude held, contact point at its CoM.
     pub fn new(mass: f64, inertia: Matrix3<f64>) -> Result<Self, ContactError> {
-        positive("target mass", mass)?;
+        positive(ContactParam::TargetMass, mass)?;
         let t = Self {
             mass,
             inertia,
@@ -234,18 +268,18 @@ impl TargetBody {
 
     /// Checks mass and inertia.
     pub fn validate(&self) -> Result<(), ContactError> {
-        positive("target mass", self.mass)?;
+        positive(ContactParam::TargetMass, self.mass)?;
         let eig = nalgebra::SymmetricEigen::new(self.inertia).eigenvalues;
         if eig.iter().any(|v| !v.is_finite() || *v <= 0.0) {
             return Err(ContactError::InvalidParameter {
-                name: "target inertia (smallest principal moment)",
+                param: ContactParam::TargetInertia,
                 value: eig.min(),
                 reason: "must be positive definite",
             });
         }
         if let AttitudeMode::Pd { kp, kd } = self.attitude_mode {
-            positive("target attitude kp", kp)?;
-            positive("target attitude kd", kd)?;
+            positive(ContactParam::AttitudeKp, kp)?;
+            positive(ContactParam::AttitudeKd, kd)?;
         }
         Ok(())
     }

@@ -34,6 +34,60 @@ impl Default for DesignParams {
     }
 }
 
+/// A figure of the gain design by name: an input of [`DesignParams`] or a figure derived from
+/// them. A design error names one ([`ControlError::InvalidDesign`]), and a caller maps it to
+/// its own names (the scenario file's keys) by matching the variant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DesignFigure {
+    /// The input `zeta_f`.
+    ZetaF,
+    /// The input `omega_n,f`.
+    OmegaNf,
+    /// The input `k_d`.
+    Kd,
+    /// The input `k_e`.
+    Ke,
+    /// The input `F_d`.
+    Fd,
+    /// The derived `m_d`.
+    Md,
+    /// The derived `b_d`.
+    Bd,
+    /// The derived `zeta_c`.
+    ZetaC,
+    /// The derived `omega_n,c`.
+    OmegaNc,
+    /// The derived `e_ss`.
+    Ess,
+    /// The derived `v_d`.
+    Vd,
+}
+
+impl DesignFigure {
+    /// The figure's symbol, as the paper and the messages write it.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Self::ZetaF => "zeta_f",
+            Self::OmegaNf => "omega_nf",
+            Self::Kd => "k_d",
+            Self::Ke => "k_e",
+            Self::Fd => "F_d",
+            Self::Md => "m_d",
+            Self::Bd => "b_d",
+            Self::ZetaC => "zeta_c",
+            Self::OmegaNc => "omega_nc",
+            Self::Ess => "e_ss",
+            Self::Vd => "v_d",
+        }
+    }
+}
+
+impl std::fmt::Display for DesignFigure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.symbol())
+    }
+}
+
 /// The designed impedance and its contact-phase characteristics.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImpedanceDesign {
@@ -53,12 +107,12 @@ pub struct ImpedanceDesign {
     pub v_d: f64,
 }
 
-fn check(name: &'static str, value: f64) -> Result<(), ControlError> {
+fn check(figure: DesignFigure, value: f64) -> Result<(), ControlError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ControlError::InvalidParameter {
-            name,
+        Err(ControlError::InvalidDesign {
+            figure,
             value,
             reason: "must be positive and finite",
         })
@@ -68,11 +122,11 @@ fn check(name: &'static str, value: f64) -> Result<(), ControlError> {
 impl ImpedanceDesign {
     /// Designs the gains; every input must be positive and finite (`k_e > 0`: a contact spring).
     pub fn new(params: DesignParams) -> Result<Self, ControlError> {
-        check("zeta_f", params.zeta_f)?;
-        check("omega_nf", params.omega_nf)?;
-        check("k_d", params.k_d)?;
-        check("k_e", params.k_e)?;
-        check("F_d", params.f_d)?;
+        check(DesignFigure::ZetaF, params.zeta_f)?;
+        check(DesignFigure::OmegaNf, params.omega_nf)?;
+        check(DesignFigure::Kd, params.k_d)?;
+        check(DesignFigure::Ke, params.k_e)?;
+        check(DesignFigure::Fd, params.f_d)?;
         let DesignParams {
             zeta_f,
             omega_nf,
@@ -90,17 +144,17 @@ impl ImpedanceDesign {
         // Inputs each finite and positive can still give derived figures that overflow or
         // underflow (omega_nf = 1e-200 makes m_d infinite and v_d zero): such a design has no
         // impact velocity to plan for.
-        for (name, value) in [
-            ("m_d", m_d),
-            ("b_d", b_d),
-            ("zeta_c", zeta_c),
-            ("omega_nc", omega_nc),
-            ("e_ss", e_ss),
-            ("v_d", v_d),
+        for (figure, value) in [
+            (DesignFigure::Md, m_d),
+            (DesignFigure::Bd, b_d),
+            (DesignFigure::ZetaC, zeta_c),
+            (DesignFigure::OmegaNc, omega_nc),
+            (DesignFigure::Ess, e_ss),
+            (DesignFigure::Vd, v_d),
         ] {
             if !value.is_normal() || value < 0.0 {
-                return Err(ControlError::InvalidParameter {
-                    name,
+                return Err(ControlError::InvalidDesign {
+                    figure,
                     value,
                     reason: "the design's derived figure overflows or underflows: the inputs \
                              (zeta_f, omega_nf, k_d, k_e, F_d) are too far apart in scale",

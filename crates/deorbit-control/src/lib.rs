@@ -23,7 +23,7 @@ mod design;
 mod law;
 mod posture;
 
-pub use design::{DesignParams, ImpedanceDesign};
+pub use design::{DesignFigure, DesignParams, ImpedanceDesign};
 pub use law::{
     ActuatorLimits, BLEND_FRACTION, BlendDerivatives, BlendParams, ControlOutput, ControllerConfig,
     ImpedanceController, LawSettings, Measurement, saturate,
@@ -37,12 +37,22 @@ use deorbit_kinematics::KinematicsError;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ControlError {
-    /// A design or configuration parameter is out of range.
+    /// A configuration parameter is out of range.
     #[error("invalid {name} = {value}: {reason}")]
     InvalidParameter {
         /// Parameter name.
         name: &'static str,
         /// Value given.
+        value: f64,
+        /// What it must satisfy.
+        reason: &'static str,
+    },
+    /// A gain design's input, or a figure derived from the inputs, is out of range.
+    #[error("invalid {figure} = {value}: {reason}")]
+    InvalidDesign {
+        /// The input or derived figure.
+        figure: DesignFigure,
+        /// Its value.
         value: f64,
         /// What it must satisfy.
         reason: &'static str,

@@ -15,7 +15,7 @@
 //! below [`REENTRY_PERIGEE_ALTITUDE`] (the last hours to the ground are not counted), or the
 //! time passes [`LIFETIME_HORIZON_YEARS`].
 
-use crate::{Earth, OrbitError, invalid};
+use crate::{Earth, OrbitError, OrbitParam, invalid};
 
 /// Seconds in a Julian year.
 pub const SECONDS_PER_YEAR: f64 = 365.25 * 86_400.0;
@@ -117,13 +117,13 @@ fn drag_rates(earth: &Earth, atm: &Atmosphere, b: f64, a: f64, e: f64) -> (f64, 
 pub fn lifetime(earth: &Earth, a: f64, e: f64, b: f64) -> Result<Lifetime, OrbitError> {
     if !(b.is_finite() && b > 0.0) {
         return Err(invalid(
-            "ballistic coefficient C_D A / m",
+            OrbitParam::Ballistic,
             b,
             "must be positive and finite (m^2/kg)",
         ));
     }
     if !(a.is_finite() && e.is_finite() && (0.0..1.0).contains(&e) && a * (1.0 - e) > 0.0) {
-        return Err(invalid("semi-major axis", a, "not a bound orbit"));
+        return Err(invalid(OrbitParam::SemiMajorAxis, a, "not a bound orbit"));
     }
     let atm = Atmosphere;
     let horizon = LIFETIME_HORIZON_YEARS * SECONDS_PER_YEAR;

@@ -2,7 +2,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::{Earth, OrbitError, invalid, j2_acceleration, point_gravity};
+use crate::{Earth, OrbitError, OrbitParam, invalid, j2_acceleration, point_gravity};
 
 /// Classical (osculating two-body) elements of a bound orbit. Angles in radians.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -29,33 +29,37 @@ impl Elements {
     /// Checks the elements of a bound orbit whose perigee is above the surface of `earth`.
     pub fn validate(&self, earth: &Earth) -> Result<(), OrbitError> {
         let finite = [self.a, self.e, self.i, self.raan, self.argp, self.nu];
-        let names = [
-            "semi_major_axis",
-            "eccentricity",
-            "inclination",
-            "raan",
-            "arg_perigee",
-            "true_anomaly",
+        let params = [
+            OrbitParam::SemiMajorAxis,
+            OrbitParam::Eccentricity,
+            OrbitParam::Inclination,
+            OrbitParam::Raan,
+            OrbitParam::ArgPerigee,
+            OrbitParam::TrueAnomaly,
         ];
-        for (v, name) in finite.iter().zip(names) {
+        for (v, param) in finite.iter().zip(params) {
             if !v.is_finite() {
-                return Err(invalid(name, *v, "must be finite"));
+                return Err(invalid(param, *v, "must be finite"));
             }
         }
         if !(0.0..1.0).contains(&self.e) {
             return Err(invalid(
-                "eccentricity",
+                OrbitParam::Eccentricity,
                 self.e,
                 "must be in [0, 1) (a bound orbit)",
             ));
         }
         if !(0.0..=std::f64::consts::PI).contains(&self.i) {
-            return Err(invalid("inclination", self.i, "must be in [0, 180] deg"));
+            return Err(invalid(
+                OrbitParam::Inclination,
+                self.i,
+                "must be in [0, 180] deg",
+            ));
         }
         let rp = self.perigee_radius();
         if !(self.a > 0.0 && rp > earth.radius) {
             return Err(invalid(
-                "semi_major_axis",
+                OrbitParam::SemiMajorAxis,
                 self.a,
                 format!(
                     "the perigee radius a (1 - e) = {rp:.6e} m is inside the Earth (radius {:.6e} m)",

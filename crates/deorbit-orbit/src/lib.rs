@@ -39,15 +39,85 @@ pub use mission::{Goal, Mission, MissionResult, Schedule, size_mission, years};
 /// Standard gravity for specific impulse (m/s^2).
 pub const G0: f64 = 9.806_65;
 
+/// A parameter of the orbit layer, by name: what an [`OrbitError`] names, and what a caller maps
+/// to its own names (the scenario file's keys) by matching the variant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum OrbitParam {
+    /// An orbit's semi-major axis.
+    SemiMajorAxis,
+    /// An orbit's eccentricity.
+    Eccentricity,
+    /// An orbit's inclination.
+    Inclination,
+    /// An orbit's right ascension of the ascending node.
+    Raan,
+    /// An orbit's argument of perigee.
+    ArgPerigee,
+    /// An orbit's true anomaly.
+    TrueAnomaly,
+    /// The central body's gravitational parameter.
+    Mu,
+    /// The central body's equatorial radius.
+    Radius,
+    /// The central body's J2.
+    J2,
+    /// A body's inverse ballistic coefficient `C_D A / m`.
+    Ballistic,
+    /// The mission's target mass.
+    TargetMass,
+    /// The mission's chaser mass.
+    ChaserMass,
+    /// The mission's push force.
+    PushForce,
+    /// The mission's thruster specific impulse.
+    Isp,
+    /// The mission's longest duration.
+    MaxTime,
+    /// The width of the mission's push arc.
+    ArcWidth,
+    /// The mission's goal: a perigee altitude.
+    GoalPerigeeAltitude,
+    /// The mission's goal: a lifetime.
+    GoalLifetime,
+    /// The mission's goal: a duration.
+    GoalDuration,
+}
+
+impl std::fmt::Display for OrbitParam {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::SemiMajorAxis => "semi-major axis",
+            Self::Eccentricity => "eccentricity",
+            Self::Inclination => "inclination",
+            Self::Raan => "raan",
+            Self::ArgPerigee => "arg_perigee",
+            Self::TrueAnomaly => "true_anomaly",
+            Self::Mu => "mu",
+            Self::Radius => "radius",
+            Self::J2 => "j2",
+            Self::Ballistic => "ballistic coefficient C_D A / m",
+            Self::TargetMass => "target mass",
+            Self::ChaserMass => "chaser mass",
+            Self::PushForce => "push force",
+            Self::Isp => "isp",
+            Self::MaxTime => "max_time",
+            Self::ArcWidth => "arc width",
+            Self::GoalPerigeeAltitude => "goal perigee altitude",
+            Self::GoalLifetime => "goal lifetime",
+            Self::GoalDuration => "goal duration",
+        })
+    }
+}
+
 /// Errors of the orbit layer: a value out of its physical range, named.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum OrbitError {
     /// A parameter is out of its range.
-    #[error("invalid {name} = {value}: {reason}")]
+    #[error("invalid {param} = {value}: {reason}")]
     InvalidParameter {
-        /// Parameter name.
-        name: &'static str,
+        /// The parameter.
+        param: OrbitParam,
         /// Value given.
         value: f64,
         /// What it must satisfy.
@@ -58,9 +128,9 @@ pub enum OrbitError {
     NotBound(String),
 }
 
-pub(crate) fn invalid(name: &'static str, value: f64, reason: impl Into<String>) -> OrbitError {
+pub(crate) fn invalid(param: OrbitParam, value: f64, reason: impl Into<String>) -> OrbitError {
     OrbitError::InvalidParameter {
-        name,
+        param,
         value,
         reason: reason.into(),
     }
@@ -88,13 +158,17 @@ impl Earth {
 
     /// Checks the constants.
     pub fn validate(&self) -> Result<(), OrbitError> {
-        for (name, v) in [("mu", self.mu), ("radius", self.radius)] {
+        for (param, v) in [(OrbitParam::Mu, self.mu), (OrbitParam::Radius, self.radius)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(invalid(name, v, "must be positive and finite"));
+                return Err(invalid(param, v, "must be positive and finite"));
             }
         }
         if !(self.j2.is_finite() && self.j2.abs() < 0.1) {
-            return Err(invalid("j2", self.j2, "must be finite and below 0.1"));
+            return Err(invalid(
+                OrbitParam::J2,
+                self.j2,
+                "must be finite and below 0.1",
+            ));
         }
         Ok(())
     }

@@ -13,7 +13,7 @@
 //! time is far below the push's).
 
 use crate::gauss::{InPlaneState, PushDirection, in_plane_rates};
-use crate::{Earth, Elements, G0, OrbitError, SECONDS_PER_YEAR, invalid, lifetime};
+use crate::{Earth, Elements, G0, OrbitError, OrbitParam, SECONDS_PER_YEAR, invalid, lifetime};
 
 /// When the push acts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -106,30 +106,34 @@ impl Mission {
         self.earth.validate()?;
         self.elements.validate(&self.earth)?;
         let positive = [
-            ("target mass", self.target_mass),
-            ("chaser mass", self.chaser_mass),
-            ("push force", self.force),
-            ("isp", self.isp),
-            ("ballistic coefficient", self.ballistic),
-            ("max_time", self.max_time),
+            (OrbitParam::TargetMass, self.target_mass),
+            (OrbitParam::ChaserMass, self.chaser_mass),
+            (OrbitParam::PushForce, self.force),
+            (OrbitParam::Isp, self.isp),
+            (OrbitParam::Ballistic, self.ballistic),
+            (OrbitParam::MaxTime, self.max_time),
         ];
-        for (name, v) in positive {
+        for (param, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err(invalid(name, v, "must be positive and finite"));
+                return Err(invalid(param, v, "must be positive and finite"));
             }
         }
         if let Schedule::Arc { width } = self.schedule
             && !(width > 0.0 && width <= std::f64::consts::TAU)
         {
-            return Err(invalid("arc width", width, "must be in (0, 360] deg"));
+            return Err(invalid(
+                OrbitParam::ArcWidth,
+                width,
+                "must be in (0, 360] deg",
+            ));
         }
-        let (name, v) = match self.goal {
-            Goal::PerigeeAltitude(v) => ("goal perigee altitude", v),
-            Goal::Lifetime(v) => ("goal lifetime", v),
-            Goal::Duration(v) => ("goal duration", v),
+        let (param, v) = match self.goal {
+            Goal::PerigeeAltitude(v) => (OrbitParam::GoalPerigeeAltitude, v),
+            Goal::Lifetime(v) => (OrbitParam::GoalLifetime, v),
+            Goal::Duration(v) => (OrbitParam::GoalDuration, v),
         };
         if !(v.is_finite() && v > 0.0) {
-            return Err(invalid(name, v, "must be positive and finite"));
+            return Err(invalid(param, v, "must be positive and finite"));
         }
         Ok(())
     }

@@ -81,7 +81,7 @@ fn each_bad_parameter_is_an_error_naming_it() {
     ];
     for (p, name) in cases {
         match ImpedanceDesign::new(p) {
-            Err(ControlError::InvalidParameter { name: n, .. }) => assert_eq!(n, name),
+            Err(ControlError::InvalidDesign { figure, .. }) => assert_eq!(figure.symbol(), name),
             other => panic!("{name}: {other:?}"),
         }
     }
@@ -231,8 +231,8 @@ fn designs_whose_figures_overflow_or_underflow_are_refused() {
             ..DesignParams::default()
         };
         match ImpedanceDesign::new(p) {
-            Err(ControlError::InvalidParameter { name, value, .. }) => {
-                println!("omega_nf {omega_nf:e}, F_d {f_d:e}: {name} = {value:e} refused")
+            Err(ControlError::InvalidDesign { figure, value, .. }) => {
+                println!("omega_nf {omega_nf:e}, F_d {f_d:e}: {figure} = {value:e} refused")
             }
             other => panic!("omega_nf {omega_nf:e}: expected a refusal, got {other:?}"),
         }

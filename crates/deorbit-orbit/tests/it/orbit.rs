@@ -1,7 +1,7 @@
 //! Closed forms and independent computations for the orbit layer.
 
 use deorbit_orbit::{
-    Earth, Elements, Goal, KeplerOrbit, Mission, OrbitError, PushDirection, Schedule,
+    Earth, Elements, Goal, KeplerOrbit, Mission, OrbitError, OrbitParam, PushDirection, Schedule,
     differential_gravity, gravity_gradient_torque, lifetime, lvlh_rotation, point_gravity,
     size_mission,
 };
@@ -137,7 +137,7 @@ fn bad_orbits_are_named() {
     assert!(matches!(
         el.validate(&earth),
         Err(OrbitError::InvalidParameter {
-            name: "eccentricity",
+            param: OrbitParam::Eccentricity,
             ..
         })
     ));
@@ -150,7 +150,10 @@ fn bad_orbits_are_named() {
     el.raan = f64::NAN;
     assert!(matches!(
         el.validate(&earth),
-        Err(OrbitError::InvalidParameter { name: "raan", .. })
+        Err(OrbitError::InvalidParameter {
+            param: OrbitParam::Raan,
+            ..
+        })
     ));
 }
 
