@@ -20,30 +20,6 @@ pub enum TargetAttitudeModelFile {
     Free,
 }
 
-/// Measurement noise.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NoiseFile {
-    /// Force noise (N).
-    #[serde(default)]
-    pub force: f64,
-    /// Position noise (m).
-    #[serde(default)]
-    pub position: f64,
-    /// Attitude noise (rad).
-    #[serde(default)]
-    pub attitude: f64,
-    /// Velocity noise (m/s).
-    #[serde(default)]
-    pub velocity: f64,
-    /// Angular-velocity noise (rad/s).
-    #[serde(default)]
-    pub angular_velocity: f64,
-    /// Seed.
-    #[serde(default)]
-    pub seed: u64,
-}
-
 /// The controller's options and beliefs.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -82,7 +58,7 @@ pub struct ControllerFile {
     pub base_torque_limit: Option<f64>,
     /// Measurement noise.
     #[serde(default)]
-    pub noise: NoiseFile,
+    pub noise: NoiseOptions,
     /// Force deadband of the blends (N).
     #[serde(default)]
     pub force_deadband: Option<f64>,
@@ -219,18 +195,10 @@ impl ControllerFile {
             design,
             k,
         )?;
-        let n = &cf.noise;
         let controller = ControllerOptions {
             period: cf.period,
             delay_periods: cf.delay_periods,
-            noise: NoiseOptions {
-                force: n.force,
-                position: n.position,
-                attitude: n.attitude,
-                velocity: n.velocity,
-                angular_velocity: n.angular_velocity,
-                seed: n.seed,
-            },
+            noise: cf.noise,
             model: ctl_model,
             target_mass_estimate: cf.target_mass_estimate,
             target_inertia_estimate: match cf.target_inertia_scale {

@@ -5,26 +5,6 @@ use deorbit_planner::PolynomialOrder;
 use deorbit_sim::{BlendOptions, TrajectoryOptions};
 use serde::{Deserialize, Serialize};
 
-/// `design.blend_derivatives`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BlendDerivativesFile {
-    /// The weights held frozen over the derivative (default).
-    Frozen,
-    /// The weight-rate terms from the measured force rate.
-    ForceRate,
-}
-
-/// `trajectory.order`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum OrderFile {
-    /// Quintic polynomials (default).
-    Quintic,
-    /// Cubic polynomials.
-    Cubic,
-}
-
 /// Gain design and blending.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -45,7 +25,7 @@ pub struct DesignFile {
     pub a2: Option<f64>,
     /// `frozen` (default) or `force_rate`.
     #[serde(default)]
-    pub blend_derivatives: Option<BlendDerivativesFile>,
+    pub blend_derivatives: Option<BlendDerivatives>,
 }
 
 /// The approach trajectory.
@@ -56,7 +36,7 @@ pub struct TrajectoryFile {
     pub duration: f64,
     /// `quintic` (default) or `cubic`.
     #[serde(default)]
-    pub order: Option<OrderFile>,
+    pub order: Option<PolynomialOrder>,
     /// Impact velocity override (m/s); default v_d.
     #[serde(default)]
     pub impact_velocity: Option<f64>,
@@ -90,14 +70,10 @@ impl DesignFile {
             f_d: d.f_d,
         };
         let blend = BlendOptions { a: d.a, a2: d.a2 };
-        let derivatives = match d.blend_derivatives {
-            None | Some(BlendDerivativesFile::Frozen) => BlendDerivatives::Frozen,
-            Some(BlendDerivativesFile::ForceRate) => BlendDerivatives::WithForceRate,
-        };
         BuiltDesign {
             design,
             blend,
-            derivatives,
+            derivatives: d.blend_derivatives.unwrap_or_default(),
         }
     }
 }
@@ -107,10 +83,7 @@ impl TrajectoryFile {
     pub(crate) fn options(&self) -> TrajectoryOptions {
         TrajectoryOptions {
             duration: self.duration,
-            order: match self.order {
-                None | Some(OrderFile::Quintic) => PolynomialOrder::Quintic,
-                Some(OrderFile::Cubic) => PolynomialOrder::Cubic,
-            },
+            order: self.order.unwrap_or_default(),
             impact_velocity: self.impact_velocity,
         }
     }

@@ -29,8 +29,8 @@ use keys::design_key;
 pub use keys::{explain, key, render};
 
 pub use chaser::{ArmFile, BaseFile, ChaserFile, InitialFile, PoseFile, RootFile};
-pub use controller::{ControllerFile, NoiseFile, PostureFile, TargetAttitudeModelFile};
-pub use design::{BlendDerivativesFile, DesignFile, OrderFile, TrajectoryFile};
+pub use controller::{ControllerFile, PostureFile, TargetAttitudeModelFile};
+pub use design::{DesignFile, TrajectoryFile};
 pub use orbit::{ConstantsFile, OrbitFile};
 pub use simulation::{IntegratorFile, SimulationFile};
 pub use target::{AttitudeFile, CONTACT_AXIS_TOLERANCE_RAD, ContactFile, TargetFile};

@@ -99,13 +99,20 @@ impl BlendParams {
     }
 }
 
-/// How the blend's time derivatives are formed (module docs).
+/// How the blend's time derivatives are formed (module docs); `design.blend_derivatives =
+/// "frozen"` or `"force_rate"` in a scenario file.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum BlendDerivatives {
     /// Weights frozen over the derivative (default).
     #[default]
     Frozen,
     /// Include the weight-rate terms from the measured force rate.
+    #[cfg_attr(feature = "serde", serde(rename = "force_rate"))]
     WithForceRate,
 }
 

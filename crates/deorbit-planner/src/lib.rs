@@ -45,8 +45,13 @@ pub enum PlannerError {
     },
 }
 
-/// Order of the polynomial s(t).
+/// Order of the polynomial s(t) (`trajectory.order = "quintic"` or `"cubic"` in a scenario file).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum PolynomialOrder {
     /// Position and velocity at both ends.
     Cubic,

@@ -38,6 +38,7 @@ struct Compiled {
     schema: TraceSchema,
     controller: ControllerConfig,
     init: PlantState,
+    normal_body: nalgebra::Vector3<f64>,
     scale: Vec<f64>,
     adaptive_scale: Option<(f64, f64)>,
 }
@@ -68,6 +69,7 @@ impl RunModel {
             target: scenario.target_state,
             impulse: [0.0; 6],
         };
+        let scenario_normal = scenario.normal_body.normalize();
         let mut scale = vec![0.0; Plant::tangent_dim(&scenario.chaser)];
         let tolerances = scenario.integrator.tolerances();
         let adaptive_scale = match (tolerances, &scenario.accuracy) {
@@ -84,6 +86,7 @@ impl RunModel {
                 budget,
                 controller,
                 init,
+                normal_body: scenario_normal,
                 scale,
                 adaptive_scale,
             }),
@@ -150,6 +153,12 @@ impl RunModel {
     /// loop then computes H, its factor and c once per right-hand side, in the plant's workspace.
     pub fn shares_plant_model(&self) -> bool {
         self.compiled.scenario.controller.model.is_none()
+    }
+
+    /// The contact normal in the target's body frame, as a unit vector (`Scenario::normal_body`
+    /// normalised).
+    pub fn contact_normal_body(&self) -> nalgebra::Vector3<f64> {
+        self.compiled.normal_body
     }
 
     /// The plant's state at t = 0.

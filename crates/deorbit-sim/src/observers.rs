@@ -11,7 +11,9 @@ use crate::controller::{ControlReport, Controller};
 use crate::events::golden_minimum;
 use crate::integrator::Integrator;
 use crate::plant::{ContactState, Plant, PlantState};
-use crate::trace::{TraceSchema, TraceSink};
+use crate::trace::{
+    CONFIGURATION, HEAD, LVLH, ORBIT, RowSample, TAIL, TraceSchema, TraceSink, put,
+};
 use crate::{SimError, SteadyStateOptions, Summary};
 
 /// A contact event at a step's end.
@@ -73,7 +75,7 @@ impl Dense<'_> {
     pub fn contact_at(&mut self, t: f64) -> ContactState {
         let theta = ((t - self.t0) / self.h).clamp(0.0, 1.0);
         self.integrator.dense_offset(theta, self.xi);
-        Plant::retract(&self.plant.model, &self.plant.start, self.xi, self.state);
+        Plant::retract(self.plant.chaser(), &self.plant.start, self.xi, self.state);
         self.plant.contact_state(self.state)
     }
 
@@ -93,7 +95,7 @@ impl Dense<'_> {
         match self.held {
             Some((cmd, report)) => Ok((c, cmd, report)),
             None => {
-                let law = self.plant.contact;
+                let law = self.plant.contact_law();
                 let m = continuous_measurement(t, self.state, &c, &law, self.error_accel);
                 let report = self
                     .controller
@@ -107,19 +109,19 @@ impl Dense<'_> {
     /// The target's attitude-control torque at the last dense state under contact `c`.
     pub fn target_torque(&self, c: &ContactState) -> Vector3<f64> {
         let p = &self.plant;
-        p.target
+        p.target_body()
             .acceleration_at(
                 &self.state.target,
                 &c.force_vector(),
                 &c.application_point(),
-                &p.target_reference,
+                &p.target_reference(),
             )
             .control_torque
     }
 
     /// The plant's root joint.
     pub fn root(&self) -> RootJoint {
-        self.plant.model.root()
+        self.plant.chaser().root()
     }
 
     /// The frame of a run in orbit (re-centred as the run goes), or `None`.
@@ -485,6 +487,8 @@ pub struct TraceRows<'s> {
     next: f64,
     rows: usize,
     row: Vec<f64>,
+    /// The joints' efforts of the row being written.
+    efforts: Vec<f64>,
     sink: Box<dyn TraceSink + 's>,
 }
 
@@ -504,6 +508,7 @@ impl<'s> TraceRows<'s> {
             next: 0.0,
             rows: 0,
             row: Vec::with_capacity(schema.len()),
+            efforts: Vec::with_capacity(schema.len()),
             sink,
         })
     }
@@ -519,6 +524,22 @@ impl<'s> TraceRows<'s> {
     }
 }
 
+/// The target's osculating semi-major axis, perigee and apogee altitudes at `t` (NaN where its
+/// state has no elliptic orbit).
+fn osculating(frame: &deorbit_dynamics::OrbitFrame, t: f64, state: &PlantState) -> [f64; 3] {
+    let st = &state.target;
+    let (r, v) = frame.absolute(&frame.reference_at(t), &st.position, &st.velocity);
+    let radius = frame.earth.radius;
+    match deorbit_orbit::Elements::from_state(&r, &v, frame.earth.mu) {
+        Ok(el) => [
+            el.a,
+            el.perigee_radius() - radius,
+            el.apogee_radius() - radius,
+        ],
+        Err(_) => [f64::NAN; 3],
+    }
+}
+
 impl Observer for TraceRows<'_> {
     fn on_step(&mut self, s: &mut StepView<'_>) -> Result<(), SimError> {
         let t1 = s.t1;
@@ -526,58 +547,42 @@ impl Observer for TraceRows<'_> {
             let tt = self.next.min(t1);
             let root = s.dense.root();
             let (c, cmd, r) = s.dense.control_at(tt)?;
+            let base_wrench = root.base_wrench(cmd);
+            self.efforts.clear();
+            self.efforts.extend_from_slice(&cmd[root.base_dofs()..]);
+            let target_torque = s.dense.target_torque(&c);
+            let orbit = s.dense.plant.orbit.as_ref();
+            let st = s.dense.state();
+            let sample = RowSample {
+                t: tt,
+                contact: &c,
+                report: &r,
+                base_wrench,
+                state: st,
+                target_torque,
+                elements: orbit.map_or([f64::NAN; 3], |frame| osculating(frame, tt, st)),
+                world_to_lvlh: UnitQuaternion::identity(),
+            };
             let row = &mut self.row;
             row.clear();
-            let vn = c.normal.dot(&c.ee_twist.fixed_rows::<3>(0));
-            let tvn = c.normal.dot(&c.target_point_velocity);
-            row.extend_from_slice(&[
-                tt,
-                c.error,
-                c.error_rate,
-                c.force,
-                r.f_des,
-                vn,
-                tvn,
-                if c.error > 0.0 { 1.0 } else { 0.0 },
-            ]);
-            row.extend_from_slice(&cmd[root.base_dofs()..]);
-            let (bf, bt) = root.base_wrench(cmd);
-            row.extend_from_slice(&[bf.x, bf.y, bf.z, bt.x, bt.y, bt.z]);
-            let tp = s.dense.state().target.position;
-            let cp = c.ee_position;
-            row.extend_from_slice(&[
-                cp.x,
-                cp.y,
-                cp.z,
-                tp.x,
-                tp.y,
-                tp.z,
-                r.tracking_error,
-                r.w_c,
-                r.condition,
-            ]);
-            let torque = s.dense.target_torque(&c);
-            row.extend_from_slice(&[torque.x, torque.y, torque.z]);
-            if let Some(frame) = &s.dense.plant.orbit {
-                let st = &s.dense.state.target;
-                let (r, v) = frame.absolute(&frame.reference_at(tt), &st.position, &st.velocity);
-                let radius = frame.earth.radius;
-                match deorbit_orbit::Elements::from_state(&r, &v, frame.earth.mu) {
-                    Ok(el) => row.extend_from_slice(&[
-                        el.a,
-                        el.perigee_radius() - radius,
-                        el.apogee_radius() - radius,
-                    ]),
-                    Err(_) => row.extend_from_slice(&[f64::NAN; 3]),
-                }
+            put(row, &HEAD, &sample);
+            row.extend_from_slice(&self.efforts);
+            put(row, &TAIL, &sample);
+            if orbit.is_some() {
+                put(row, &ORBIT, &sample);
             }
             if self.configuration {
-                let st = s.dense.state();
                 row.extend_from_slice(&st.q);
-                let a = st.target.attitude;
-                row.extend_from_slice(&[a.w, a.i, a.j, a.k]);
-                if let Some(l) = s.dense.world_to_lvlh(tt) {
-                    row.extend_from_slice(&[l.w, l.i, l.j, l.k]);
+                put(row, &CONFIGURATION, &sample);
+                if let Some(world_to_lvlh) = s.dense.world_to_lvlh(tt) {
+                    put(
+                        row,
+                        &LVLH,
+                        &RowSample {
+                            world_to_lvlh,
+                            ..sample
+                        },
+                    );
                 }
             }
             self.sink.write_row(row).map_err(|e| SimError::at(tt, e))?;

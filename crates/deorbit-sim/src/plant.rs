@@ -2,6 +2,8 @@
 //! tangent-space rate for the integrators, plus the observables a trace records.
 
 use deorbit_contact::{ContactLaw, TargetBody, TargetState, target_gravity};
+
+use crate::RunModel;
 use deorbit_dynamics::{DynamicsWorkspace, OrbitFrame};
 use deorbit_kinematics::{ChaserModel, EndEffector, RootJoint, dexp_inv, integrate_configuration};
 use nalgebra::{UnitQuaternion, Vector3, Vector6};
@@ -110,47 +112,34 @@ impl ContactState {
     }
 }
 
-/// Plant buffers: the plant's dynamics workspace and the stage state.
+/// The plant's data beside its compiled model: the dynamics workspace, the step's start state
+/// and the stage being evaluated, the orbit frame (it moves when the run re-centres), and what
+/// the last right-hand side left for the engine to read (contact, target torque, gravity, the
+/// contact error's acceleration). The chaser, end effector, target body, contact law and normal
+/// are the run model's, shared.
 pub struct Plant {
-    /// Plant chaser model.
-    pub model: ChaserModel,
-    /// End-effector frame.
-    pub ee: EndEffector,
-    /// Plant dynamics workspace.
-    pub dynamics: DynamicsWorkspace,
-    /// Target body.
-    pub target: TargetBody,
-    /// Contact law.
-    pub contact: ContactLaw,
-    /// Contact normal in the target body frame.
-    pub normal_body: Vector3<f64>,
-    /// Attitude the target's PD controller holds.
-    pub target_reference: UnitQuaternion<f64>,
+    run: RunModel,
+    pub(crate) dynamics: DynamicsWorkspace,
+    /// The orbiting frame and its gravity; `None`: an inertial void (no gravity).
+    pub(crate) orbit: Option<OrbitFrame>,
     /// The state at the start of the current step.
-    pub start: PlantState,
+    pub(crate) start: PlantState,
     /// The stage state (scratch).
-    pub stage: PlantState,
+    stage: PlantState,
     force_buf: Vec<f64>,
     ext_buf: Vec<f64>,
     udot: Vec<f64>,
     /// Untangled rate of the last evaluation (for first-same-as-last).
-    pub last_rate: Vec<f64>,
-    /// Contact state of the last evaluation.
-    pub last_contact: ContactState,
+    pub(crate) last_rate: Vec<f64>,
+    last_contact: ContactState,
     /// Target control torque of the last evaluation.
-    pub last_target_torque: Vector3<f64>,
-    /// The contact error's acceleration at the last evaluation (m/s^2), computed only where the
-    /// contact law needs it (Hunt-Crossley damping, in contact; 0 otherwise). The force rate a
-    /// measurement reports is taken with the previous stage's value: the acceleration depends
-    /// on the command being computed from that measurement.
-    pub last_error_accel: f64,
-    /// The orbiting frame and its gravity; `None`: an inertial void (no gravity).
-    pub orbit: Option<OrbitFrame>,
+    pub(crate) last_target_torque: Vector3<f64>,
+    last_error_accel: f64,
     /// The time of the stage being evaluated (set by the caller before [`Plant::rate`]; only
     /// the orbit's reference depends on it).
-    pub time: f64,
+    pub(crate) time: f64,
     /// Gravity's total force and moment about the world origin at the last evaluation.
-    pub last_gravity: [Vector3<f64>; 2],
+    pub(crate) last_gravity: [Vector3<f64>; 2],
 }
 
 impl Plant {
@@ -159,27 +148,16 @@ impl Plant {
         TangentLayout::new(model.nv()).dim()
     }
 
-    /// Plant buffers starting from `state`.
-    pub fn new(
-        model: ChaserModel,
-        ee: EndEffector,
-        target: TargetBody,
-        contact: ContactLaw,
-        normal_body: Vector3<f64>,
-        state: PlantState,
-    ) -> Self {
-        let nv = model.nv();
-        let nt = Self::tangent_dim(&model);
+    /// The plant of `run` starting from `state` (the orbit frame, if any, the model's at t = 0).
+    pub fn new(run: &RunModel, state: PlantState) -> Self {
+        let chaser = &run.scenario().chaser;
+        let (nv, nt) = (chaser.nv(), Self::tangent_dim(chaser));
         Self {
-            dynamics: DynamicsWorkspace::new(&model),
-            target_reference: state.target.attitude,
+            dynamics: DynamicsWorkspace::new(chaser),
+            orbit: run.scenario().orbit.as_ref().map(|o| o.frame),
+            run: run.clone(),
             stage: state.clone(),
             start: state,
-            model,
-            ee,
-            target,
-            contact,
-            normal_body: normal_body.normalize(),
             force_buf: vec![0.0; nv],
             ext_buf: vec![0.0; nv],
             udot: vec![0.0; nv],
@@ -187,10 +165,59 @@ impl Plant {
             last_contact: ContactState::default(),
             last_target_torque: Vector3::zeros(),
             last_error_accel: 0.0,
-            orbit: None,
             time: 0.0,
             last_gravity: [Vector3::zeros(); 2],
         }
+    }
+
+    /// The plant's chaser model.
+    pub fn chaser(&self) -> &ChaserModel {
+        &self.run.scenario().chaser
+    }
+
+    /// The end effector.
+    pub fn end_effector(&self) -> &EndEffector {
+        &self.run.scenario().ee
+    }
+
+    /// The target body.
+    pub fn target_body(&self) -> &TargetBody {
+        &self.run.scenario().target
+    }
+
+    /// The attitude the target's PD controller holds: its attitude at t = 0.
+    pub(crate) fn target_reference(&self) -> UnitQuaternion<f64> {
+        self.run.initial_state().target.attitude
+    }
+
+    /// The contact law.
+    pub fn contact_law(&self) -> ContactLaw {
+        self.run.scenario().contact
+    }
+
+    /// The contact state of the last [`Plant::rate`] evaluation.
+    pub fn last_contact(&self) -> &ContactState {
+        &self.last_contact
+    }
+
+    /// The contact error's acceleration at the last evaluation (m/s^2), computed only where the
+    /// contact law needs it (Hunt-Crossley damping, in contact; 0 otherwise). The force rate a
+    /// measurement reports is taken with the previous stage's value: the acceleration depends
+    /// on the command being computed from that measurement.
+    pub fn last_error_accel(&self) -> f64 {
+        self.last_error_accel
+    }
+
+    /// Total momentum of chaser + target at `state`: linear and angular about the world origin.
+    pub(crate) fn total_momentum(&mut self, state: &PlantState) -> [f64; 6] {
+        let sc = self.run.scenario();
+        self.dynamics
+            .update_unchecked(&sc.chaser, &state.q, &state.u);
+        let m = self.dynamics.momentum(&sc.chaser);
+        let (pt, lt) = sc.target.momentum(&state.target);
+        let p = m.linear + pt;
+        let l = m.angular + m.com.cross(&m.linear) + lt;
+        [p.x, p.y, p.z, l.x, l.y, l.z]
     }
 
     /// `out = start (+) xi`.
@@ -215,9 +242,9 @@ impl Plant {
     /// Updates the plant kinematics at `state` and computes the contact state there (the
     /// kinematics only: the workspace's world inertias are left as they were).
     pub fn contact_state(&mut self, state: &PlantState) -> ContactState {
-        let kin = &mut self.dynamics.kin;
-        kin.update_configuration(&self.model, &state.q);
-        kin.update_velocity(&self.model, &state.u);
+        let (chaser, kin) = (&self.run.scenario().chaser, &mut self.dynamics.kin);
+        kin.update_configuration(chaser, &state.q);
+        kin.update_velocity(chaser, &state.u);
         self.contact_from_kinematics(&state.target)
     }
 
@@ -231,12 +258,13 @@ impl Plant {
         cs: &ContactState,
         acc: &deorbit_contact::TargetAcceleration,
     ) -> f64 {
+        let sc = self.run.scenario();
         let a_ee = self
             .dynamics
             .kin
-            .ee_acceleration(&self.model, &self.ee, &self.udot);
+            .ee_acceleration(&sc.chaser, &sc.ee, &self.udot);
         let a_ee = Vector3::new(a_ee[0], a_ee[1], a_ee[2]);
-        let a_tp = self.target.contact_point_acceleration(target, acc);
+        let a_tp = sc.target.contact_point_acceleration(target, acc);
         let (n, w, alpha) = (cs.normal, target.angular_velocity, acc.angular);
         let wn = w.cross(&n);
         let dv = cs.ee_twist.fixed_rows::<3>(0) - cs.target_point_velocity;
@@ -246,25 +274,25 @@ impl Plant {
 
     /// [`Plant::contact_state`] at the step's start state.
     pub fn contact_state_at_start(&mut self) -> ContactState {
-        let kin = &mut self.dynamics.kin;
-        kin.update_configuration(&self.model, &self.start.q);
-        kin.update_velocity(&self.model, &self.start.u);
+        let (chaser, kin) = (&self.run.scenario().chaser, &mut self.dynamics.kin);
+        kin.update_configuration(chaser, &self.start.q);
+        kin.update_velocity(chaser, &self.start.u);
         self.contact_from_kinematics(&self.start.target)
     }
 
     fn contact_from_kinematics(&self, target: &TargetState) -> ContactState {
-        let kin = &self.dynamics.kin;
-        let (p, _) = kin.ee_position_rotation(&self.ee);
-        let tw = kin.ee_twist(&self.ee);
-        let normal = target.attitude * self.normal_body;
-        let tp = self.target.contact_point_world(target);
-        let tv = self.target.contact_point_velocity(target);
+        let (sc, kin) = (self.run.scenario(), &self.dynamics.kin);
+        let (p, _) = kin.ee_position_rotation(&sc.ee);
+        let tw = kin.ee_twist(&sc.ee);
+        let normal = target.attitude * self.run.contact_normal_body();
+        let tp = sc.target.contact_point_world(target);
+        let tv = sc.target.contact_point_velocity(target);
         let v_ee = Vector3::new(tw[0], tw[1], tw[2]);
-        let error = self.contact.error(&normal, &p, &tp);
+        let error = sc.contact.error(&normal, &p, &tp);
         // d/dt of n . (r_E - r_t) with n turning with the target.
         let error_rate =
             normal.dot(&(v_ee - tv)) + target.angular_velocity.cross(&normal).dot(&(p - tp));
-        let force = self.contact.force(error, error_rate);
+        let force = sc.contact.force(error, error_rate);
         ContactState {
             error,
             error_rate,
@@ -293,33 +321,29 @@ impl Plant {
             &mut [f64],
         ) -> Result<bool, crate::SimError>,
     ) -> Result<(), crate::SimError> {
-        let nv = self.model.nv();
+        let sc = self.run.scenario();
+        let model = &sc.chaser;
+        let nv = model.nv();
         let mut stage = std::mem::replace(&mut self.stage, self.start.clone_shallow());
-        Self::retract(&self.model, &self.start, xi, &mut stage);
-        self.dynamics
-            .update_unchecked(&self.model, &stage.q, &stage.u);
+        Self::retract(model, &self.start, xi, &mut stage);
+        self.dynamics.update_unchecked(model, &stage.q, &stage.u);
         let cs = self.contact_from_kinematics(&stage.target);
         let prepared = actuate(&stage, &cs, &mut self.dynamics, &mut self.force_buf)?;
         // The actuators' external wrench (thrusters at r_C0, wheel torque), for the impulse.
-        let (fs, ns) = self.model.root().base_wrench(&self.force_buf);
+        let (fs, ns) = model.root().base_wrench(&self.force_buf);
         let moment = ns + self.dynamics.kin.base_com.cross(&fs);
         let gravity = self.orbit.map(|frame| {
             let r_ref = frame.reference_at(self.time);
             let (f, m) =
                 self.dynamics
-                    .add_orbit_gravity(&self.model, &frame, &r_ref.0, &mut self.force_buf);
+                    .add_orbit_gravity(model, &frame, &r_ref.0, &mut self.force_buf);
             (frame, r_ref, f, m)
         });
         // H u_dot + c = Q_act - J_v^T [F_ext; 0].
         self.ext_buf.fill(0.0);
         let f = cs.force_vector();
-        self.dynamics.add_ee_wrench(
-            &self.model,
-            &self.ee,
-            &f,
-            &Vector3::zeros(),
-            &mut self.ext_buf,
-        );
+        self.dynamics
+            .add_ee_wrench(model, &sc.ee, &f, &Vector3::zeros(), &mut self.ext_buf);
         for k in 0..nv {
             self.force_buf[k] -= self.ext_buf[k];
         }
@@ -328,20 +352,20 @@ impl Plant {
                 .solve_forward_dynamics(&self.force_buf, &mut self.udot)?;
         } else {
             self.dynamics
-                .forward_dynamics(&self.model, &self.force_buf, &mut self.udot)?;
+                .forward_dynamics(model, &self.force_buf, &mut self.udot)?;
         }
-        let mut acc = self.target.acceleration_at(
+        let mut acc = sc.target.acceleration_at(
             &stage.target,
             &f,
             &cs.application_point(),
-            &self.target_reference,
+            &self.run.initial_state().target.attitude,
         );
         let mut gravity_wrench = [Vector3::zeros(); 2];
         if let Some((frame, r_ref, fc, mc)) = gravity {
-            let [tf, tm] = target_gravity(&frame, &r_ref, &self.target, &stage.target, &mut acc);
+            let [tf, tm] = target_gravity(&frame, &r_ref, &sc.target, &stage.target, &mut acc);
             gravity_wrench = [fc + tf, mc + tm];
         }
-        self.last_error_accel = if self.contact.hunt_crossley > 0.0 && cs.error > 0.0 {
+        self.last_error_accel = if sc.contact.hunt_crossley > 0.0 && cs.error > 0.0 {
             self.error_acceleration(&stage.target, &cs, &acc)
         } else {
             0.0
@@ -374,7 +398,7 @@ impl Plant {
         external: &[Vector3<f64>; 2],
         out: &mut [f64],
     ) {
-        let l = TangentLayout::new(self.model.nv());
+        let l = TangentLayout::new(self.chaser().nv());
         out[l.configuration()].copy_from_slice(&stage.u);
         out[l.velocity()].copy_from_slice(&self.udot);
         let put = |out: &mut [f64], r: std::ops::Range<usize>, v: &Vector3<f64>| {
@@ -392,7 +416,7 @@ impl Plant {
     /// The `dexp^-1` corrections of the rotation parts of a raw rate at offset `xi` (the free
     /// base's attitude and the target's), in place.
     fn tangent_corrections(&self, xi: &[f64], target_omega: &Vector3<f64>, out: &mut [f64]) {
-        if self.model.root() == RootJoint::Free {
+        if self.chaser().root() == RootJoint::Free {
             let th = Vector3::new(xi[3], xi[4], xi[5]);
             let w = Vector3::new(out[3], out[4], out[5]);
             let r = dexp_inv(&th, &w);
@@ -400,7 +424,7 @@ impl Plant {
             out[4] = r.y;
             out[5] = r.z;
         }
-        let l = TangentLayout::new(self.model.nv());
+        let l = TangentLayout::new(self.chaser().nv());
         let th = Vector3::from_column_slice(&xi[l.target_attitude()]);
         let r = dexp_inv(&th, target_omega);
         out[l.target_attitude()].copy_from_slice(r.as_slice());

@@ -12,8 +12,14 @@ use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
 use crate::{IntegratorKind, SimError};
 
-/// Measurement noise (white, seeded), standard deviations.
+/// Measurement noise (white, seeded), standard deviations; `[controller.noise]` in a scenario
+/// file, each key 0 when absent.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default, deny_unknown_fields)
+)]
 pub struct NoiseOptions {
     /// On each component of the measured contact force (N).
     pub force: f64,

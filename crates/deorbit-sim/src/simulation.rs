@@ -22,7 +22,7 @@ use crate::observers::{
 use crate::plant::{ContactState, Plant, PlantState};
 use crate::scales::fill_scale;
 use crate::sensing::{DelayLine, NoiseModel, SampleClock, WhiteNoise};
-use crate::summary::{Summary, total_momentum};
+use crate::summary::Summary;
 use crate::trace::{TraceSchema, TraceSink};
 use crate::{Setting, SimError};
 
@@ -122,8 +122,8 @@ impl ClosedLoop<'_> {
             share,
         } = self;
         rec.evaluations += 1;
-        let error_accel = plant.last_error_accel;
-        let law = plant.contact;
+        let error_accel = plant.last_error_accel();
+        let law = plant.contact_law();
         plant.time = t;
         plant.rate(xi, out, |st, cs, dynamics, q_act| {
             if let Some((h, report)) = held {
@@ -258,7 +258,7 @@ fn builtin_observers(model: &RunModel, plant: &Plant) -> Vec<Box<dyn Observer>> 
         Box::new(AttitudeDisturbance::new(
             scenario.target.clone(),
             scenario.target_state,
-            plant.target_reference,
+            plant.target_reference(),
         )),
     ];
     if let Some(o) = &scenario.orbit {
@@ -312,21 +312,6 @@ fn check_physical(s: &PlantState, translations: usize, t: f64) -> Result<(), Sim
     Ok(())
 }
 
-/// The plant of `model` at its initial state.
-fn plant_of(model: &RunModel) -> Plant {
-    let scenario = model.scenario();
-    let mut plant = Plant::new(
-        scenario.chaser.clone(),
-        scenario.ee.clone(),
-        scenario.target.clone(),
-        scenario.contact,
-        scenario.normal_body,
-        model.initial_state().clone(),
-    );
-    plant.orbit = scenario.orbit.as_ref().map(|o| o.frame);
-    plant
-}
-
 impl<'s> Simulation<'s> {
     /// A run of `model` (a [`RunModel`], or a [`Scenario`](crate::Scenario) compiled here) with its impedance
     /// controller, at t = 0. No trace is recorded until a sink is attached.
@@ -345,7 +330,7 @@ impl<'s> Simulation<'s> {
     ) -> Result<Self, SimError> {
         let started = Instant::now();
         let model = model.into_run_model()?;
-        let mut plant = plant_of(&model);
+        let mut plant = Plant::new(&model, model.initial_state().clone());
         let integrator = model
             .scenario()
             .integrator
@@ -506,7 +491,10 @@ impl<'s> Simulation<'s> {
         }
         let plant = &mut self.plant;
         let cs = plant.contact_state_at_start();
-        let (_, r) = plant.dynamics.kin.ee_position_rotation(&plant.ee);
+        let (_, r) = plant
+            .dynamics
+            .kin
+            .ee_position_rotation(plant.end_effector());
         let start = &plant.start;
         let slot = s.delay.slot();
         slot.q.copy_from_slice(&start.q);
@@ -585,11 +573,11 @@ impl<'s> Simulation<'s> {
         };
         frame.recentre(t, &p, &v).map_err(orbit_error)?;
         self.data.recentrings += 1;
-        let root = self.plant.model.root();
+        let root = self.plant.chaser().root();
         let mut state = self.plant.start.clone();
-        let before = total_momentum(&mut self.plant, &state);
+        let before = self.plant.total_momentum(&state);
         state.shift_origin(root, &p, &v);
-        let after = total_momentum(&mut self.plant, &state);
+        let after = self.plant.total_momentum(&state);
         for k in 0..6 {
             state.impulse[k] += after[k] - before[k];
         }
@@ -618,7 +606,7 @@ impl<'s> Simulation<'s> {
             }
             if let Some((rtol, atol)) = self.model.error_scales().1 {
                 fill_scale(
-                    &cl.plant.model,
+                    cl.plant.chaser(),
                     &cl.plant.start,
                     rtol,
                     atol,
@@ -676,7 +664,7 @@ impl<'s> Simulation<'s> {
             let (hi, last) = events::bisect_step(bound, tol, |mid| {
                 integrator.shorten(t0, mid, &mut |tt, xi, out| cl.rate(tt, xi, out))?;
                 Plant::retract(
-                    &cl.plant.model,
+                    cl.plant.chaser(),
                     &cl.plant.start,
                     integrator.end_offset(),
                     probe,
@@ -709,7 +697,7 @@ impl<'s> Simulation<'s> {
     fn end_contact_of_step(&mut self) -> ContactState {
         let p = &mut self.plant;
         Plant::retract(
-            &p.model,
+            p.chaser(),
             &p.start,
             self.integrator.end_offset(),
             &mut self.data.probe,
@@ -730,7 +718,7 @@ impl<'s> Simulation<'s> {
         let (xi, scratch, plant) = (&mut self.data.xi, &mut self.data.scratch, cl.plant);
         let (tm, em) = golden_minimum(t0, t0 + step_h, |tt| {
             integrator.dense_offset(((tt - t0) / step_h).clamp(0.0, 1.0), xi);
-            Plant::retract(&plant.model, &plant.start, xi, scratch);
+            Plant::retract(plant.chaser(), &plant.start, xi, scratch);
             Ok::<_, SimError>(sign * plant.contact_state(scratch).error)
         })?;
         Ok(((sign * em > 0.0) != contact).then_some(tm))
@@ -749,7 +737,7 @@ impl<'s> Simulation<'s> {
             Some((_, r)) => r,
             None => cl.rec.report,
         };
-        let error_accel = cl.plant.last_error_accel;
+        let error_accel = cl.plant.last_error_accel();
         let mut view = StepView {
             t0,
             t1: t0 + h,
@@ -821,7 +809,7 @@ impl<'s> Simulation<'s> {
         self.data.end_contact = end;
         check_physical(
             &plant.start,
-            plant.model.root().base_translations(),
+            plant.chaser().root().base_translations(),
             self.data.t,
         )?;
         let stopped =
@@ -833,7 +821,7 @@ impl<'s> Simulation<'s> {
                     ". In contact since t = {onset:.6} s, the wrist spring oscillates at \
                      sqrt(contact.k_e / target.mass) = {:.4e} rad/s or faster, and the steps \
                      must resolve it: a lighter target or a stiffer spring costs steps",
-                    (plant.contact.stiffness / plant.target.mass).sqrt()
+                    (plant.contact_law().stiffness / plant.target_body().mass).sqrt()
                 ),
                 _ => format!(". Mean step {mean_step:.3e} s"),
             };
@@ -854,8 +842,8 @@ impl<'s> Simulation<'s> {
 fn summary_of(sim: &mut Simulation<'_>) -> Summary {
     let design: ImpedanceDesign = *sim.design();
     let end_state = sim.state().clone();
-    let m_end = total_momentum(&mut sim.plant, &end_state);
-    let m_start = total_momentum(&mut sim.plant, sim.model.initial_state());
+    let m_end = sim.plant.total_momentum(&end_state);
+    let m_start = sim.plant.total_momentum(sim.model.initial_state());
     let mut momentum_change = [0.0; 6];
     for k in 0..6 {
         momentum_change[k] = m_end[k] - m_start[k];

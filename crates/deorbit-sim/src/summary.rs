@@ -6,7 +6,6 @@
 
 use deorbit_control::ImpedanceDesign;
 
-use crate::plant::{Plant, PlantState};
 use crate::{Message, OrbitFigures, OrbitOutcome, Setting, TRACE_SCHEMA_VERSION};
 
 /// What a run measured (the summary.json keys, and more).
@@ -166,18 +165,6 @@ impl Summary {
         }
         out
     }
-}
-
-/// Total momentum of chaser + target: linear and angular about the world origin.
-pub(crate) fn total_momentum(plant: &mut Plant, state: &PlantState) -> [f64; 6] {
-    plant
-        .dynamics
-        .update_unchecked(&plant.model, &state.q, &state.u);
-    let m = plant.dynamics.momentum(&plant.model);
-    let (pt, lt) = plant.target.momentum(&state.target);
-    let p = m.linear + pt;
-    let l = m.angular + m.com.cross(&m.linear) + lt;
-    [p.x, p.y, p.z, l.x, l.y, l.z]
 }
 
 /// The `summary.json` schema version (`docs/outputs.md`). 2: `trace_schema_version` added;

@@ -2,6 +2,11 @@
 //! receives rows as a run goes, and the in-memory recorder [`Trace`]. The root package's streaming
 //! CSV writer implements the same trait.
 
+use nalgebra::{UnitQuaternion, Vector3};
+
+use crate::controller::ControlReport;
+use crate::plant::{ContactState, PlantState};
+
 /// The version of the trace columns (`TraceSchema`), recorded in `summary.json` as
 /// `trace_schema_version`; it changes when a column is added, removed or changes meaning.
 pub const TRACE_SCHEMA_VERSION: u32 = 1;
@@ -261,60 +266,110 @@ pub mod column {
     };
 }
 
-const HEAD: [Column; 8] = [
-    column::T,
-    column::CONTACT_ERROR,
-    column::CONTACT_ERROR_RATE,
-    column::F_EXT,
-    column::F_DES,
-    column::EE_VELOCITY_N,
-    column::TARGET_VELOCITY_N,
-    column::IN_CONTACT,
+/// What a trace row is computed from: the dense state at the row's time, the contact there and
+/// what the law commanded and reported.
+pub(crate) struct RowSample<'a> {
+    pub t: f64,
+    pub contact: &'a ContactState,
+    pub report: &'a ControlReport,
+    /// The base's thruster force and torque (world) of the command.
+    pub base_wrench: (Vector3<f64>, Vector3<f64>),
+    pub state: &'a PlantState,
+    /// The target's attitude-control torque (world).
+    pub target_torque: Vector3<f64>,
+    /// In orbit: the target's osculating semi-major axis, perigee and apogee altitudes (NaN
+    /// where the state has no elliptic orbit).
+    pub elements: [f64; 3],
+    /// In orbit: the rotation from world axes to the target's LVLH axes.
+    pub world_to_lvlh: UnitQuaternion<f64>,
+}
+
+/// A fixed trace column with how its value is computed: the one declaration the schema's names,
+/// the row writer and the docs check read.
+pub(crate) struct Declared {
+    pub column: Column,
+    pub value: fn(&RowSample<'_>) -> f64,
+}
+
+const fn declared(column: Column, value: fn(&RowSample<'_>) -> f64) -> Declared {
+    Declared { column, value }
+}
+
+/// The columns before the joints' efforts.
+pub(crate) const HEAD: [Declared; 8] = [
+    declared(column::T, |s| s.t),
+    declared(column::CONTACT_ERROR, |s| s.contact.error),
+    declared(column::CONTACT_ERROR_RATE, |s| s.contact.error_rate),
+    declared(column::F_EXT, |s| s.contact.force),
+    declared(column::F_DES, |s| s.report.f_des),
+    declared(column::EE_VELOCITY_N, |s| {
+        s.contact.normal.dot(&s.contact.ee_twist.fixed_rows::<3>(0))
+    }),
+    declared(column::TARGET_VELOCITY_N, |s| {
+        s.contact.normal.dot(&s.contact.target_point_velocity)
+    }),
+    declared(column::IN_CONTACT, |s| {
+        if s.contact.error > 0.0 { 1.0 } else { 0.0 }
+    }),
 ];
 
-const TAIL: [Column; 18] = [
-    column::BASE_FORCE_X,
-    column::BASE_FORCE_Y,
-    column::BASE_FORCE_Z,
-    column::BASE_TORQUE_X,
-    column::BASE_TORQUE_Y,
-    column::BASE_TORQUE_Z,
-    column::EE_X,
-    column::EE_Y,
-    column::EE_Z,
-    column::TARGET_X,
-    column::TARGET_Y,
-    column::TARGET_Z,
-    column::TRACKING_ERROR,
-    column::W_C,
-    column::W_CONDITION,
-    column::TARGET_TORQUE_X,
-    column::TARGET_TORQUE_Y,
-    column::TARGET_TORQUE_Z,
+/// The columns after the joints' efforts.
+pub(crate) const TAIL: [Declared; 18] = [
+    declared(column::BASE_FORCE_X, |s| s.base_wrench.0.x),
+    declared(column::BASE_FORCE_Y, |s| s.base_wrench.0.y),
+    declared(column::BASE_FORCE_Z, |s| s.base_wrench.0.z),
+    declared(column::BASE_TORQUE_X, |s| s.base_wrench.1.x),
+    declared(column::BASE_TORQUE_Y, |s| s.base_wrench.1.y),
+    declared(column::BASE_TORQUE_Z, |s| s.base_wrench.1.z),
+    declared(column::EE_X, |s| s.contact.ee_position.x),
+    declared(column::EE_Y, |s| s.contact.ee_position.y),
+    declared(column::EE_Z, |s| s.contact.ee_position.z),
+    declared(column::TARGET_X, |s| s.state.target.position.x),
+    declared(column::TARGET_Y, |s| s.state.target.position.y),
+    declared(column::TARGET_Z, |s| s.state.target.position.z),
+    declared(column::TRACKING_ERROR, |s| s.report.tracking_error),
+    declared(column::W_C, |s| s.report.w_c),
+    declared(column::W_CONDITION, |s| s.report.condition),
+    declared(column::TARGET_TORQUE_X, |s| s.target_torque.x),
+    declared(column::TARGET_TORQUE_Y, |s| s.target_torque.y),
+    declared(column::TARGET_TORQUE_Z, |s| s.target_torque.z),
 ];
 
 /// Appended in runs in orbit: the target's osculating two-body orbit.
-const ORBIT: [Column; 3] = [
-    column::ORBIT_SEMI_MAJOR_AXIS,
-    column::ORBIT_PERIGEE_ALTITUDE,
-    column::ORBIT_APOGEE_ALTITUDE,
+pub(crate) const ORBIT: [Declared; 3] = [
+    declared(column::ORBIT_SEMI_MAJOR_AXIS, |s| s.elements[0]),
+    declared(column::ORBIT_PERIGEE_ALTITUDE, |s| s.elements[1]),
+    declared(column::ORBIT_APOGEE_ALTITUDE, |s| s.elements[2]),
 ];
 
 /// Appended with the configuration (`simulation.trace_configuration`), after `q_1 ... q_nq`.
-const CONFIGURATION: [Column; 4] = [
-    column::TARGET_QW,
-    column::TARGET_QX,
-    column::TARGET_QY,
-    column::TARGET_QZ,
+pub(crate) const CONFIGURATION: [Declared; 4] = [
+    declared(column::TARGET_QW, |s| s.state.target.attitude.w),
+    declared(column::TARGET_QX, |s| s.state.target.attitude.i),
+    declared(column::TARGET_QY, |s| s.state.target.attitude.j),
+    declared(column::TARGET_QZ, |s| s.state.target.attitude.k),
 ];
 
 /// Appended with the configuration in orbit: the rotation from world axes to the target's LVLH.
-const LVLH: [Column; 4] = [
-    column::LVLH_QW,
-    column::LVLH_QX,
-    column::LVLH_QY,
-    column::LVLH_QZ,
+pub(crate) const LVLH: [Declared; 4] = [
+    declared(column::LVLH_QW, |s| s.world_to_lvlh.w),
+    declared(column::LVLH_QX, |s| s.world_to_lvlh.i),
+    declared(column::LVLH_QY, |s| s.world_to_lvlh.j),
+    declared(column::LVLH_QZ, |s| s.world_to_lvlh.k),
 ];
+
+/// The values of `columns` at `sample`, appended to `row`.
+pub(crate) fn put(row: &mut Vec<f64>, columns: &[Declared], sample: &RowSample<'_>) {
+    row.extend(columns.iter().map(|d| (d.value)(sample)));
+}
+
+fn names(columns: &[Declared]) -> impl Iterator<Item = String> + '_ {
+    columns.iter().map(|d| d.column.name.to_string())
+}
+
+fn columns(declared: &[Declared]) -> impl Iterator<Item = Column> + '_ {
+    declared.iter().map(|d| d.column)
+}
 
 /// The trace columns of a chaser with `num_joints` joints: the head, `tau_1 ... tau_n` (N m or N),
 /// then the tail. Defined once; the recorder, the CSV writer and the plotter use it.
@@ -327,9 +382,9 @@ pub struct TraceSchema {
 impl TraceSchema {
     /// The schema of a chaser with `num_joints` joints.
     pub fn new(num_joints: usize) -> Self {
-        let mut names: Vec<String> = HEAD.iter().map(|c| c.name.to_string()).collect();
+        let mut names: Vec<String> = names(&HEAD).collect();
         names.extend((1..=num_joints).map(column::tau));
-        names.extend(TAIL.iter().map(|c| c.name.to_string()));
+        names.extend(self::names(&TAIL));
         Self {
             names,
             configuration: false,
@@ -341,7 +396,7 @@ impl TraceSchema {
     pub fn of(num_joints: usize, orbit: bool) -> Self {
         let mut s = Self::new(num_joints);
         if orbit {
-            s.names.extend(ORBIT.iter().map(|c| c.name.to_string()));
+            s.names.extend(names(&ORBIT));
         }
         s
     }
@@ -352,10 +407,9 @@ impl TraceSchema {
     /// orbit, the rotation from world to the target's LVLH axes `lvlh_qw ... lvlh_qz`.
     pub fn with_configuration(mut self, nq: usize, orbit: bool) -> Self {
         self.names.extend((1..=nq).map(column::q));
-        self.names
-            .extend(CONFIGURATION.iter().map(|c| c.name.to_string()));
+        self.names.extend(names(&CONFIGURATION));
         if orbit {
-            self.names.extend(LVLH.iter().map(|c| c.name.to_string()));
+            self.names.extend(names(&LVLH));
         }
         self.configuration = true;
         self
@@ -383,21 +437,21 @@ impl TraceSchema {
 
     /// The documented columns, once each (`tau_i` standing for every joint).
     pub fn documented() -> Vec<Column> {
-        let mut c = HEAD.to_vec();
+        let mut c: Vec<Column> = columns(&HEAD).collect();
         c.push(Column {
             name: "tau_i",
             unit: "N m (revolute) or N (prismatic)",
             meaning: "joint actuator effort of joint i (i = 1 ... number of joints)",
         });
-        c.extend(TAIL);
-        c.extend(ORBIT);
+        c.extend(columns(&TAIL));
+        c.extend(columns(&ORBIT));
         c.push(Column {
             name: "q_i",
             unit: "m or 1 or rad",
             meaning: "configuration coordinate i (configuration traces only)",
         });
-        c.extend(CONFIGURATION);
-        c.extend(LVLH);
+        c.extend(columns(&CONFIGURATION));
+        c.extend(columns(&LVLH));
         c
     }
 }

@@ -371,18 +371,12 @@ fn hunt_crossley_force_rate_matches_a_finite_difference() {
     let mut s = paper();
     s.contact.hunt_crossley = 2e6;
     s.trace = TraceOptions::default();
-    let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
+    let model = deorbit_sim::RunModel::compile(s.clone()).unwrap();
+    let mut sim = deorbit_sim::Simulation::new(&model).unwrap();
     sim.run_until(100.3).unwrap();
     assert!(sim.in_contact());
     let state = sim.state().clone();
-    let mut plant = deorbit_sim::Plant::new(
-        s.chaser.clone(),
-        s.ee.clone(),
-        s.target.clone(),
-        s.contact,
-        s.normal_body,
-        state.clone(),
-    );
+    let mut plant = deorbit_sim::Plant::new(&model, state.clone());
     let nt = deorbit_sim::Plant::tangent_dim(&s.chaser);
     // Some actuation, held: the identity holds for any command.
     let command: Vec<f64> = (0..s.chaser.nv()).map(|k| 0.3 * (k as f64 + 1.0)).collect();
@@ -393,9 +387,9 @@ fn hunt_crossley_force_rate_matches_a_finite_difference() {
             Ok(false)
         })
         .unwrap();
-    let cs = plant.last_contact;
+    let cs = *plant.last_contact();
     let law = s.contact;
-    let analytic = law.force_rate(cs.error, cs.error_rate, plant.last_error_accel);
+    let analytic = law.force_rate(cs.error, cs.error_rate, plant.last_error_accel());
     let force_at = |plant: &mut deorbit_sim::Plant, h: f64| {
         let xi: Vec<f64> = rate.iter().map(|r| r * h).collect();
         let mut st = state.clone();
@@ -412,7 +406,7 @@ fn hunt_crossley_force_rate_matches_a_finite_difference() {
     let fd = fd_half + (fd_half - fd) / 3.0;
     let spring_only = law.stiffness * cs.error_rate;
     println!("force rate {analytic:e}, central difference {fd:e}, spring term {spring_only:e}");
-    assert!(cs.force > 0.0 && plant.last_error_accel != 0.0);
+    assert!(cs.force > 0.0 && plant.last_error_accel() != 0.0);
     assert!(
         (analytic - fd).abs() < 1e-6 * fd.abs(),
         "{analytic} vs {fd}"
