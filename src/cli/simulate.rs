@@ -32,19 +32,26 @@ pub struct SimulateArgs {
 
 /// Runs the verb.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let (model, copy) = match &args.scenario {
-        None => (
-            deorbit::scenario::paper_planar()?,
-            deorbit::scenario::PAPER_PLANAR_TOML.to_string(),
-        ),
-        Some(path) => deorbit::scenario::load_with_copy(path)?,
+    // The file as run, its paths made absolute (`deorbit simulate DIR/scenario.toml` reruns
+    // it); the embedded example's own text, comments and all.
+    #[cfg_attr(not(feature = "replay"), allow(unused_variables))]
+    let (model, file, copy) = match &args.scenario {
+        None => {
+            let (model, file) = deorbit::scenario::paper_planar_with_file()?;
+            let copy = deorbit::scenario::PAPER_PLANAR_TOML.to_string();
+            (model, file, copy)
+        }
+        Some(path) => {
+            let (model, file) = deorbit::scenario::load_with_copy(path)?;
+            let copy = file.to_toml();
+            (model, file, copy)
+        }
     };
     let scenario = model.scenario();
     let name = scenario.name.clone();
     // The output folder is checked and locked before the run, not after it; the run writes
     // into a private staging folder inside it, moved into place only when everything is written.
     let out = RunDir::open(&args.out)?;
-    // The scenario as run, its paths made absolute: `deorbit simulate DIR/scenario.toml` reruns it.
     deorbit::files::write_atomic(&out.staging().join("scenario.toml"), copy.as_bytes())?;
     let mut trace = match scenario.trace.interval {
         Some(_) => Some(TraceFile::create(&out.staging().join("traces.csv"))?),
@@ -54,7 +61,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         super::replay::simulate_replay_path(&args.replay, args.no_replay, out.staging())?;
     #[cfg(feature = "replay")]
     let mut recorder = match &replay_path {
-        Some(p) => Some(replay_recorder(p, &args.rate, &model, &copy)?),
+        Some(p) => Some(replay_recorder(p, &args.rate, &model, &file)?),
         None => None,
     };
     let keyed = |e: deorbit::sim::SimError| anyhow::anyhow!(deorbit::scenario::explain(&e));
@@ -167,7 +174,7 @@ fn replay_recorder(
     path: &std::path::Path,
     rate: &super::replay::RateArgs,
     model: &deorbit::sim::RunModel,
-    copy: &str,
+    file: &deorbit::scenario::ScenarioFile,
 ) -> anyhow::Result<(deorbit::replay::Recorder, f64)> {
     use deorbit::replay::{Recorder, ReplayOptions, Scene};
     let options = ReplayOptions {
@@ -176,8 +183,7 @@ fn replay_recorder(
         max_frames: rate.replay_max_frames,
     };
     let interval = options.interval(model.scenario().duration)?;
-    // The resolved copy: its paths are absolute, the built-in models embedded.
-    let file = deorbit::scenario::ScenarioFile::parse(copy, "scenario.toml")?;
-    let scene = Scene::new(&file, std::path::Path::new("."), model)?;
+    // The resolved file: its paths are absolute (built-in models are named).
+    let scene = Scene::new(file, std::path::Path::new("."), model)?;
     Ok((Recorder::create(path, scene)?, interval))
 }

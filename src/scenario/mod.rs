@@ -333,12 +333,12 @@ fn read_file(path: &Path) -> Result<(ScenarioFile, String, &Path), ScenarioError
     Ok((file, name, path.parent().unwrap_or(Path::new("."))))
 }
 
-/// Loads and builds a scenario file, and gives its resolved copy
-/// ([`ScenarioFile::resolved`]) as TOML text.
-pub fn load_with_copy(path: &Path) -> Result<(RunModel, String), ScenarioError> {
+/// Loads and builds a scenario file, and gives its resolved copy ([`ScenarioFile::resolved`]:
+/// what a run keeps beside its outputs, and builds from anywhere).
+pub fn load_with_copy(path: &Path) -> Result<(RunModel, ScenarioFile), ScenarioError> {
     let (file, name, dir) = read_file(path)?;
     let scenario = file.build(dir, &name)?;
-    Ok((scenario, file.resolved(dir).to_toml()))
+    Ok((scenario, file.resolved(dir)))
 }
 
 /// Loads, builds and compiles a scenario file.
@@ -349,6 +349,12 @@ pub fn load(path: &Path) -> Result<RunModel, ScenarioError> {
 
 /// The embedded paper example, compiled.
 pub fn paper_planar() -> Result<RunModel, ScenarioError> {
-    ScenarioFile::parse(PAPER_PLANAR_TOML, "examples/paper_planar.toml")?
-        .build(Path::new("."), "examples/paper_planar.toml")
+    Ok(paper_planar_with_file()?.0)
+}
+
+/// The embedded paper example, compiled, and its file.
+pub fn paper_planar_with_file() -> Result<(RunModel, ScenarioFile), ScenarioError> {
+    let name = "examples/paper_planar.toml";
+    let file = ScenarioFile::parse(PAPER_PLANAR_TOML, name)?;
+    Ok((file.build(Path::new("."), name)?, file))
 }
