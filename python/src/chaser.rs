@@ -47,6 +47,24 @@ impl Chaser {
     }
 }
 
+/// `values`, the figure `what`, or the error `deorbit inspect --state` gives where it is not
+/// finite (a state with values too large).
+fn finite<'a>(what: &str, values: &'a [f64]) -> PyResult<&'a [f64]> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(values)
+    } else {
+        Err(ModelError::new_err(format!(
+            "{what} is not finite at this state (values too large)"
+        )))
+    }
+}
+
+/// [`finite`] for a matrix.
+fn finite_matrix<'a>(what: &str, m: &'a Mat<f64>) -> PyResult<&'a Mat<f64>> {
+    let all = (0..m.ncols()).all(|c| (0..m.nrows()).all(|r| m[(r, c)].is_finite()));
+    finite(what, if all { &[] } else { &[f64::NAN] }).map(|_| m)
+}
+
 pub(crate) fn with_ee(model: ChaserModel, ee: Option<&str>) -> PyResult<Chaser> {
     let ee = match ee {
         Some(link) => Some(
@@ -122,7 +140,7 @@ impl Chaser {
     ) -> PyResult<Bound<'py, PyAny>> {
         self.load(q, None)?;
         self.dy.compute_mass_matrix(&self.model);
-        Ok(matrix(py, &self.dy.h))
+        Ok(matrix(py, finite_matrix("H", &self.dy.h)?))
     }
 
     /// The bias force c(q, u) (Coriolis and centrifugal; no gravity), nv.
@@ -134,7 +152,7 @@ impl Chaser {
     ) -> PyResult<Bound<'py, PyAny>> {
         self.load(q, Some(u))?;
         self.dy.compute_bias(&self.model);
-        Ok(array(py, &self.dy.c))
+        Ok(array(py, finite("c", &self.dy.c)?))
     }
 
     /// The end-effector Jacobian J_v(q), 6 x nv (linear rows first, world).
@@ -147,7 +165,7 @@ impl Chaser {
         let mut j = Mat::<f64>::zeros(6, self.model.nv());
         let ee = self.ee()?.clone();
         self.dy.kin.ee_jacobian(&self.model, &ee, j.as_mut());
-        Ok(matrix(py, &j))
+        Ok(matrix(py, finite_matrix("J_v", &j)?))
     }
 
     /// J_dot(q, u) u, 6 (linear first, world).
@@ -159,7 +177,8 @@ impl Chaser {
     ) -> PyResult<Bound<'py, PyAny>> {
         self.load(q, Some(u))?;
         let ee = self.ee()?.clone();
-        Ok(array(py, self.dy.kin.ee_bias_acceleration(&ee).as_slice()))
+        let jdot_u = self.dy.kin.ee_bias_acceleration(&ee);
+        Ok(array(py, finite("J_dot_u", jdot_u.as_slice())?))
     }
 
     /// u_dot from H u_dot + c = [base_wrench; tau] (`deorbit inspect --state`'s convention:
@@ -190,7 +209,7 @@ impl Chaser {
         self.dy
             .forward_dynamics(&self.model, &force, &mut u_dot)
             .map_err(model_err)?;
-        Ok(array(py, &u_dot))
+        Ok(array(py, finite("u_dot", &u_dot)?))
     }
 
     /// The end-effector pose at q: (position (3,), quaternion wxyz (4,)), world.
@@ -203,8 +222,8 @@ impl Chaser {
         let pose = self.dy.kin.ee_pose(self.ee()?);
         let r = pose.rotation;
         Ok((
-            array(py, pose.translation.vector.as_slice()),
-            array(py, &[r.w, r.i, r.j, r.k]),
+            array(py, finite("ee_position", pose.translation.vector.as_slice())?),
+            array(py, finite("ee_quaternion_wxyz", &[r.w, r.i, r.j, r.k])?),
         ))
     }
 
@@ -219,10 +238,13 @@ impl Chaser {
         self.load(q, Some(u))?;
         let m = self.dy.momentum(&self.model);
         let d = PyDict::new(py);
-        d.set_item("com", array(py, m.com.as_slice()))?;
-        d.set_item("linear_momentum", array(py, m.linear.as_slice()))?;
-        d.set_item("angular_momentum", array(py, m.angular.as_slice()))?;
-        d.set_item("kinetic_energy", m.kinetic_energy)?;
+        d.set_item("com", array(py, finite("com", m.com.as_slice())?))?;
+        let linear = finite("linear_momentum", m.linear.as_slice())?;
+        d.set_item("linear_momentum", array(py, linear))?;
+        let angular = finite("angular_momentum", m.angular.as_slice())?;
+        d.set_item("angular_momentum", array(py, angular))?;
+        let energy = finite("kinetic_energy", &[m.kinetic_energy])?[0];
+        d.set_item("kinetic_energy", energy)?;
         Ok(d)
     }
 

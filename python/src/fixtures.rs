@@ -1,9 +1,6 @@
 //! A test fixture, built only with the `test-fixtures` feature (the Python tests' wheel):
 //! a joint-space PD law in Rust, the reference the Python-controller test compares with.
 
-use std::cell::RefCell;
-use std::rc::Rc;
-
 use deorbit::control::Measurement;
 use deorbit::sim::{ControlReport, Controller, SimError};
 use pyo3::prelude::*;
@@ -11,7 +8,7 @@ use pyo3::prelude::*;
 use crate::convert::vec1;
 use crate::errors::{ScenarioError, SimulationError};
 use crate::scenario::Scenario;
-use crate::simulation::Simulation;
+use crate::simulation::{Run, Simulation};
 
 /// A joint-space PD law through the engine's `Controller` trait, written in Rust: joint torques
 /// `kp (q_ref - q) - kd u` on every joint, zero base wrench. For comparing a controller written
@@ -64,8 +61,7 @@ pub(crate) fn joint_pd_simulation(
     let sim = deorbit::sim::Simulation::with_controller(&scenario.model, Box::new(ctl))
         .map_err(|e| SimulationError::new_err(format!("setting up {}: {e}", s.name)))?;
     Ok(Simulation {
-        sim,
-        controller_error: Rc::new(RefCell::new(None)),
+        run: std::sync::Mutex::new(Run::new(sim)),
         name: s.name.clone(),
     })
 }

@@ -1,7 +1,5 @@
 //! `simulate`: a whole run without the GIL, its `RunResult` and `Trace`.
 
-use std::time::{Duration, Instant};
-
 use numpy::IntoPyArray;
 use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
@@ -10,6 +8,7 @@ use pyo3::types::PyDict;
 use crate::convert::json_to_py;
 use crate::errors::{SimulationError, scenario_err};
 use crate::scenario::Scenario;
+use crate::simulation::{Stop, drive, internal_error};
 
 /// A run's trace: column names and row-major values.
 #[pyclass(module = "deorbit._deorbit")]
@@ -77,62 +76,62 @@ pub(crate) struct RunResult {
 }
 
 /// Runs `scenario` to its end without the GIL; `callback(t)` (if given) is called with the
-/// simulated time about five times a second, with the GIL, where Ctrl-C is also noticed, and
-/// once more with the end time when the run has finished.
+/// simulated time about five times a second, with the GIL, and once more with the end time when
+/// the run has finished. Ctrl-C, or an exception the callback raises, stops the run within about
+/// 50 ms and is raised as it is. The scenario is read once at the start: it may be changed
+/// (`Scenario.set`) while the run goes on.
 #[pyfunction]
 #[pyo3(signature = (scenario, trace = true, callback = None))]
 pub(crate) fn simulate(
     py: Python<'_>,
-    scenario: &Scenario,
+    scenario: Py<Scenario>,
     trace: bool,
     callback: Option<Py<PyAny>>,
 ) -> PyResult<RunResult> {
-    let model = if trace {
-        scenario.model.clone()
-    } else {
-        let mut s = scenario.model.scenario().clone();
-        s.trace.interval = None;
-        deorbit::scenario::compile(s, &scenario.label).map_err(scenario_err)?
+    let model = {
+        let scenario = scenario.borrow(py);
+        if trace {
+            scenario.model.clone()
+        } else {
+            let mut s = scenario.model.scenario().clone();
+            s.trace.interval = None;
+            deorbit::scenario::compile(s, &scenario.label).map_err(scenario_err)?
+        }
     };
-    let name = &model.scenario().name;
-    let mut last = Instant::now();
-    let mut interrupt: Option<PyErr> = None;
-    let outcome = py.detach(|| {
-        deorbit::sim::simulate(&model, |t| {
-            if interrupt.is_some() || last.elapsed() < Duration::from_millis(200) {
-                return;
-            }
-            last = Instant::now();
-            Python::attach(|py| {
-                let r = py.check_signals().and_then(|()| match &callback {
-                    Some(f) => f.call1(py, (t,)).map(|_| ()),
-                    None => Ok(()),
-                });
-                if let Err(e) = r {
-                    interrupt = Some(e);
-                }
-            });
-        })
-    });
-    if let Some(e) = interrupt {
-        return Err(e);
-    }
-    let r = outcome.map_err(|e| {
+    let name = model.scenario().name.clone();
+    let failed = |e: &deorbit::sim::SimError| {
         SimulationError::new_err(format!(
             "simulating {name}: {}",
-            deorbit::scenario::explain(&e)
+            deorbit::scenario::explain(e)
         ))
-    })?;
+    };
+    let mut rows = deorbit::sim::Trace {
+        columns: model.schema().names().to_vec(),
+        data: Vec::new(),
+    };
+    let summary = {
+        let mut sim = deorbit::sim::Simulation::new(&model).map_err(|e| failed(&e))?;
+        if let Some(dt) = model.scenario().trace.interval {
+            sim.set_trace_sink(dt, Box::new(&mut rows))
+                .map_err(|e| failed(&e))?;
+        }
+        drive(py, &mut sim, f64::INFINITY, callback.as_ref()).map_err(|stop| match stop {
+            Stop::Failed(e) => failed(&e),
+            Stop::Interrupted(e) => e,
+            Stop::Panicked(message) => internal_error(&name, &message),
+        })?;
+        sim.summary()
+    };
     // The last word of the progress display is the run's end, however short the run was.
     if let Some(f) = &callback {
-        f.call1(py, (r.summary.end_time,))?;
+        f.call1(py, (summary.end_time,))?;
     }
-    let summary = json_to_py(py, &deorbit::output::summary_json(&r.summary))?;
+    let summary = json_to_py(py, &deorbit::output::summary_json(&summary))?;
     let trace = Py::new(
         py,
         Trace {
-            columns: r.trace.columns,
-            data: r.trace.data,
+            columns: rows.columns,
+            data: rows.data,
         },
     )?;
     Ok(RunResult { summary, trace })

@@ -31,7 +31,7 @@ pub struct ControlReport {
 /// A controller of the chaser: called with a [`Measurement`] (at every right-hand-side
 /// evaluation under continuous control, at each sample under sampled control, its command then
 /// held), it writes the generalized actuator force `Q_act` (`[F_s; n_s; tau]`, length `nv`).
-pub trait Controller {
+pub trait Controller: Send {
     /// Computes the command at measurement `m` into `q_act`.
     fn compute(
         &mut self,

@@ -186,7 +186,7 @@ pub struct RunEnd<'a> {
 /// figures (undershoot, steady state, peaks, attitude disturbance, the orbit's outcome) are
 /// observers attached to every run; a caller's are attached with
 /// [`crate::Simulation::add_observer`] and see the same steps, after them.
-pub trait Observer {
+pub trait Observer: Send {
     /// Called once per accepted step.
     fn on_step(&mut self, step: &mut StepView<'_>) -> Result<(), SimError>;
 

@@ -89,7 +89,7 @@ impl Sample {
 }
 
 /// A sensor error model: perturbs a sample in place.
-pub trait NoiseModel {
+pub trait NoiseModel: Send {
     /// Perturbs the measured quantities of `sample` (taken in task space `space`).
     fn perturb(&mut self, sample: &mut Sample, space: TaskSpace);
 }

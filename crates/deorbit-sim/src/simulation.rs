@@ -199,6 +199,8 @@ struct RunData {
     probe: PlantState,
     scratch: PlantState,
     started: Instant,
+    /// The error the run stopped with; the run does not step again.
+    failure: Option<SimError>,
 }
 
 impl RunData {
@@ -238,6 +240,7 @@ impl RunData {
             probe: init.clone(),
             scratch: init.clone(),
             started,
+            failure: None,
         }
     }
 }
@@ -509,13 +512,41 @@ impl<'s> Simulation<'s> {
             .controller
             .compute(&m, &mut self.data.held)
             .map_err(|e| SimError::at(t, e))?;
+        if let Some((k, v)) = self
+            .data
+            .held
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.is_finite())
+        {
+            let what = format!(
+                "the controller's command is not finite (component {} of the generalized force is {v})",
+                k + 1
+            );
+            return Err(SimError::at(
+                t,
+                SimError::invalid(Setting::Controller, what),
+            ));
+        }
         s.clock.advance();
         self.integrator.restart();
         Ok(true)
     }
 
-    /// Advances one accepted step and reports it.
+    /// Advances one accepted step and reports it. After an error the run stays where it failed:
+    /// every later call returns the same error.
     pub fn step(&mut self) -> Result<Step, SimError> {
+        if let Some(e) = &self.data.failure {
+            return Err(e.clone());
+        }
+        let step = self.advance();
+        if let Err(e) = &step {
+            self.data.failure = Some(e.clone());
+        }
+        step
+    }
+
+    fn advance(&mut self) -> Result<Step, SimError> {
         if self.data.finished || self.data.t >= self.model.scenario().duration * (1.0 - 1e-15) {
             self.data.finished = true;
             return Ok(Step::Finished);
@@ -885,3 +916,10 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
     }
     summary
 }
+
+/// A simulation can move to another thread (a Python `Simulation` does), with whatever
+/// controller, observers and sink it was given: the traits ask for `Send`.
+const _: fn() = || {
+    fn send<T: Send>() {}
+    send::<Simulation<'static>>();
+};

@@ -462,7 +462,7 @@ pub fn trace_columns(num_joints: usize) -> Vec<String> {
 }
 
 /// Receives trace rows as a run goes.
-pub trait TraceSink {
+pub trait TraceSink: Send {
     /// Called once before the first row.
     fn begin(&mut self, schema: &TraceSchema) -> Result<(), TraceSinkError>;
     /// One row, in the schema's column order.

@@ -174,7 +174,7 @@ pub enum Trial {
 /// A run calls, per accepted step: [`Integrator::attempt`] (until accepted), optionally
 /// [`Integrator::shorten`] (event location: the same step over a shorter size, reusing its first
 /// stage), [`Integrator::prepare_dense`] once on the final size, then [`Integrator::accept`].
-pub trait Integrator {
+pub trait Integrator: Send {
     /// The step size to try next, before it is cut at the next stop (control sample, end).
     fn next_step(&self) -> f64;
     /// Attempts a step of size `h` from `t`. `scale[i]` is the error scale of component `i`

@@ -3,6 +3,23 @@
 use deorbit_sim::{NoiseOptions, Scenario, TraceOptions, simulate};
 use nalgebra::Vector3;
 
+/// A value an observer (or a sensor model) and its test both hold: the engine's extensions are
+/// `Send`, so it is shared through a mutex.
+#[derive(Clone, Debug)]
+struct Shared<T>(std::sync::Arc<std::sync::Mutex<T>>);
+
+impl<T: Copy> Shared<T> {
+    fn new(v: T) -> Self {
+        Self(std::sync::Arc::new(std::sync::Mutex::new(v)))
+    }
+    fn get(&self) -> T {
+        *self.0.lock().unwrap()
+    }
+    fn set(&self, v: T) {
+        *self.0.lock().unwrap() = v;
+    }
+}
+
 fn short() -> Scenario {
     let mut s = Scenario::paper_planar().unwrap();
     s.duration = 106.0;
@@ -190,7 +207,7 @@ fn a_force_deadband_is_the_remedy_for_sensor_noise() {
 
 /// A sensor model of one's own: a constant force bias, counted per sample.
 struct Biased {
-    samples: std::rc::Rc<std::cell::Cell<usize>>,
+    samples: Shared<usize>,
 }
 
 impl deorbit_sim::sensing::NoiseModel for Biased {
@@ -210,7 +227,7 @@ fn a_users_sensor_model_sees_every_sample() {
     s.trace.interval = None;
     s.controller.period = Some(0.01);
     s.duration = 2.0;
-    let samples = std::rc::Rc::new(std::cell::Cell::new(0));
+    let samples = Shared::new(0);
     let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
     assert!(sim.set_noise_model(Box::new(Biased {
         samples: samples.clone()
@@ -227,8 +244,8 @@ fn a_users_sensor_model_sees_every_sample() {
 
 /// An observer of one's own: the largest contact force at step ends and the step count.
 struct PeakForce {
-    steps: std::rc::Rc<std::cell::Cell<usize>>,
-    peak: std::rc::Rc<std::cell::Cell<f64>>,
+    steps: Shared<usize>,
+    peak: Shared<f64>,
 }
 
 impl deorbit_sim::Observer for PeakForce {
@@ -246,10 +263,7 @@ impl deorbit_sim::Observer for PeakForce {
 fn a_users_observer_sees_every_accepted_step() {
     let mut s = deorbit_sim::Scenario::paper_planar().unwrap();
     s.trace.interval = None;
-    let (steps, peak) = (
-        std::rc::Rc::new(std::cell::Cell::new(0)),
-        std::rc::Rc::new(std::cell::Cell::new(0.0)),
-    );
+    let (steps, peak) = (Shared::new(0), Shared::new(0.0));
     let mut sim = deorbit_sim::Simulation::new(&s).unwrap();
     sim.add_observer(Box::new(PeakForce {
         steps: steps.clone(),
@@ -407,11 +421,9 @@ fn each_trace_column_holds_what_its_declaration_says() {
 #[test]
 fn an_observer_writes_its_figures_into_the_summary_after_the_built_ins() {
     use deorbit_sim::{Observer, RunEnd, SimError, Simulation, StepView, Summary};
-    use std::cell::Cell;
-    use std::rc::Rc;
     struct Count {
         steps: usize,
-        saw: Rc<Cell<Option<f64>>>,
+        saw: Shared<Option<f64>>,
     }
     impl Observer for Count {
         fn on_step(&mut self, _: &mut StepView<'_>) -> Result<(), SimError> {
@@ -429,7 +441,7 @@ fn an_observer_writes_its_figures_into_the_summary_after_the_built_ins() {
     let mut s = deorbit_sim::Scenario::paper_planar().unwrap();
     s.trace.interval = None;
     s.duration = 110.0;
-    let saw = Rc::new(Cell::new(None));
+    let saw = Shared::new(None);
     let mut sim = Simulation::new(&s).unwrap();
     sim.add_observer(Box::new(Count {
         steps: 0,
@@ -449,4 +461,46 @@ fn an_observer_writes_its_figures_into_the_summary_after_the_built_ins() {
     let plain = simulate(&s, |_| {}).unwrap().summary;
     assert_eq!(plain.first_undershoot, summary.first_undershoot);
     assert_eq!(plain.steady_state_error, summary.steady_state_error);
+}
+
+/// A controller whose command is `value` from `from` seconds on (zeros before).
+struct Returns {
+    value: f64,
+    from: f64,
+}
+
+impl deorbit_sim::Controller for Returns {
+    fn compute(
+        &mut self,
+        m: &deorbit_control::Measurement<'_>,
+        q_act: &mut [f64],
+    ) -> Result<deorbit_sim::ControlReport, deorbit_sim::SimError> {
+        q_act.fill(if m.t >= self.from { self.value } else { 0.0 });
+        Ok(deorbit_sim::ControlReport::default())
+    }
+}
+
+#[test]
+fn a_non_finite_command_names_the_controller_and_the_run_keeps_its_error() {
+    let mut s = short();
+    s.controller.period = Some(0.1);
+    for value in [f64::NAN, f64::INFINITY] {
+        let ctl = Returns { value, from: 0.25 };
+        let mut sim = deorbit_sim::Simulation::with_controller(&s, Box::new(ctl)).unwrap();
+        let first = sim.run_until(10.0).unwrap_err();
+        let text = first.explain(&|s| s.to_string().into());
+        println!("{text}");
+        assert!(
+            text.contains("the controller's command is not finite"),
+            "{text}"
+        );
+        assert!(text.contains("t = 0.3"), "{text}");
+        // The run stays where it failed: the same error again, and no step taken.
+        let steps = sim.steps();
+        for _ in 0..3 {
+            assert_eq!(sim.step().unwrap_err(), first);
+        }
+        assert_eq!(sim.steps(), steps);
+        assert!(sim.summary().end_time.is_finite());
+    }
 }
