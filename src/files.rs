@@ -77,7 +77,8 @@ pub const MANIFEST: &str = "manifest.json";
 /// each file into place, removes the files an earlier run listed in its manifest and this run
 /// did not write again (so results of two runs never mix), writes the new manifest and removes the
 /// staging folder. Dropped without a commit (a failed run, a full disk), it removes the staging
-/// folder and leaves the folder as it was. Files deorbit did not write are never touched.
+/// folder and leaves the folder as it was. Files deorbit did not write are never touched: a run
+/// that would replace one is refused ([`RunDir::refuse_foreign`]).
 #[derive(Debug)]
 pub struct RunDir {
     dir: PathBuf,
@@ -127,6 +128,24 @@ impl RunDir {
         })
     }
 
+    /// Refuses the run when the folder holds a file of one of `names` (files the run will
+    /// write) that no earlier run's manifest lists: deorbit never replaces a file it did not
+    /// write (a user's own `scenario.toml`, say). [`RunDir::commit`] checks every name again.
+    pub fn refuse_foreign(&self, names: &[&str]) -> Result<(), OutputError> {
+        let previous = self.previous_manifest();
+        for name in names {
+            let to = self.dir.join(name);
+            if to.exists() && !previous.iter().any(|p| p == name) {
+                return Err(io_err(
+                    &to,
+                    "was not written by deorbit (no earlier run's manifest.json lists it), and \
+                     the run would replace it: move it away or choose another --out",
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Where the run writes its files.
     pub fn staging(&self) -> &Path {
         &self.staging
@@ -160,7 +179,10 @@ impl RunDir {
                 .expect("JSON of strings")
                 .as_bytes(),
         )?;
-        // Nothing moves unless everything can: a name blocked by a folder fails here.
+        // Nothing moves unless everything can: a name blocked by a folder, or by a file deorbit
+        // did not write, fails here.
+        let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
+        self.refuse_foreign(&names_ref)?;
         for name in &names {
             let to = self.dir.join(name);
             if to.is_dir() {

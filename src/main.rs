@@ -5,7 +5,8 @@ mod cli;
 fn main() {
     if let Err(e) = cli::run() {
         let msg = format!("{e:#}").replace('\n', " ");
-        eprintln!("error: {msg}");
+        let msg = cli::terminal_safe(&msg);
+        eprintln!("error: {}", cli::excerpt(&msg, cli::MAX_ERROR));
         std::process::exit(1);
     }
 }

@@ -77,6 +77,9 @@ pub struct Visual {
 /// Mesh formats a viewer reads.
 pub const MESH_FORMATS: [&str; 4] = ["glb", "gltf", "obj", "stl"];
 
+/// The largest mesh file read (bytes): 256 MiB.
+pub const MESH_LIMIT: u64 = 256 << 20;
+
 /// The URDF text and folder of a scenario file's chaser (the built-in models' embedded text).
 fn urdf_sources(file: &ScenarioFile, base_dir: &Path) -> Vec<(String, PathBuf)> {
     use deorbit_kinematics::catalog::{KINOVA_URDF, PLANAR_TABLE1_URDF, UR5_URDF};
@@ -84,7 +87,7 @@ fn urdf_sources(file: &ScenarioFile, base_dir: &Path) -> Vec<(String, PathBuf)> 
     let embedded = |t: &str| (t.to_string(), PathBuf::from("."));
     let read = |p: &Path| {
         let p = base_dir.join(p);
-        std::fs::read_to_string(&p)
+        crate::scenario::read_text_bounded(&p, deorbit_kinematics::URDF_LIMIT, "a URDF")
             .ok()
             .map(|t| (t, p.parent().map(Path::to_path_buf).unwrap_or_default()))
     };
@@ -151,8 +154,8 @@ fn mesh_shape(
     }
     let path =
         resolve_mesh(filename, urdf_dir).ok_or_else(|| format!("mesh {filename}: not found"))?;
-    let bytes =
-        std::fs::read(&path).map_err(|e| format!("mesh {}: unreadable: {e}", path.display()))?;
+    let bytes = deorbit_kinematics::read_bounded(&path, MESH_LIMIT, "a mesh")
+        .map_err(|e| format!("mesh {}: unreadable: {e}", path.display()))?;
     check_mesh(&ext, &bytes)
         .map_err(|why| format!("mesh {}: unreadable: {why}", path.display()))?;
     Ok(Shape::Mesh {

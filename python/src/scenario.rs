@@ -63,7 +63,11 @@ impl Scenario {
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
         let label = path.display().to_string();
-        let text = std::fs::read_to_string(&path)
+        let text = deorbit::scenario::read_text_bounded(
+            &path,
+            deorbit::scenario::SCENARIO_LIMIT,
+            "a scenario file",
+        )
             .map_err(|e| ScenarioError::new_err(format!("{label}: {e}")))?;
         let file = ScenarioFile::parse(&text, &label).map_err(scenario_err)?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();

@@ -1,5 +1,6 @@
-//! `deorbit check`: validate a scenario file without running it (every check `simulate` runs
-//! before it steps).
+//! `deorbit check`: validate a scenario file without running it: every check `simulate` runs
+//! before it steps, and its first step (`deorbit::scenario::first_step`), so a file `check`
+//! accepts does not fail at t = 0.
 
 use std::path::PathBuf;
 
@@ -12,7 +13,12 @@ pub struct CheckArgs {
 
 /// Runs `check`.
 pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
-    let model = deorbit::scenario::load(&args.scenario)?;
+    let (model, file) = deorbit::scenario::load_with_copy(&args.scenario)?;
+    file.first_step(
+        &model,
+        std::path::Path::new("."),
+        &args.scenario.display().to_string(),
+    )?;
     let (s, d) = (model.scenario(), model.design());
     say!(
         "ok: {} ({}): {} root, {} joints, nv = {}, target {} kg; v_d = {:.4e} m/s, T = {} s, run to {} s",

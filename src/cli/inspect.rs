@@ -81,8 +81,12 @@ pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
     let Some(ee) = ee else {
         bail!("--state needs --ee LINK (or --scenario, whose end-effector frame is used)");
     };
-    let text = std::fs::read_to_string(state_path)
-        .with_context(|| format!("cannot read {}", state_path.display()))?;
+    let text = deorbit::scenario::read_text_bounded(
+        state_path,
+        deorbit::scenario::SCENARIO_LIMIT,
+        "a state file",
+    )
+    .with_context(|| format!("cannot read {}", state_path.display()))?;
     let name = state_path.display().to_string();
     let out = StateFile::parse(&text, &name)?.evaluate(&model, &ee, &name)?;
     say!("{}", serde_json::to_string_pretty(&out)?);

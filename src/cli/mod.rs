@@ -7,7 +7,9 @@ use clap::{Parser, Subcommand};
 macro_rules! say {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        writeln!(std::io::stdout(), $($arg)*).map_err(crate::cli::stdout_error)?
+        let text = format!($($arg)*);
+        writeln!(std::io::stdout(), "{}", crate::cli::terminal_safe(&text))
+            .map_err(crate::cli::stdout_error)?
     }};
 }
 
@@ -15,9 +17,53 @@ macro_rules! say {
 macro_rules! say_raw {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        write!(std::io::stdout(), $($arg)*).map_err(crate::cli::stdout_error)?
+        let text = format!($($arg)*);
+        write!(std::io::stdout(), "{}", crate::cli::terminal_safe(&text))
+            .map_err(crate::cli::stdout_error)?
     }};
 }
+
+/// `text` as the terminal should see it: control characters other than newline and tab (an
+/// escape sequence in a scenario's name or a URDF's link name) written escaped (`\u{1b}`).
+pub(crate) fn terminal_safe(text: &str) -> std::borrow::Cow<'_, str> {
+    let clean = |c: char| !c.is_control() || c == '\n' || c == '\t';
+    if text.chars().all(clean) {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::new();
+    for c in text.chars() {
+        if clean(c) {
+            out.push(c);
+        } else {
+            out.extend(c.escape_default());
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// `text` cut to at most about `max` bytes, in the middle, with the count of what was left out
+/// (an error that echoes a 10 MB key).
+pub(crate) fn excerpt(text: &str, max: usize) -> std::borrow::Cow<'_, str> {
+    if text.len() <= max {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let cut = |i: usize| {
+        (0..=i)
+            .rev()
+            .find(|&j| text.is_char_boundary(j))
+            .unwrap_or(0)
+    };
+    let (head, tail) = (cut(max / 2), cut(text.len() - max / 2));
+    std::borrow::Cow::Owned(format!(
+        "{} [... {} bytes ...] {}",
+        &text[..head],
+        tail - head,
+        &text[tail..]
+    ))
+}
+
+/// The most bytes of an error message the terminal is shown ([`excerpt`]).
+pub(crate) const MAX_ERROR: usize = 2048;
 
 /// The error of a failed write to standard output.
 pub(crate) fn stdout_error(e: std::io::Error) -> anyhow::Error {

@@ -34,7 +34,6 @@ pub struct SimulateArgs {
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     // The file as run, its paths made absolute (`deorbit simulate DIR/scenario.toml` reruns
     // it); the embedded example's own text, comments and all.
-    #[cfg_attr(not(feature = "replay"), allow(unused_variables))]
     let (model, file, copy) = match &args.scenario {
         None => {
             let (model, file) = deorbit::scenario::paper_planar_with_file()?;
@@ -47,11 +46,19 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             (model, file, copy)
         }
     };
+    // What `check` runs: a scenario that cannot take its first step is refused by its keys
+    // before anything is written.
+    let label = match &args.scenario {
+        Some(p) => p.display().to_string(),
+        None => "examples/paper_planar.toml".to_string(),
+    };
+    file.first_step(&model, std::path::Path::new("."), &label)?;
     let scenario = model.scenario();
     let name = scenario.name.clone();
     // The output folder is checked and locked before the run, not after it; the run writes
     // into a private staging folder inside it, moved into place only when everything is written.
     let out = RunDir::open(&args.out)?;
+    out.refuse_foreign(&["scenario.toml", "summary.json", "traces.csv"])?;
     deorbit::files::write_atomic(&out.staging().join("scenario.toml"), copy.as_bytes())?;
     let mut trace = match scenario.trace.interval {
         Some(_) => Some(TraceFile::create(&out.staging().join("traces.csv"))?),
@@ -109,7 +116,10 @@ fn run_with_progress(
             .expect("valid template")
             .progress_chars("=> "),
     );
-    bar.set_prefix(format!("simulating {}", scenario.name));
+    bar.set_prefix(format!(
+        "simulating {}",
+        super::terminal_safe(&scenario.name)
+    ));
     let duration = scenario.duration;
     let period = scenario
         .orbit

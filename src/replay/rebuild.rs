@@ -139,7 +139,12 @@ fn run_err(path: &Path, message: impl std::fmt::Display) -> ReplayError {
 /// and the frame count.
 pub fn rebuild(run_dir: &Path, options: &ReplayOptions) -> Result<(PathBuf, usize), ReplayError> {
     let scenario_path = run_dir.join("scenario.toml");
-    let text = std::fs::read_to_string(&scenario_path).map_err(|e| {
+    let text = crate::scenario::read_text_bounded(
+        &scenario_path,
+        crate::scenario::SCENARIO_LIMIT,
+        "a scenario file",
+    )
+    .map_err(|e| {
         run_err(
             &scenario_path,
             format!("{e} (a run folder of `deorbit simulate` holds it)"),

@@ -14,6 +14,7 @@ mod controller;
 mod design;
 mod keys;
 mod orbit;
+mod probe;
 mod simulation;
 mod target;
 
@@ -27,6 +28,7 @@ use common::Keys;
 pub use common::{BUILTIN_MODELS, ScenarioError, builtin_model};
 use keys::design_key;
 pub use keys::{explain, key, render};
+pub use probe::first_step;
 
 pub use chaser::{ArmFile, BaseFile, ChaserFile, InitialFile, PoseFile, RootFile};
 pub use controller::{ControllerFile, PostureFile, TargetAttitudeModelFile};
@@ -125,7 +127,7 @@ impl ScenarioFile {
             ScenarioError::Toml {
                 path: path.to_string(),
                 line,
-                message,
+                message: shorten_quoted(&message),
             }
         })
     }
@@ -322,12 +324,43 @@ pub fn compile(scenario: Scenario, path: &str) -> Result<RunModel, ScenarioError
     })
 }
 
+/// `message` with every `quoted` span (a key or value the parser echoes) longer than 64 bytes
+/// cut to its first 48 and the count of the rest.
+fn shorten_quoted(message: &str) -> String {
+    let mut out = String::with_capacity(message.len().min(1024));
+    for (i, part) in message.split('`').enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        if i % 2 == 1 && part.len() > 64 {
+            let head = (0..=48)
+                .rev()
+                .find(|&j| part.is_char_boundary(j))
+                .unwrap_or(0);
+            out.push_str(&format!("{}... ({} bytes)", &part[..head], part.len()));
+        } else {
+            out.push_str(part);
+        }
+    }
+    out
+}
+
+/// The largest scenario file read (bytes): 16 MiB (the examples are 2-5 KiB).
+pub const SCENARIO_LIMIT: u64 = 16 << 20;
+
+/// The text of `path`, at most `limit` bytes ([`deorbit_kinematics::read_text_bounded`]).
+pub fn read_text_bounded(path: &Path, limit: u64, what: &str) -> std::io::Result<String> {
+    deorbit_kinematics::read_text_bounded(path, limit, what)
+}
+
 /// Reads and parses a scenario file: the file, its name and its folder.
 fn read_file(path: &Path) -> Result<(ScenarioFile, String, &Path), ScenarioError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-        path: name.clone(),
-        message: e.to_string(),
+    let text = read_text_bounded(path, SCENARIO_LIMIT, "a scenario file").map_err(|e| {
+        ScenarioError::Io {
+            path: name.clone(),
+            message: e.to_string(),
+        }
     })?;
     let file = ScenarioFile::parse(&text, &name)?;
     Ok((file, name, path.parent().unwrap_or(Path::new("."))))

@@ -1,5 +1,6 @@
 //! CLI integration tests: run the `deorbit` binary for every verb and each error path.
 
+mod bounds;
 mod design;
 mod inspect;
 mod plan;

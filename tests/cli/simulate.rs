@@ -332,3 +332,28 @@ fn a_replay_without_the_feature_says_how_to_build_it() {
     assert!(!out.join("replay.rrd").exists());
     assert!(!String::from_utf8_lossy(&o.stdout).contains("replay.rrd"));
 }
+
+#[test]
+fn a_users_own_scenario_in_the_output_folder_is_never_replaced() {
+    let dir = scratch("rundir_foreign");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    // The user keeps their commented scenario in the folder and runs it into the same folder.
+    let mine = out.join("scenario.toml");
+    let text = format!(
+        "# my notes\n{}",
+        std::fs::read_to_string(short_paper(&dir, false)).unwrap()
+    );
+    std::fs::write(&mine, &text).unwrap();
+    let o = out.to_str().unwrap();
+    let fail = super::deorbit(&["simulate", mine.to_str().unwrap(), "--out", o]);
+    super::assert_one_line_error(&fail, "scenario.toml: was not written by deorbit");
+    assert_eq!(std::fs::read_to_string(&mine).unwrap(), text);
+    assert_eq!(names(&out), ["scenario.toml"]);
+    // Into another folder it runs; the copy there is deorbit's, and a rerun into it replaces it.
+    let other = dir.join("runs");
+    let r = other.to_str().unwrap();
+    super::deorbit_ok(&["simulate", mine.to_str().unwrap(), "--out", r]);
+    let copy = other.join("scenario.toml");
+    super::deorbit_ok(&["simulate", copy.to_str().unwrap(), "--out", r]);
+}

@@ -10,7 +10,8 @@
 //! - `refused`: a non-zero exit with one line on stderr (a clean refusal);
 //! - `finite`: a run that finished with a summary whose numbers are all finite (or `null`);
 //! - `panic`, `abort` (killed by a signal), `timeout`, `non_finite` (a summary with NaN or
-//!   infinity), `check_then_setup` (`check` accepted what `simulate` then refused at set-up),
+//!   infinity), `check_then_setup` (`check` accepted what `simulate` then refused at set-up or
+//!   at t = 0),
 //!   `multi_line` (an error of more than one line): the failures.
 //!
 //! Mutants are drawn at random (seeded) until `--seconds` are up or `--mutants` are done (a
@@ -335,7 +336,10 @@ fn run_mutant(
         limit,
     )?;
     let mut class = classify(&sim);
-    if class == "refused" && sim.stderr.contains("setting up") {
+    // Set-up, or a failure at t = 0 (the first step, which `check` takes too).
+    if class == "refused"
+        && (sim.stderr.contains("setting up") || sim.stderr.contains("at t = 0.000000 s"))
+    {
         class = "check_then_setup";
     }
     if class == "finite" {

@@ -22,6 +22,7 @@
 //! | (11) `J_q` | [`task::actuator_map`] |
 //! | (17)-(18) `J_r`, `J_r_dot z_dot` | [`task::euler_task`] |
 
+mod bounded;
 pub mod catalog;
 mod compose;
 mod error;
@@ -33,6 +34,7 @@ pub mod spatial;
 pub mod task;
 mod urdf;
 
+pub use bounded::{URDF_LIMIT, read_bounded, read_text_bounded};
 pub use compose::{SpacecraftBase, TABLE1_EE_LINK, planar_table1};
 pub use error::KinematicsError;
 pub use ik::{IkOptions, IkSolution, ee_pose_at, solve_ik};

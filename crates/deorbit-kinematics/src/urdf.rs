@@ -124,9 +124,11 @@ pub fn builder_from_urdf_str(text: &str) -> Result<ChaserBuilder, KinematicsErro
 /// Reads a URDF file into a link/joint description.
 pub fn builder_from_urdf_file(path: impl AsRef<Path>) -> Result<ChaserBuilder, KinematicsError> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| KinematicsError::Io {
-        path: path.display().to_string(),
-        message: e.to_string(),
+    let text = crate::read_text_bounded(path, crate::URDF_LIMIT, "a URDF").map_err(|e| {
+        KinematicsError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        }
     })?;
     builder_from_urdf_str(&text)
 }

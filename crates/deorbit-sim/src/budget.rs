@@ -4,6 +4,7 @@
 use deorbit_kinematics::{RootJoint, TaskSpace};
 
 use crate::Setting::*;
+use crate::simulation::{MAX_RATE, MAX_SPEED};
 use crate::{Count, Scenario, Setting, SimError, message};
 
 /// The step and trace-row budgets of a run (`[simulation] max_steps`, `max_trace_rows`).
@@ -230,6 +231,7 @@ pub fn validate(s: &Scenario) -> Result<(), SimError> {
     s.target
         .validate()
         .map_err(|e| SimError::invalid(Target, e.to_string()))?;
+    validate_target_motion(s)?;
     if s.space == TaskSpace::Planar && s.chaser.root() != RootJoint::Planar {
         return Err(SimError::invalid(
             ChaserRoot,
@@ -305,6 +307,29 @@ fn validate_controller_options(s: &Scenario) -> Result<(), SimError> {
                     non_negative(setting, x)?;
                 }
             }
+        }
+    }
+    Ok(())
+}
+
+/// The target starts no faster than a run accepts ([`MAX_SPEED`], [`MAX_RATE`]: faster is the
+/// divergence the run would report at its first step).
+fn validate_target_motion(s: &Scenario) -> Result<(), SimError> {
+    let t = &s.target_state;
+    for (setting, v, max, unit) in [
+        (TargetVelocity, t.velocity.norm(), MAX_SPEED, "m/s"),
+        (
+            TargetAngularVelocity,
+            t.angular_velocity.norm(),
+            MAX_RATE,
+            "rad/s",
+        ),
+    ] {
+        if v.is_nan() || v > max {
+            return Err(SimError::invalid(
+                setting,
+                format!("{v:e} {unit} is faster than {max:e} {unit}, the fastest a run accepts"),
+            ));
         }
     }
     Ok(())

@@ -20,6 +20,7 @@ use deorbit_planner::ApproachPlan;
 use crate::budget::RunBudget;
 use crate::plant::{Plant, PlantState};
 use crate::scales::fill_physical_scale;
+use crate::simulation::{MAX_RATE, MAX_SPEED};
 use crate::trace::TraceSchema;
 use crate::{Accuracy, ErrorScales, IntegratorKind, Scenario, Setting, SimError};
 
@@ -61,6 +62,7 @@ impl RunModel {
         let planned_impact_velocity = scenario.trajectory.impact_velocity.unwrap_or(design.v_d);
         let controller =
             crate::controller::controller_config(&scenario, design, planned_impact_velocity)?;
+        check_plan_speeds(&controller.plan, scenario.trajectory.impact_velocity)?;
         let own = scenario.controller.model.as_ref();
         controller.validate(own.unwrap_or(&scenario.chaser).num_joints())?;
         let init = PlantState {
@@ -219,6 +221,64 @@ fn resolve_accuracy(scenario: &mut Scenario, design: &ImpedanceDesign) -> Result
     }
     scenario.accuracy = Accuracy::Scales(es);
     Ok(())
+}
+
+/// The planned approach moves no faster than a run accepts ([`MAX_SPEED`] along a position
+/// coordinate, [`MAX_RATE`] along an angle, sampled at 256 points of `[0, T]` and at `T`): a
+/// plan faster than that (an impact velocity, a design's `v_d`, a start far from the contact
+/// or a duration near zero) would diverge at the first step, and is refused here by the
+/// setting that sets it.
+fn check_plan_speeds(plan: &ApproachPlan, impact_velocity: Option<f64>) -> Result<(), SimError> {
+    if plan.impact_velocity.is_nan() || plan.impact_velocity.abs() > MAX_SPEED {
+        return Err(match impact_velocity {
+            Some(v) => SimError::invalid(
+                Setting::ImpactVelocity,
+                format!("{v:e} m/s is faster than {MAX_SPEED:e} m/s, the fastest a run accepts"),
+            ),
+            None => deorbit_control::ControlError::InvalidDesign {
+                figure: deorbit_control::DesignFigure::Vd,
+                value: plan.impact_velocity,
+                reason: "the impact velocity it plans (eq. 55) is faster than 1e6 m/s, the \
+                         fastest a run accepts",
+            }
+            .into(),
+        });
+    }
+    let n = plan.components.len();
+    let positions = if n == 3 { 2 } else { 3 };
+    let (mut x, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut speed, mut rate) = (0.0_f64, 0.0_f64);
+    for k in 0..=256 {
+        plan.sample_into(plan.duration * k as f64 / 256.0, &mut x, &mut v, &mut a);
+        let fastest = |r: &[f64]| {
+            r.iter().fold(0.0_f64, |m, x| {
+                if x.is_nan() {
+                    f64::INFINITY
+                } else {
+                    m.max(x.abs())
+                }
+            })
+        };
+        speed = speed.max(fastest(&v[..positions]));
+        rate = rate.max(fastest(&v[positions..]));
+    }
+    if speed <= MAX_SPEED && rate <= MAX_RATE {
+        return Ok(());
+    }
+    Err(SimError::invalid(
+        Setting::TrajectoryDuration,
+        crate::message![
+            format!(
+                "{:e} s: the approach planned over it moves at up to {speed:.3e} m/s and \
+                 {rate:.3e} rad/s, faster than a run accepts ({MAX_SPEED:e} m/s, {MAX_RATE:e} \
+                 rad/s): lengthen it, or start nearer the contact (the chaser's initial pose, or \
+                 the natural length in ",
+                plan.duration
+            ),
+            Setting::Contact,
+            ")"
+        ],
+    ))
 }
 
 /// What a run can be set up from: a compiled [`RunModel`] (shared) or a [`Scenario`] (compiled
