@@ -87,6 +87,34 @@ pub struct RunDir {
     committed: bool,
 }
 
+/// The staging folders of the runs in progress, removed on SIGINT and SIGTERM once the CLI has
+/// called [`remove_staging_on_signal`].
+static STAGING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn staging_list() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    STAGING
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// On SIGINT or SIGTERM, removes every staging folder of a run in progress and exits with
+/// 128 + the signal's number (130, 143), as a shell reports it: an interrupted `simulate`
+/// leaves its output folder as it was. For a program that owns its signals (the CLI; not a
+/// library user such as the Python package, whose Ctrl-C is Python's). Call once.
+pub fn remove_staging_on_signal() -> std::io::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            for dir in staging_list().iter() {
+                let _ = std::fs::remove_dir_all(dir);
+            }
+            std::process::exit(128 + signal);
+        }
+    });
+    Ok(())
+}
+
 impl RunDir {
     /// Creates `dir` if needed, locks it and makes the staging folder. Fails at once if `dir`
     /// is a file, cannot be written, or another run holds the lock.
@@ -120,6 +148,7 @@ impl RunDir {
         }
         let staging = dir.join(format!(".deorbit-tmp-{}", std::process::id()));
         std::fs::create_dir(&staging).map_err(|e| io_err(&staging, e))?;
+        staging_list().push(staging.clone());
         Ok(Self {
             dir: dir.to_path_buf(),
             staging,
@@ -159,45 +188,10 @@ impl RunDir {
     /// Moves every staged file into the folder, replaces the manifest and removes what the
     /// previous manifest listed and this run did not write. Returns the files, in the folder.
     pub fn commit(mut self, label: &str) -> Result<Vec<PathBuf>, OutputError> {
-        let mut names: Vec<String> = std::fs::read_dir(&self.staging)
-            .map_err(|e| io_err(&self.staging, e))?
-            .map(|e| e.map(|e| e.file_name().to_string_lossy().into_owned()))
-            .collect::<Result<_, _>>()
-            .map_err(|e| io_err(&self.staging, e))?;
-        names.retain(|n| !n.starts_with('.'));
-        names.sort();
+        let names = self.staged_names()?;
         let previous = self.previous_manifest();
-        let manifest = serde_json::json!({
-            "schema_version": 1,
-            "written_by": format!("deorbit {}", env!("CARGO_PKG_VERSION")),
-            "run": label,
-            "files": names,
-        });
-        write_atomic(
-            &self.staging.join(MANIFEST),
-            serde_json::to_string_pretty(&manifest)
-                .expect("JSON of strings")
-                .as_bytes(),
-        )?;
-        // Nothing moves unless everything can: a name blocked by a folder, or by a file deorbit
-        // did not write, fails here.
-        let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
-        self.refuse_foreign(&names_ref)?;
-        for name in &names {
-            let to = self.dir.join(name);
-            if to.is_dir() {
-                return Err(io_err(
-                    &to,
-                    "is a folder; the run's file of that name cannot replace it",
-                ));
-            }
-        }
-        let mut out = Vec::with_capacity(names.len());
-        for name in &names {
-            let to = self.dir.join(name);
-            std::fs::rename(self.staging.join(name), &to).map_err(|e| io_err(&to, e))?;
-            out.push(to);
-        }
+        write_manifest(&self.staging.join(MANIFEST), label, &names)?;
+        let out = self.move_in(&names)?;
         let to = self.dir.join(MANIFEST);
         std::fs::rename(self.staging.join(MANIFEST), &to).map_err(|e| io_err(&to, e))?;
         for old in previous.iter().filter(|o| !names.contains(o)) {
@@ -209,6 +203,64 @@ impl RunDir {
         self.committed = true;
         let _ = std::fs::remove_dir_all(&self.staging);
         Ok(out)
+    }
+
+    /// Moves every staged file into the folder beside what is there, and adds their names to
+    /// the manifest (one is made, `run`: `label`, when there is none): what `plot` and `plan`
+    /// write into a run's folder, under its lock, without removing the run's own files.
+    pub fn commit_add(mut self, label: &str) -> Result<Vec<PathBuf>, OutputError> {
+        let names = self.staged_names()?;
+        let mut listed = self.previous_manifest();
+        let label = match std::fs::read_to_string(self.dir.join(MANIFEST))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        {
+            Some(m) => m["run"].as_str().unwrap_or(label).to_string(),
+            None => label.to_string(),
+        };
+        let out = self.move_in(&names)?;
+        listed.extend(names);
+        listed.sort();
+        listed.dedup();
+        write_manifest(&self.dir.join(MANIFEST), &label, &listed)?;
+        self.committed = true;
+        let _ = std::fs::remove_dir_all(&self.staging);
+        Ok(out)
+    }
+
+    /// Moves the staged `names` into the folder: nothing moves unless everything can (a name
+    /// blocked by a folder, or by a file deorbit did not write, fails first).
+    fn move_in(&self, names: &[String]) -> Result<Vec<PathBuf>, OutputError> {
+        let names_ref: Vec<&str> = names.iter().map(String::as_str).collect();
+        self.refuse_foreign(&names_ref)?;
+        for name in names {
+            let to = self.dir.join(name);
+            if to.is_dir() {
+                return Err(io_err(
+                    &to,
+                    "is a folder; the run's file of that name cannot replace it",
+                ));
+            }
+        }
+        let mut out = Vec::with_capacity(names.len());
+        for name in names {
+            let to = self.dir.join(name);
+            std::fs::rename(self.staging.join(name), &to).map_err(|e| io_err(&to, e))?;
+            out.push(to);
+        }
+        Ok(out)
+    }
+
+    /// The names of the files staged (not the hidden ones), sorted.
+    fn staged_names(&self) -> Result<Vec<String>, OutputError> {
+        let mut names: Vec<String> = std::fs::read_dir(&self.staging)
+            .map_err(|e| io_err(&self.staging, e))?
+            .map(|e| e.map(|e| e.file_name().to_string_lossy().into_owned()))
+            .collect::<Result<_, _>>()
+            .map_err(|e| io_err(&self.staging, e))?;
+        names.retain(|n| !n.starts_with('.'));
+        names.sort();
+        Ok(names)
     }
 
     fn previous_manifest(&self) -> Vec<String> {
@@ -224,6 +276,22 @@ impl RunDir {
             })
             .unwrap_or_default()
     }
+}
+
+/// Writes the manifest at `path`: the run `label` wrote `files`.
+fn write_manifest(path: &Path, label: &str, files: &[String]) -> Result<(), OutputError> {
+    let manifest = serde_json::json!({
+        "schema_version": 1,
+        "written_by": format!("deorbit {}", env!("CARGO_PKG_VERSION")),
+        "run": label,
+        "files": files,
+    });
+    write_atomic(
+        path,
+        serde_json::to_string_pretty(&manifest)
+            .expect("JSON of strings")
+            .as_bytes(),
+    )
 }
 
 /// Adds `name` to the manifest of the run folder `dir` (a file written there after the run,
@@ -252,5 +320,6 @@ impl Drop for RunDir {
         if !self.committed {
             let _ = std::fs::remove_dir_all(&self.staging);
         }
+        staging_list().retain(|d| d != &self.staging);
     }
 }

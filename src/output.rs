@@ -234,11 +234,16 @@ fn orbit_lines(o: &deorbit_sim::OrbitOutcome, line: &mut impl FnMut(&str, String
             format!("more than {y:.0} years")
         }
     };
-    line(
-        "lifetime (static atmosphere)",
-        format!(
-            "{} before, {} after: {}",
-            life(o.lifetime_before, true),
+    let entry = o.entry_altitude / 1e3;
+    let after = match o.entered_at {
+        Some(t) => format!(
+            "fell below the entry altitude ({entry:.1} km) at t = {t:.1} s, where the run ended"
+        ),
+        None if o.enters_within_this_orbit => {
+            format!("enters within this orbit (perigee below the entry altitude, {entry:.1} km)")
+        }
+        None => format!(
+            "{} after: {}",
             life(o.lifetime_after, o.decays),
             if o.decays && o.lifetime_after <= 5.0 {
                 "within the 5-year and 25-year rules"
@@ -248,5 +253,9 @@ fn orbit_lines(o: &deorbit_sim::OrbitOutcome, line: &mut impl FnMut(&str, String
                 "not within the 25-year rule"
             }
         ),
+    };
+    line(
+        "lifetime (static atmosphere)",
+        format!("{} before, {after}", life(o.lifetime_before, true)),
     );
 }

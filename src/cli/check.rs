@@ -27,7 +27,7 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
         s.chaser.root().name(),
         s.chaser.num_joints(),
         s.chaser.nv(),
-        s.target.mass,
+        deorbit::scenario::number(s.target.mass),
         d.v_d,
         s.trajectory.duration,
         s.duration

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use deorbit::kinematics::TaskSpace;
-use deorbit::output::{ensure_dir, write_atomic};
+use deorbit::output::write_atomic;
 use deorbit::plot::plot_plan;
 
 fn load(path: &Option<PathBuf>) -> anyhow::Result<deorbit::sim::RunModel> {
@@ -73,18 +73,20 @@ pub fn plan(args: &PlanArgs) -> anyhow::Result<()> {
         );
     }
     let sampled = sample(plan, labels);
-    ensure_dir(&args.out)?;
-    write_atomic(&args.out.join("plan.csv"), sampled.csv.as_bytes())?;
-    let files = plot_plan(
-        &args.out,
+    // Under the folder's lock, staged and moved in beside what is there, as `simulate` writes.
+    let out = deorbit::files::RunDir::open(&args.out)?;
+    write_atomic(&out.staging().join("plan.csv"), sampled.csv.as_bytes())?;
+    plot_plan(
+        out.staging(),
         &sampled.t,
         labels,
         &sampled.values,
         &sampled.rates,
     )?;
+    let files = out.commit_add("plan")?;
     say!(
         "wrote plan.csv and {} plot files to {}",
-        files.len(),
+        files.len() - 1,
         args.out.display()
     );
     Ok(())

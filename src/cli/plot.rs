@@ -1,9 +1,10 @@
 //! `deorbit plot`: re-draw a run's plots from its traces.csv, streaming the file (memory does not
-//! grow with its length).
+//! grow with its length), into the folder under its lock, staged and moved in as `simulate`
+//! writes (`deorbit::files::RunDir::commit_add`).
 
 use std::path::PathBuf;
 
-use deorbit::output::{ensure_dir, stream_trace_csv};
+use deorbit::output::stream_trace_csv;
 use deorbit::plot::plot_run_file;
 
 /// Arguments of `deorbit plot`.
@@ -31,8 +32,11 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<()> {
     } else {
         dir
     };
-    ensure_dir(&dir)?;
-    let files = plot_run_file(&dir, &args.traces, None)?;
+    // Under the folder's lock, staged and then moved in beside the run's files (the manifest
+    // lists them), as `simulate` writes.
+    let out = deorbit::files::RunDir::open(&dir)?;
+    plot_run_file(out.staging(), &args.traces, None)?;
+    let files = out.commit_add("plot")?;
     say!(
         "drew {} plot files from {rows} rows into {}",
         files.len(),

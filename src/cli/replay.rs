@@ -11,12 +11,32 @@ README, \"See the run\"";
 /// The frame-rate options of a replay.
 #[derive(clap::Args, Clone, Debug)]
 pub struct RateArgs {
-    /// Replay frames per second of simulated time.
-    #[arg(long, value_name = "HZ", default_value_t = 30.0)]
+    /// Replay frames per second of simulated time (positive, at most 10000).
+    #[arg(long, value_name = "HZ", default_value_t = 30.0, value_parser = frame_rate)]
     pub replay_rate: f64,
-    /// The most frames a replay holds (the interval grows for long runs).
-    #[arg(long, value_name = "N", default_value_t = 3000)]
+    /// The most frames a replay holds (the interval grows for long runs; 2 to 10,000,000).
+    #[arg(long, value_name = "N", default_value_t = 3000, value_parser = max_frames)]
     pub replay_max_frames: usize,
+}
+
+/// `--replay-rate`, checked like a scenario key whether or not this build writes replays.
+fn frame_rate(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v > 0.0 && v <= 1e4 {
+        Ok(v)
+    } else {
+        Err("must be positive, finite and at most 10000 frames a second".into())
+    }
+}
+
+/// `--replay-max-frames`, likewise.
+fn max_frames(s: &str) -> Result<usize, String> {
+    let v: usize = s.parse().map_err(|e| format!("{e}"))?;
+    if (2..=10_000_000).contains(&v) {
+        Ok(v)
+    } else {
+        Err("must be 2 to 10,000,000".into())
+    }
 }
 
 /// Arguments of `deorbit replay`.

@@ -151,8 +151,14 @@ fn report(
     (count, out, staging): (usize, &std::path::Path, &std::path::Path),
     replay_path: Option<std::path::PathBuf>,
 ) -> anyhow::Result<()> {
+    let entered = match summary.orbit.as_ref().and_then(|o| o.entered_at) {
+        Some(t) => {
+            format!("; the target entered the atmosphere at t = {t:.1} s, where the run ended")
+        }
+        None => String::new(),
+    };
     say!(
-        "{name}: {}",
+        "{name}: {}{entered}",
         if summary.contact_lost {
             "CONTACT LOST"
         } else if summary.contact_made {

@@ -39,6 +39,16 @@ pub enum ScenarioError {
     },
 }
 
+/// `v` as a message shows it: plainly between 1e-3 and 1e6 (and 0), else in exponent form
+/// (`1e-300`, not three hundred digits).
+pub fn number(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// Makes value errors of one file: `path: key: message`.
 pub(crate) struct Keys<'a> {
     /// The file, as messages name it.

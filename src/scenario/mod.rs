@@ -25,7 +25,7 @@ use deorbit_sim::{RunModel, Scenario};
 use serde::{Deserialize, Serialize};
 
 use common::Keys;
-pub use common::{BUILTIN_MODELS, ScenarioError, builtin_model};
+pub use common::{BUILTIN_MODELS, ScenarioError, builtin_model, number};
 use keys::design_key;
 pub use keys::{explain, key, render};
 pub use probe::first_step;

@@ -7,7 +7,7 @@ use deorbit_orbit::{Earth, Elements, lvlh_angular_velocity};
 use deorbit_sim::OrbitOptions;
 use serde::{Deserialize, Serialize};
 
-use super::common::{Keys, ScenarioError};
+use super::common::{Keys, ScenarioError, number};
 use super::keys::orbit_key;
 
 /// `orbit.constants`: the central body's constant set.
@@ -30,6 +30,17 @@ fn default_cd() -> f64 {
 }
 fn default_recentre() -> f64 {
     1000.0
+}
+
+/// The specific impulses a thruster key accepts (s).
+pub const ISP_RANGE: (f64, f64) = (10.0, 1e5);
+/// The drag areas accepted (m^2).
+pub const DRAG_AREA_RANGE: (f64, f64) = (1e-4, 1e4);
+/// The drag coefficients accepted.
+pub const DRAG_COEFFICIENT_RANGE: (f64, f64) = (0.1, 10.0);
+
+fn default_entry() -> f64 {
+    deorbit_orbit::REENTRY_PERIGEE_ALTITUDE
 }
 
 /// The `[orbit]` table.
@@ -83,6 +94,10 @@ pub struct OrbitFile {
     /// The world origin moves onto the target when it drifts farther (m, 1000).
     #[serde(default = "default_recentre")]
     pub recentre_distance: f64,
+    /// The run ends when the target falls below this altitude (m, 100 km: the lifetime model's
+    /// re-entry perigee).
+    #[serde(default = "default_entry")]
+    pub entry_altitude: f64,
 }
 
 impl OrbitFile {
@@ -117,6 +132,58 @@ impl OrbitFile {
         Ok(el)
     }
 
+    /// The physical ranges of the keys whose figures could otherwise not be finite (an Isp of
+    /// 1e-300 s, a drag area of 1e-30 m^2), and the entry altitude's.
+    fn check_ranges(&self, k: &Keys) -> Result<(), ScenarioError> {
+        // Physical ranges: outside them the propellant or the lifetime is not a finite number
+        // worth reporting (an Isp of 1e-300 s, a drag area of 1e-30 m^2).
+        for (key, v, (lo, hi), unit, what) in [
+            (
+                "orbit.thruster_isp",
+                self.thruster_isp,
+                ISP_RANGE,
+                "s",
+                "cold gas to electric propulsion",
+            ),
+            (
+                "orbit.target_drag_area",
+                self.target_drag_area,
+                DRAG_AREA_RANGE,
+                "m^2",
+                "a cubesat face to a space station",
+            ),
+            (
+                "orbit.target_drag_coefficient",
+                self.target_drag_coefficient,
+                DRAG_COEFFICIENT_RANGE,
+                "-",
+                "free-molecular flow gives 2 to 4",
+            ),
+        ] {
+            if !(lo..=hi).contains(&v) {
+                return Err(k.invalid(
+                    key,
+                    format!(
+                        "{} {unit} is outside [{}, {}] {unit} ({what})",
+                        number(v),
+                        number(lo),
+                        number(hi)
+                    ),
+                ));
+            }
+        }
+        if !(0.0..1e7).contains(&self.entry_altitude) {
+            return Err(k.invalid(
+                "orbit.entry_altitude",
+                format!(
+                    "{} m is invalid: it must be in [0, 1e7) m",
+                    self.entry_altitude
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// The run's orbit options for a target `target` starting in `state` (its angular velocity
     /// set to the frame's when it is held in LVLH).
     pub(crate) fn build(
@@ -142,6 +209,7 @@ impl OrbitFile {
                 return Err(k.invalid(key, format!("{v} is invalid: it must be positive")));
             }
         }
+        self.check_ranges(k)?;
         let frame_of = |el: &Elements, key: &str| {
             OrbitFrame::new(
                 earth,
@@ -181,6 +249,7 @@ impl OrbitFile {
             isp: self.thruster_isp,
             ballistic: self.target_drag_coefficient * self.target_drag_area / target.mass,
             recentre_distance: self.recentre_distance,
+            entry_altitude: self.entry_altitude,
         })
     }
 }

@@ -62,3 +62,26 @@ fn a_urdf_or_a_state_that_never_ends_is_refused_at_its_limit() {
     let out = deorbit(&["check", "/dev/zero"]);
     assert_one_line_error(&out, "larger than 16 MiB, the limit for a scenario file");
 }
+
+#[test]
+fn replay_options_are_checked_in_every_build() {
+    for (flag, v) in [
+        ("--replay-rate", "nan"),
+        ("--replay-rate", "0"),
+        ("--replay-rate", "inf"),
+        ("--replay-rate", "1e9"),
+        ("--replay-max-frames", "0"),
+        ("--replay-max-frames", "1"),
+    ] {
+        let dir = scratch("bounds_replay");
+        let out = dir.join("out");
+        let o = deorbit(&["simulate", "--out", out.to_str().unwrap(), flag, v]);
+        assert!(!o.status.success(), "{flag} {v} accepted");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains(&format!("invalid value '{v}' for '{flag}")),
+            "{err}"
+        );
+        assert!(!out.exists(), "{flag} {v}: output written");
+    }
+}

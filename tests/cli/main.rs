@@ -3,6 +3,7 @@
 mod bounds;
 mod design;
 mod inspect;
+mod outcomes;
 mod plan;
 mod regressions;
 mod simulate;

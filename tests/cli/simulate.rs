@@ -357,3 +357,147 @@ fn a_users_own_scenario_in_the_output_folder_is_never_replaced() {
     let copy = other.join("scenario.toml");
     super::deorbit_ok(&["simulate", copy.to_str().unwrap(), "--out", r]);
 }
+
+/// Issue 27, class 4: a model-error study whose closed loop is unstable is not blamed on the
+/// integrator; a ten times smaller step diverges at the same moment, as the message says.
+#[test]
+fn a_closed_loop_divergence_names_the_settings_that_change_the_loop() {
+    let dir = scratch("closed_loop_divergence");
+    let paper = deorbit::scenario::PAPER_PLANAR_TOML.replace(
+        "[controller.posture]",
+        "[controller]\nmass_scale = 2.0\n\n[controller.posture]",
+    );
+    let mut times = Vec::new();
+    for (name, text) in [
+        ("default.toml", paper.clone()),
+        (
+            "small_step.toml",
+            paper.replace(
+                "integrator = \"dopri5\"",
+                "integrator = \"dopri5\"\nmax_step = 0.001",
+            ),
+        ),
+    ] {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let out = dir.join(name.replace(".toml", ""));
+        let fail = super::deorbit(&[
+            "simulate",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        super::assert_one_line_error(
+            &fail,
+            "the closed loop is likely unstable rather than the integration",
+        );
+        let err = String::from_utf8_lossy(&fail.stderr).to_string();
+        assert!(
+            err.trim_end()
+                .ends_with("designed loop: controller.mass_scale"),
+            "{err}"
+        );
+        assert!(!err.contains("reduce simulation.dt"), "{err}");
+        let t: f64 = err
+            .split("at t = ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        times.push(t);
+    }
+    assert!((times[0] - times[1]).abs() < 1e-3, "{times:?}");
+}
+
+/// Issue 27, class 6: `plot` and `plan` write as `simulate` does: under the folder's lock,
+/// staged, moved in beside the run's files and listed in its manifest.
+#[test]
+fn plot_and_plan_honour_the_lock_and_add_to_the_runs_manifest() {
+    let dir = scratch("rundir_plot_plan");
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    super::deorbit_ok(&["simulate", &short_paper(&dir, true), "--out", o]);
+    let traces = out.join("traces.csv");
+    let t = traces.to_str().unwrap();
+    let lock = std::fs::File::open(&out).unwrap();
+    lock.lock().unwrap();
+    for args in [vec!["plot", t], vec!["plan", "--out", o]] {
+        let busy = super::deorbit(&args);
+        super::assert_one_line_error(&busy, "another deorbit run is writing to this folder");
+    }
+    drop(lock);
+    let before = names(&out);
+    std::fs::remove_file(out.join("fig4a_contact.png")).unwrap();
+    super::deorbit_ok(&["plot", t]);
+    super::deorbit_ok(&["plan", "--out", o]);
+    let mut after = names(&out);
+    assert!(after.contains(&"fig4a_contact.png".to_string()));
+    after.retain(|n| !n.starts_with("plan"));
+    assert_eq!(after, before);
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    let listed: Vec<&str> = m["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|f| f.as_str())
+        .collect();
+    assert!(
+        listed.contains(&"plan.csv") && listed.contains(&"summary.json"),
+        "{listed:?}"
+    );
+    assert_eq!(m["run"], "paper_planar");
+    // The next run into the folder removes what the manifest lists and it does not write.
+    super::deorbit_ok(&["simulate", &short_paper(&dir, false), "--out", o]);
+    assert!(!out.join("plan.csv").exists());
+}
+
+/// An interrupted run removes its staging folder (SIGINT and SIGTERM) and leaves the folder as
+/// it was.
+#[test]
+fn an_interrupted_run_leaves_no_staging_folder() {
+    let dir = scratch("rundir_signal");
+    let out = dir.join("out");
+    let p = dir.join("long.toml");
+    // The one-day push takes seconds: long enough to be interrupted mid-run.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/sustained_push.toml"
+    ))
+    .unwrap()
+    .replace("duration = 700.0", "duration = 86400.0");
+    std::fs::write(&p, text).unwrap();
+    for signal in ["INT", "TERM"] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_deorbit"))
+            .args([
+                "simulate",
+                p.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // Wait until the run is staging its files.
+        let start = std::time::Instant::now();
+        let staging = || out.exists() && names(&out).iter().any(|n| n.starts_with(".deorbit-tmp-"));
+        while !staging() {
+            assert!(start.elapsed().as_secs() < 60, "no staging folder appeared");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        let kill = std::process::Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        let status = child.wait().unwrap();
+        let code = if signal == "INT" { 130 } else { 143 };
+        assert_eq!(status.code(), Some(code), "SIG{signal}");
+        assert_eq!(names(&out), Vec::<String>::new(), "SIG{signal}");
+    }
+}

@@ -136,45 +136,8 @@ fn every_scenario_key_is_documented() {
     assert!(missing.is_empty(), "docs/scenario.md lacks {missing:?}");
 }
 
-/// The key table (`deorbit::scenario::key`) names every setting the engine reports by a key of
-/// the file format (a value's path, or a table's), and each is documented.
-#[test]
-fn every_setting_has_a_documented_key() {
-    let text = doc("scenario.md");
-    let paths = every_key_path();
-    for setting in deorbit::sim::Setting::ALL {
-        if let deorbit::sim::Setting::IntegratorSetting(_) = setting {
-            // A caller's own integrator: `simulation.` and the name it gives.
-            continue;
-        }
-        let key = deorbit::scenario::key(setting);
-        let table = format!("{key}.");
-        assert!(
-            paths.iter().any(|p| *p == key || p.starts_with(&table)),
-            "{setting:?}: {key} is no key of the scenario file"
-        );
-        // A table's setting (`contact`, `controller.noise`) is documented by its keys' rows.
-        let in_table = |p: &String| p.starts_with(&table) && documented(&text, p);
-        assert!(
-            documented(&text, &key) || paths.iter().any(in_table),
-            "{setting:?}: docs/scenario.md lacks {key}"
-        );
-    }
-}
-
-/// The key paths of every example, and of the optional keys no example uses.
-fn every_key_path() -> Vec<String> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut paths = Vec::new();
-    for e in std::fs::read_dir(root.join("examples")).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "toml") {
-            let v: toml::Value = toml::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
-            key_paths("", &v, &mut paths);
-        }
-    }
-    // The keys no example uses; the parser accepts each (unknown keys are errors).
-    let extra = r#"
+/// The keys no example uses; the parser accepts each (unknown keys are errors).
+const EXTRA_KEYS: &str = r#"
 name = "every key"
 [chaser]
 root = "free"
@@ -235,7 +198,51 @@ max_step = 0.5
 step_tolerance = 5e-5
 max_steps = 1000000
 max_trace_rows = 1000000
+[orbit]
+altitude = 800e3
+target_drag_area = 1.0
+recentre_distance = 1000.0
+entry_altitude = 100e3
 "#;
+
+/// The key table (`deorbit::scenario::key`) names every setting the engine reports by a key of
+/// the file format (a value's path, or a table's), and each is documented.
+#[test]
+fn every_setting_has_a_documented_key() {
+    let text = doc("scenario.md");
+    let paths = every_key_path();
+    for setting in deorbit::sim::Setting::ALL {
+        if let deorbit::sim::Setting::IntegratorSetting(_) = setting {
+            // A caller's own integrator: `simulation.` and the name it gives.
+            continue;
+        }
+        let key = deorbit::scenario::key(setting);
+        let table = format!("{key}.");
+        assert!(
+            paths.iter().any(|p| *p == key || p.starts_with(&table)),
+            "{setting:?}: {key} is no key of the scenario file"
+        );
+        // A table's setting (`contact`, `controller.noise`) is documented by its keys' rows.
+        let in_table = |p: &String| p.starts_with(&table) && documented(&text, p);
+        assert!(
+            documented(&text, &key) || paths.iter().any(in_table),
+            "{setting:?}: docs/scenario.md lacks {key}"
+        );
+    }
+}
+
+/// The key paths of every example, and of the optional keys no example uses.
+fn every_key_path() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut paths = Vec::new();
+    for e in std::fs::read_dir(root.join("examples")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let v: toml::Value = toml::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+            key_paths("", &v, &mut paths);
+        }
+    }
+    let extra = EXTRA_KEYS;
     deorbit::scenario::ScenarioFile::parse(extra, "every key").unwrap();
     key_paths("", &toml::from_str(extra).unwrap(), &mut paths);
     paths.sort();

@@ -61,7 +61,7 @@ impl std::fmt::Display for ContactParam {
 #[non_exhaustive]
 pub enum ContactError {
     /// A parameter is out of its physical range.
-    #[error("invalid {param} = {value}: {reason}")]
+    #[error("invalid {param} = {value:?}: {reason}")]
     InvalidParameter {
         /// The parameter.
         param: ContactParam,
@@ -71,6 +71,9 @@ pub enum ContactError {
         reason: &'static str,
     },
 }
+
+/// The heaviest target a run accepts (kg).
+pub const MAX_TARGET_MASS: f64 = 1e12;
 
 fn positive(param: ContactParam, value: f64) -> Result<(), ContactError> {
     if value.is_finite() && value > 0.0 {
@@ -269,6 +272,14 @@ impl TargetBody {
     /// Checks mass and inertia.
     pub fn validate(&self) -> Result<(), ContactError> {
         positive(ContactParam::TargetMass, self.mass)?;
+        if self.mass > MAX_TARGET_MASS {
+            return Err(ContactError::InvalidParameter {
+                param: ContactParam::TargetMass,
+                value: self.mass,
+                reason: "must be at most 1e12 kg (a rock about 1 km across; heavier, the run's \
+                         momentum and its bookkeeping lose their digits)",
+            });
+        }
         let eig = nalgebra::SymmetricEigen::new(self.inertia).eigenvalues;
         if eig.iter().any(|v| !v.is_finite() || *v <= 0.0) {
             return Err(ContactError::InvalidParameter {

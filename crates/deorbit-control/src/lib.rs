@@ -38,7 +38,7 @@ use deorbit_kinematics::KinematicsError;
 #[non_exhaustive]
 pub enum ControlError {
     /// A configuration parameter is out of range.
-    #[error("invalid {name} = {value}: {reason}")]
+    #[error("invalid {name} = {value:?}: {reason}")]
     InvalidParameter {
         /// Parameter name.
         name: &'static str,
@@ -48,7 +48,7 @@ pub enum ControlError {
         reason: &'static str,
     },
     /// A gain design's input, or a figure derived from the inputs, is out of range.
-    #[error("invalid {figure} = {value}: {reason}")]
+    #[error("invalid {figure} = {value:?}: {reason}")]
     InvalidDesign {
         /// The input or derived figure.
         figure: DesignFigure,

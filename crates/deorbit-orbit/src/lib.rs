@@ -114,7 +114,7 @@ impl std::fmt::Display for OrbitParam {
 #[non_exhaustive]
 pub enum OrbitError {
     /// A parameter is out of its range.
-    #[error("invalid {param} = {value}: {reason}")]
+    #[error("invalid {param} = {value:?}: {reason}")]
     InvalidParameter {
         /// The parameter.
         param: OrbitParam,

@@ -232,6 +232,7 @@ pub fn validate(s: &Scenario) -> Result<(), SimError> {
         .validate()
         .map_err(|e| SimError::invalid(Target, e.to_string()))?;
     validate_target_motion(s)?;
+    validate_entry(s)?;
     if s.space == TaskSpace::Planar && s.chaser.root() != RootJoint::Planar {
         return Err(SimError::invalid(
             ChaserRoot,
@@ -331,6 +332,27 @@ fn validate_target_motion(s: &Scenario) -> Result<(), SimError> {
                 format!("{v:e} {unit} is faster than {max:e} {unit}, the fastest a run accepts"),
             ));
         }
+    }
+    Ok(())
+}
+
+/// In orbit, the target starts above the entry altitude (below it, it has entered already).
+fn validate_entry(s: &Scenario) -> Result<(), SimError> {
+    let Some(o) = &s.orbit else {
+        return Ok(());
+    };
+    let earth = &o.frame.earth;
+    let start = o.elements.to_state(earth.mu).0.norm() - earth.radius;
+    if start < o.entry_altitude {
+        return Err(SimError::invalid(
+            EntryAltitude,
+            format!(
+                "{:.3} km: the target starts below it, at {:.3} km (its orbit's elements): it \
+                 has entered the atmosphere already",
+                o.entry_altitude / 1e3,
+                start / 1e3
+            ),
+        ));
     }
     Ok(())
 }

@@ -141,7 +141,7 @@ pub enum SimError {
         /// Steps taken.
         steps: usize,
         /// What made the steps small, when known (starts with ". ").
-        why: String,
+        why: Message,
     },
     /// The run would need more steps or trace rows than its budget allows (refused at set-up).
     #[error("{}", self.text(&Setting::field))]
@@ -243,9 +243,10 @@ impl SimError {
             ),
             SimError::StepBudget { time, steps, why } => format!(
                 "the run stopped at t = {time:.6} s after {steps} accepted steps, its budget \
-                 ({}): raise it, loosen the tolerances, or shorten {}{why}",
+                 ({}): raise it, loosen the tolerances, or shorten {}{}",
                 name(Setting::MaxSteps),
-                name(Setting::Duration)
+                name(Setting::Duration),
+                why.render(name)
             ),
             SimError::TooLarge {
                 what,

@@ -42,6 +42,7 @@ struct Compiled {
     normal_body: nalgebra::Vector3<f64>,
     scale: Vec<f64>,
     adaptive_scale: Option<(f64, f64)>,
+    loop_changes: Vec<Setting>,
 }
 
 thread_local! {
@@ -81,8 +82,10 @@ impl RunModel {
             }
             (tolerances, _) => tolerances,
         };
+        let loop_changes = loop_changes(&scenario);
         Ok(Self {
             compiled: Arc::new(Compiled {
+                loop_changes,
                 schema: scenario.trace_schema(),
                 scenario,
                 budget,
@@ -122,6 +125,13 @@ impl RunModel {
     /// The approach plan (relative to the target's contact frame).
     pub fn plan(&self) -> &ApproachPlan {
         &self.compiled.controller.plan
+    }
+
+    /// The settings that make the closed loop differ from the designed one (the controller's
+    /// model errors, its target-mass estimate, its limits, sampled control and delay), in that
+    /// order: what a divergence names as its likely cause.
+    pub fn loop_changes(&self) -> &[Setting] {
+        &self.compiled.loop_changes
     }
 
     /// The step and trace-row budgets.
@@ -221,6 +231,41 @@ fn resolve_accuracy(scenario: &mut Scenario, design: &ImpedanceDesign) -> Result
     }
     scenario.accuracy = Accuracy::Scales(es);
     Ok(())
+}
+
+/// [`RunModel::loop_changes`] of `s`.
+fn loop_changes(s: &Scenario) -> Vec<Setting> {
+    let c = &s.controller;
+    let mut out = Vec::new();
+    if let Some(own) = &c.model {
+        let pairs = || own.bodies().iter().zip(s.chaser.bodies());
+        if pairs().any(|(a, b)| a.inertia.mass != b.inertia.mass) {
+            out.push(Setting::ControllerMassScale);
+        }
+        if pairs().any(|(a, b)| a.inertia.inertia != b.inertia.inertia) {
+            out.push(Setting::ControllerInertiaScale);
+        }
+    }
+    if c.target_mass_estimate.is_some_and(|m| m != s.target.mass) {
+        out.push(Setting::TargetMassEstimate);
+    }
+    let limits = &c.law.limits;
+    for (setting, limit) in [
+        (Setting::JointTorqueLimit, limits.joint_torque),
+        (Setting::BaseForceLimit, limits.base_force),
+        (Setting::BaseTorqueLimit, limits.base_torque),
+    ] {
+        if limit.is_some() {
+            out.push(setting);
+        }
+    }
+    if c.period.is_some() {
+        out.push(Setting::ControllerPeriod);
+    }
+    if c.delay_periods > 0 {
+        out.push(Setting::DelayPeriods);
+    }
+    out
 }
 
 /// The planned approach moves no faster than a run accepts ([`MAX_SPEED`] along a position

@@ -180,6 +180,8 @@ pub struct RunEnd<'a> {
     pub orbit: Option<&'a deorbit_orbit::OrbitFrame>,
     /// How many times the world origin was moved onto the target.
     pub recentrings: usize,
+    /// In orbit: when the target fell below the entry altitude, ending the run (s).
+    pub entered: Option<f64>,
 }
 
 /// Receives every accepted step, and writes its figures into the run's summary. The built-in

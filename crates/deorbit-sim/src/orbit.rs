@@ -82,6 +82,13 @@ pub struct OrbitOutcome {
     pub decays: bool,
     /// How many times the world origin was moved onto the target.
     pub recentrings: usize,
+    /// The entry altitude (m): the run ends when the target falls below it.
+    pub entry_altitude: f64,
+    /// When the target fell below it, ending the run (s); `None` if it did not.
+    pub entered_at: Option<f64>,
+    /// Whether the orbit at the end has its perigee below the entry altitude: the target
+    /// enters within this orbit (its lifetime is then under one orbit).
+    pub enters_within_this_orbit: bool,
 }
 
 /// Measures the [`OrbitOutcome`] (module docs).
@@ -174,6 +181,9 @@ impl OrbitObserver {
             lifetime_after: after.years,
             decays: after.decays,
             recentrings: run.recentrings,
+            entry_altitude: o.entry_altitude,
+            entered_at: run.entered,
+            enters_within_this_orbit: last.perigee_radius() - earth.radius < o.entry_altitude,
         })
     }
 }

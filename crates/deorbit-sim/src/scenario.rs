@@ -211,6 +211,9 @@ pub struct OrbitOptions {
     pub ballistic: f64,
     /// The world origin moves onto the target when it is farther than this (m).
     pub recentre_distance: f64,
+    /// The run ends when the target falls below this altitude above the Earth's equatorial
+    /// radius (m): it has entered the atmosphere.
+    pub entry_altitude: f64,
 }
 
 /// Default integration error per step as a fraction of e_ss for scenarios

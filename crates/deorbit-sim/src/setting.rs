@@ -87,6 +87,10 @@ settings! {
     BaseForceLimit => "controller.limits.base_force",
     /// The base torque limit.
     BaseTorqueLimit => "controller.limits.base_torque",
+    /// The masses of the controller's own model of the chaser (a model error).
+    ControllerMassScale => "controller.model (masses)",
+    /// The rotational inertias of the controller's own model of the chaser (a model error).
+    ControllerInertiaScale => "controller.model (inertias)",
     /// The controller's estimate of the target's mass.
     TargetMassEstimate => "controller.target_mass_estimate",
     /// The posture task's base velocity damping.
@@ -99,6 +103,8 @@ settings! {
     PostureJointDamping => "controller.posture.joint_damping",
     /// The posture task's joint reference.
     PostureJointReference => "controller.posture.joint_reference",
+    /// The altitude below which the target has entered the atmosphere.
+    EntryAltitude => "orbit.entry_altitude",
     /// The run's duration.
     Duration => "duration",
     /// RK4's step.

@@ -189,6 +189,8 @@ struct RunData {
     losses: Vec<f64>,
     /// How many times the world origin was moved onto the target (in orbit).
     recentrings: usize,
+    /// In orbit: when the target fell below the entry altitude (the run ended there).
+    entered: Option<f64>,
     sensors: Option<Sensors>,
     held: Vec<f64>,
     held_report: ControlReport,
@@ -230,6 +232,7 @@ impl RunData {
             onset: None,
             losses: Vec::new(),
             recentrings: 0,
+            entered: None,
             sensors,
             held: vec![0.0; nv],
             held_report: ControlReport::default(),
@@ -280,9 +283,15 @@ pub const MAX_SPEED: f64 = 1e6;
 pub const MAX_RATE: f64 = 1e4;
 
 /// A state that is not finite, or moves faster than [`MAX_SPEED`] / [`MAX_RATE`], is a
-/// divergence: an unstable integration (a step too large for the dynamics) blows the state up
-/// long before it overflows.
-fn check_physical(s: &PlantState, translations: usize, t: f64) -> Result<(), SimError> {
+/// divergence: an unstable integration (a step too large for the dynamics) or an unstable
+/// closed loop (`loop_changes`: the settings that make the loop differ from the designed one,
+/// [`RunModel::loop_changes`]) blows the state up long before it overflows.
+fn check_physical(
+    s: &PlantState,
+    translations: usize,
+    t: f64,
+    loop_changes: &[Setting],
+) -> Result<(), SimError> {
     if s.q.iter().chain(s.u.iter()).any(|v| !v.is_finite()) {
         return Err(SimError::NonFinite {
             time: t,
@@ -299,18 +308,29 @@ fn check_physical(s: &PlantState, translations: usize, t: f64) -> Result<(), Sim
         .iter()
         .fold(s.target.angular_velocity.amax(), |m, v| m.max(v.abs()));
     if speed > MAX_SPEED || rate > MAX_RATE {
-        return Err(SimError::Diverged {
-            time: t,
-            what: crate::message![
-                format!(
-                    "the state blew up (speed {speed:.3e} m/s, rate {rate:.3e} rad/s): the \
-                     integration is unstable; reduce "
-                ),
+        let blew_up = format!("the state blew up (speed {speed:.3e} m/s, rate {rate:.3e} rad/s): ");
+        let what = if loop_changes.is_empty() {
+            crate::message![
+                format!("{blew_up}the integration is unstable; reduce "),
                 Setting::Dt,
                 " or ",
                 Setting::MaxStep,
-            ],
-        });
+            ]
+        } else {
+            let mut m = crate::message![format!(
+                "{blew_up}the closed loop is likely unstable rather than the integration (if a \
+                 smaller step diverges at the same time, it is): these settings make it differ \
+                 from the designed loop: "
+            )];
+            for (i, &s) in loop_changes.iter().enumerate() {
+                if i > 0 {
+                    m.0.push(", ".into());
+                }
+                m.0.push(s.into());
+            }
+            m
+        };
+        return Err(SimError::Diverged { time: t, what });
     }
     Ok(())
 }
@@ -842,19 +862,37 @@ impl<'s> Simulation<'s> {
             &plant.start,
             plant.chaser().root().base_translations(),
             self.data.t,
+            self.model.loop_changes(),
         )?;
-        let stopped =
-            self.model.scenario().limits.stop_at_first_loss && !self.data.losses.is_empty();
+        if let (Some(frame), Some(o)) = (plant.orbit.as_ref(), self.model.scenario().orbit.as_ref())
+        {
+            let target = &plant.start.target;
+            let reference = frame.reference_at(self.data.t);
+            let (r, _) = frame.absolute(&reference, &target.position, &target.velocity);
+            if r.norm() - frame.earth.radius < o.entry_altitude {
+                self.data.entered = Some(self.data.t);
+            }
+        }
+        let stopped = (self.model.scenario().limits.stop_at_first_loss
+            && !self.data.losses.is_empty())
+            || self.data.entered.is_some();
         if !stopped && self.data.steps >= self.model.budget().max_steps {
             let mean_step = self.data.t / self.data.steps as f64;
             let why = match (self.data.contact, self.data.onset) {
-                (true, Some((onset, _))) => format!(
-                    ". In contact since t = {onset:.6} s, the wrist spring oscillates at \
-                     sqrt(contact.k_e / target.mass) = {:.4e} rad/s or faster, and the steps \
-                     must resolve it: a lighter target or a stiffer spring costs steps",
-                    (plant.contact_law().stiffness / plant.target_body().mass).sqrt()
-                ),
-                _ => format!(". Mean step {mean_step:.3e} s"),
+                (true, Some((onset, _))) => crate::message![
+                    format!(
+                        ". In contact since t = {onset:.6} s, the wrist spring oscillates at sqrt("
+                    ),
+                    Setting::ContactStiffness,
+                    " / ",
+                    Setting::TargetMass,
+                    format!(
+                        ") = {:.4e} rad/s or faster, and the steps must resolve it: a lighter \
+                         target or a stiffer spring costs steps",
+                        (plant.contact_law().stiffness / plant.target_body().mass).sqrt()
+                    ),
+                ],
+                _ => format!(". Mean step {mean_step:.3e} s").into(),
             };
             return Err(SimError::StepBudget {
                 time: self.data.t,
@@ -903,6 +941,7 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         rhs_evaluations: sim.rhs_evaluations(),
         end_time: sim.time(),
         wall_time_s: sim.data.started.elapsed().as_secs_f64(),
+        loop_changes: sim.model.loop_changes().to_vec(),
         ..Summary::of_design(design)
     };
     let end = RunEnd {
@@ -910,6 +949,7 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         state: &end_state,
         orbit: sim.plant.orbit.as_ref(),
         recentrings: sim.data.recentrings,
+        entered: sim.data.entered,
     };
     for o in sim.builtins.iter().chain(&sim.observers) {
         o.summarize(&end, &mut summary);

@@ -81,10 +81,17 @@ pub struct Summary {
     pub orbit: Option<crate::OrbitOutcome>,
     /// Why the orbit outcome is missing, for a run in orbit.
     pub orbit_error: Option<String>,
+    /// The settings that made the closed loop differ from the designed one
+    /// ([`crate::RunModel::loop_changes`]): what a warning names as a likely cause.
+    pub loop_changes: Vec<Setting>,
 }
 
 /// How far the measured impact velocity may be from the planned one before the run warns.
 pub const IMPACT_VELOCITY_WARNING: f64 = 0.1;
+
+/// How far the steady-state force may be from the designed `F_ss = F_d k_e / (k_d + k_e)`
+/// before the run warns.
+pub const STEADY_FORCE_WARNING: f64 = 0.1;
 
 impl Summary {
     /// The summary of a run of `design` before anything is measured: no contact, every peak
@@ -122,6 +129,7 @@ impl Summary {
             wall_time_s: 0.0,
             orbit: None,
             orbit_error: None,
+            loop_changes: Vec::new(),
         }
     }
 
@@ -160,10 +168,61 @@ impl Summary {
                 ).into());
             }
         }
+        if let Some(f) = self.steady_state_force {
+            let designed = self.design.steady_force();
+            let off = (f - designed).abs() / designed;
+            if off > STEADY_FORCE_WARNING {
+                let mut m = crate::message![format!(
+                    "the steady-state force {f:.4e} N is {:.1}% from the designed {designed:.4e} N \
+                     (F_d k_e / (k_d + k_e)): ",
+                    100.0 * off
+                )];
+                if self.loop_changes.is_empty() {
+                    m.0.push(
+                        "a moving or spinning target, or the posture task, loads the contact"
+                            .into(),
+                    );
+                } else {
+                    m.0.push("these settings make the loop differ from the designed one: ".into());
+                    for (i, &s) in self.loop_changes.iter().enumerate() {
+                        if i > 0 {
+                            m.0.push(", ".into());
+                        }
+                        m.0.push(s.into());
+                    }
+                }
+                out.push(m);
+            }
+        }
         if let Some(e) = &self.orbit_error {
             out.push(format!("no orbit outcome: {e}").into());
         }
+        self.non_finite_warnings(&mut out);
         out
+    }
+
+    /// One rule for `null` in `summary.json`: a figure the docs give as a number that is not
+    /// finite (an overflow) is written as `null` and said here, by its key.
+    fn non_finite_warnings(&self, out: &mut Vec<Message>) {
+        let mut say = |key: &str, v: f64| {
+            out.push(format!("{key} is not a finite number ({v}): summary.json writes null").into())
+        };
+        for f in RUN_FIELDS.iter().filter(|f| f.key != "warnings") {
+            if let Figure::Number(v) = (f.value)(self)
+                && !v.is_finite()
+            {
+                say(f.key, v);
+            }
+        }
+        if let Some(o) = &self.orbit {
+            for f in ORBIT_FIELDS {
+                if let Figure::Number(v) = (f.value)(o)
+                    && !v.is_finite()
+                {
+                    say(&format!("orbit.{}", f.key), v);
+                }
+            }
+        }
     }
 }
 
@@ -592,7 +651,7 @@ pub const RUN_FIELDS: &[Field<Summary>] = &[
     Field {
         key: "warnings",
         unit: "-",
-        meaning: "sentences a reader should not miss (empty when the run went as planned): an impact velocity more than 10% from `planned_impact_velocity`, or outside the contact-retention envelope `(0, v_max]`, or a planned impact velocity outside it; `deorbit simulate` prints them under its table",
+        meaning: "sentences a reader should not miss (empty when the run went as planned): an impact velocity more than 10% from `planned_impact_velocity`, or outside the contact-retention envelope `(0, v_max]`, or a planned impact velocity outside it; a `steady_state_force` more than 10% from the designed `F_d k_e / (k_d + k_e)`, with the settings that make the loop differ from the designed one; a missing orbit outcome; any figure given as a number that is not finite (written `null`), by its key; `deorbit simulate` prints them under its table",
         label: None,
         value: |s| Figure::Sentences(s.warnings()),
     },
@@ -744,8 +803,85 @@ pub const ORBIT_FIELDS: &[Field<OrbitOutcome>] = &[
     Field {
         key: "recentrings",
         unit: "-",
-        meaning: "how many times the world origin was moved onto the target (`orbit.recentre_distance`)",
+        meaning: "how many times the world origin was moved onto the target (when it drifted farther than the orbit options' recentring distance)",
         label: None,
         value: |o| Figure::Count(o.recentrings),
     },
+    Field {
+        key: "entry_altitude",
+        unit: "m",
+        meaning: "the run ends when the target falls below this altitude (above the equatorial radius)",
+        label: None,
+        value: |o| Figure::Number(o.entry_altitude),
+    },
+    Field {
+        key: "entered_at",
+        unit: "s",
+        meaning: "when the target fell below the entry altitude, ending the run; `null` if it did not",
+        label: None,
+        value: |o| Figure::Maybe(o.entered_at),
+    },
+    Field {
+        key: "enters_within_this_orbit",
+        unit: "bool",
+        meaning: "the orbit at the end has its perigee below the entry altitude",
+        label: None,
+        value: |o| Figure::Flag(o.enters_within_this_orbit),
+    },
 ];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use deorbit_control::DesignParams;
+
+    fn paper() -> Summary {
+        let design = ImpedanceDesign::new(DesignParams {
+            zeta_f: 1.0,
+            omega_nf: 0.6,
+            k_d: 100.0,
+            k_e: 10_000.0,
+            f_d: 0.1,
+        })
+        .unwrap();
+        Summary::of_design(design)
+    }
+
+    fn texts(s: &Summary) -> Vec<String> {
+        s.warnings().iter().map(|m| m.to_string()).collect()
+    }
+
+    #[test]
+    fn a_figure_that_is_not_finite_is_said_by_its_key() {
+        let mut s = paper();
+        assert!(texts(&s).is_empty(), "{:?}", texts(&s));
+        s.momentum_bookkeeping_error = f64::NAN;
+        assert_eq!(
+            texts(&s),
+            ["momentum_bookkeeping_error is not a finite number (NaN): summary.json writes null"]
+        );
+    }
+
+    #[test]
+    fn a_steady_state_force_far_from_the_design_names_the_loop_changes() {
+        let mut s = paper();
+        let designed = s.design.steady_force();
+        // 9% off: quiet; 11% off: a warning naming the cause.
+        s.steady_state_force = Some(designed * 0.91);
+        assert!(texts(&s).is_empty());
+        s.steady_state_force = Some(designed * 0.29);
+        s.loop_changes = vec![Setting::TargetMassEstimate];
+        let w = texts(&s);
+        assert_eq!(w.len(), 1);
+        assert!(
+            w[0].starts_with(
+                "the steady-state force 2.8713e-2 N is 71.0% from the designed 9.9010e-2 N"
+            ),
+            "{w:?}"
+        );
+        assert!(
+            w[0].ends_with("designed one: scenario.controller.target_mass_estimate"),
+            "{w:?}"
+        );
+    }
+}
