@@ -211,7 +211,7 @@ impl RunDir {
     pub fn commit_add(mut self, label: &str) -> Result<Vec<PathBuf>, OutputError> {
         let names = self.staged_names()?;
         let mut listed = self.previous_manifest();
-        let label = match std::fs::read_to_string(self.dir.join(MANIFEST))
+        let label = match read_manifest(&self.dir.join(MANIFEST))
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         {
@@ -264,7 +264,7 @@ impl RunDir {
     }
 
     fn previous_manifest(&self) -> Vec<String> {
-        std::fs::read_to_string(self.dir.join(MANIFEST))
+        read_manifest(&self.dir.join(MANIFEST))
             .ok()
             .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
             .and_then(|v| {
@@ -276,6 +276,11 @@ impl RunDir {
             })
             .unwrap_or_default()
     }
+}
+
+/// The text of a manifest (at most 16 MiB: a manifest lists a few file names).
+fn read_manifest(path: &Path) -> std::io::Result<String> {
+    deorbit_kinematics::read_text_bounded(path, 16 << 20, "a manifest")
 }
 
 /// Writes the manifest at `path`: the run `label` wrote `files`.
@@ -299,7 +304,7 @@ fn write_manifest(path: &Path, label: &str, files: &[String]) -> Result<(), Outp
 /// A folder without a manifest is left as it is.
 pub fn add_to_manifest(dir: &Path, name: &str) -> Result<(), OutputError> {
     let path = dir.join(MANIFEST);
-    let Ok(text) = std::fs::read_to_string(&path) else {
+    let Ok(text) = read_manifest(&path) else {
         return Ok(());
     };
     let mut v: serde_json::Value =

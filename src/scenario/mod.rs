@@ -95,6 +95,33 @@ pub struct ScenarioFile {
 impl ScenarioFile {
     /// Parses TOML text; `path` names the file in messages.
     pub fn parse(text: &str, path: &str) -> Result<Self, ScenarioError> {
+        let input = toml::from_str::<toml::Value>(text);
+        // No key of the format is an array of tables: `[[target]]` would otherwise be refused
+        // as "invalid type: map, expected f64", naming no key.
+        if let Some(key) = input.as_ref().ok().and_then(|v| array_of_tables(v, "")) {
+            return Err(ScenarioError::Invalid {
+                path: path.to_string(),
+                key: key.clone(),
+                message: format!("is a table: write [{key}], not [[{key}]] (an array of tables)"),
+            });
+        }
+        let file = Self::parse_text(text, path)?;
+        // serde reads a struct from a sequence by position: `design = [1, 0.6, 100, ...]` or
+        // `[[target]]` would be taken field by field. A table is written as a table.
+        if let (Ok(input), Ok(shape)) = (input, toml::Value::try_from(&file))
+            && let Some(key) = table_written_otherwise(&input, &shape, "")
+        {
+            return Err(ScenarioError::Invalid {
+                path: path.to_string(),
+                key,
+                message: "is a table: write it as [table] or { key = value }, not as an array"
+                    .into(),
+            });
+        }
+        Ok(file)
+    }
+
+    fn parse_text(text: &str, path: &str) -> Result<Self, ScenarioError> {
         toml::from_str(text).map_err(|e| {
             let start = e.span().map(|s| s.start.min(text.len())).unwrap_or(0);
             let mut line = text[..start].matches('\n').count() + 1;
@@ -142,16 +169,7 @@ impl ScenarioFile {
                     .iter()
                     .enumerate()
                     .find_map(|(i, v)| walk(v, &format!("{at}[{i}]"))),
-                toml::Value::Table(t) => t.iter().find_map(|(k, v)| {
-                    walk(
-                        v,
-                        &if at.is_empty() {
-                            k.clone()
-                        } else {
-                            format!("{at}.{k}")
-                        },
-                    )
-                }),
+                toml::Value::Table(t) => t.iter().find_map(|(k, v)| walk(v, &join_key(at, k))),
                 _ => None,
             }
         }
@@ -321,6 +339,48 @@ pub fn compile(scenario: Scenario, path: &str) -> Result<RunModel, ScenarioError
             k.invalid(&key(what.cap()), explain(&e))
         }
         other => k.invalid("scenario", explain(&other)),
+    })
+}
+
+/// The key path `k` in the table at `at` (`at.k`, or `k` at the top).
+pub(crate) fn join_key(at: &str, k: &str) -> String {
+    if at.is_empty() {
+        k.to_string()
+    } else {
+        format!("{at}.{k}")
+    }
+}
+
+/// The first key of `v` whose value is an array of tables, by key path.
+fn array_of_tables(v: &toml::Value, at: &str) -> Option<String> {
+    let toml::Value::Table(t) = v else {
+        return None;
+    };
+    t.iter().find_map(|(k, x)| {
+        let key = join_key(at, k);
+        match x {
+            toml::Value::Array(a) if !a.is_empty() && a.iter().all(toml::Value::is_table) => {
+                Some(key)
+            }
+            toml::Value::Table(_) => array_of_tables(x, &key),
+            _ => None,
+        }
+    })
+}
+
+/// The first key whose value in `input` is not a table where the parsed file has one
+/// (`shape`, the file serialised), by key path.
+fn table_written_otherwise(input: &toml::Value, shape: &toml::Value, at: &str) -> Option<String> {
+    let (toml::Value::Table(i), toml::Value::Table(s)) = (input, shape) else {
+        return None;
+    };
+    i.iter().find_map(|(k, v)| {
+        let key = join_key(at, k);
+        match s.get(k) {
+            Some(toml::Value::Table(_)) if !v.is_table() => Some(key),
+            Some(t @ toml::Value::Table(_)) => table_written_otherwise(v, t, &key),
+            _ => None,
+        }
     })
 }
 

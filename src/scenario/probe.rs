@@ -66,11 +66,7 @@ impl ScenarioFile {
             match v {
                 toml::Value::Table(t) => {
                     for (k, x) in t {
-                        let key = if at.is_empty() {
-                            k.clone()
-                        } else {
-                            format!("{at}.{k}")
-                        };
+                        let key = super::join_key(at, k);
                         walk(x, &key, out);
                     }
                 }

@@ -1,7 +1,8 @@
 //! `cargo xtask fuzz [--seconds N] [--mutants N] [--seed S] [--jobs J] [--out DIR] [--bin PATH]
 //! [--only NAME,..]`: mutates the example scenarios key by key (zero, negative, tiny, huge, NaN,
 //! infinity, wrong type, missing, an extra array element; and three physical extremes: a
-//! million times smaller or larger, an angle of 180)
+//! million times smaller or larger, an angle of 180), two or three keys at once, or a whole
+//! table (removed, written as an array of tables, an `[orbit]` table added or removed)
 //! and runs `deorbit check` and `deorbit simulate` on each mutant (with a step budget of
 //! 250,000, [`MUTANT_MAX_STEPS`]) as a separate process, with a
 //! time limit (240 s of processor time, so that a loaded machine does not turn a slow run into a
@@ -381,33 +382,92 @@ struct Draw {
 }
 
 impl Draw {
+    /// The next mutant: one key changed (half of them), two or three keys at once (a quarter),
+    /// or a whole table changed (a quarter: removed, written as an array, or an `[orbit]` table
+    /// added to or removed from the example, [`TABLE_MUTATIONS`]).
     fn next(&mut self) -> anyhow::Result<Option<Mutant>> {
         while self.start.elapsed().as_secs_f64() < self.seconds && self.drawn < self.mutants {
             let g = &mut self.g;
             let (name, base, paths) =
                 &self.bases[(g.next_u64() % self.bases.len() as u64) as usize];
-            let path = &paths[(g.next_u64() % paths.len() as u64) as usize];
-            let how = MUTATIONS[(g.next_u64() % MUTATIONS.len() as u64) as usize];
-            let leaf = path
-                .iter()
-                .try_fold(base, |v, k| v.get(k))
-                .expect("leaf exists");
-            let Ok(value) = mutate(leaf, how) else {
-                continue;
-            };
             let mut v = base.clone();
-            set(&mut v, path, value);
-            cap_steps(&mut v, path);
+            let family = g.next_u64() % 4;
+            let label = if family == 3 {
+                let how = TABLE_MUTATIONS[(g.next_u64() % TABLE_MUTATIONS.len() as u64) as usize];
+                let Some(label) = mutate_table(&mut v, how, g) else {
+                    continue;
+                };
+                label
+            } else {
+                let keys = if family == 2 {
+                    2 + (g.next_u64() % 2) as usize
+                } else {
+                    1
+                };
+                let mut labels = Vec::new();
+                for _ in 0..keys {
+                    let path = &paths[(g.next_u64() % paths.len() as u64) as usize];
+                    let how = MUTATIONS[(g.next_u64() % MUTATIONS.len() as u64) as usize];
+                    let Some(leaf) = path.iter().try_fold(&v, |v, k| v.get(k)) else {
+                        continue;
+                    };
+                    let Ok(value) = mutate(leaf, how) else {
+                        continue;
+                    };
+                    set(&mut v, path, value);
+                    cap_steps(&mut v, path);
+                    labels.push(format!("{} {how}", path.join(".")));
+                }
+                if labels.is_empty() {
+                    continue;
+                }
+                labels.join(" + ")
+            };
             let n = self.drawn;
             self.drawn += 1;
             return Ok(Some(Mutant {
                 n,
-                label: format!("{name}: {} {how}", path.join(".")),
+                label: format!("{name}: {label}"),
                 text: toml::to_string(&v)?,
             }));
         }
         Ok(None)
     }
+}
+
+/// Changes of a whole table.
+const TABLE_MUTATIONS: [&str; 3] = ["table_missing", "table_as_array", "orbit_toggled"];
+
+/// Applies a table mutation to `v` (a table drawn with `g`): its label, or `None` when it does
+/// not apply.
+fn mutate_table(v: &mut Value, how: &str, g: &mut SplitMix64) -> Option<String> {
+    let root = v.as_table_mut()?;
+    if how == "orbit_toggled" {
+        if root.remove("orbit").is_some() {
+            return Some("orbit removed".into());
+        }
+        let orbit: Value =
+            toml::from_str("altitude = 500e3\ninclination_deg = 51.6\ntarget_drag_area = 1.0\n")
+                .ok()?;
+        root.insert("orbit".into(), orbit);
+        return Some("orbit added (500 km)".into());
+    }
+    let tables: Vec<String> = root
+        .iter()
+        .filter(|(_, x)| x.is_table())
+        .map(|(k, _)| k.clone())
+        .collect();
+    if tables.is_empty() {
+        return None;
+    }
+    let key = tables[(g.next_u64() % tables.len() as u64) as usize].clone();
+    if how == "table_missing" {
+        root.remove(&key);
+    } else {
+        let t = root.remove(&key)?;
+        root.insert(key.clone(), Value::Array(vec![t]));
+    }
+    Some(format!("{key} {how}"))
 }
 
 /// The step budget of every mutant (`simulation.max_steps`, unless the mutant changes that key):
