@@ -226,12 +226,28 @@ fn resolve_accuracy(scenario: &mut Scenario, design: &ImpedanceDesign) -> Result
             ),
         ));
     }
+    // Below this, a step's error is smaller than a double resolves in a position of metres:
+    // the integrator cannot meet it (its error estimate is then rounding, or not finite).
+    if es.length < MIN_LENGTH_SCALE {
+        return Err(SimError::invalid(
+            key,
+            format!(
+                "{tol} of e_ss = {:e} m (the design's F_d / (k_d + k_e)) gives an error scale of \
+                 {:e} m, below the {MIN_LENGTH_SCALE:e} m a double resolves in positions of \
+                 metres: raise it, or the design's F_d",
+                design.e_ss, es.length
+            ),
+        ));
+    }
     if let (true, IntegratorKind::Dopri5 { atol, .. }) = (derive_atol, &mut scenario.integrator) {
         *atol = atol_default;
     }
     scenario.accuracy = Accuracy::Scales(es);
     Ok(())
 }
+
+/// The smallest length error scale a run accepts (m): ten ulps of a position of 4 m.
+const MIN_LENGTH_SCALE: f64 = 1e-14;
 
 /// [`RunModel::loop_changes`] of `s`.
 fn loop_changes(s: &Scenario) -> Vec<Setting> {
