@@ -16,7 +16,12 @@ fuzz_target!(|data: &[u8]| {
     let Ok(file) = ScenarioFile::parse(text, "fuzz.toml") else {
         return;
     };
-    let Ok(scenario) = file.build(Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples").as_path(), "fuzz.toml") else {
+    let Ok(scenario) = file.build(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../examples")
+            .as_path(),
+        "fuzz.toml",
+    ) else {
         return;
     };
     // What `check` accepts, `simulate` sets up: the engine's own set-up must not refuse it.

@@ -39,8 +39,18 @@ fn leaves(t: &Table, at: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
 
 fn number(u: &mut Unstructured) -> Result<f64> {
     const SPECIAL: [f64; 12] = [
-        0.0, -0.0, -1.0, 1e-300, 1e300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e-12, 1e12,
-        f64::MIN_POSITIVE, f64::MAX,
+        0.0,
+        -0.0,
+        -1.0,
+        1e-300,
+        1e300,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1e-12,
+        1e12,
+        f64::MIN_POSITIVE,
+        f64::MAX,
     ];
     Ok(if u.arbitrary()? {
         SPECIAL[u.choose_index(SPECIAL.len())?]
@@ -57,7 +67,11 @@ fn value(u: &mut Unstructured) -> Result<Value> {
         3 => Value::String(u.arbitrary()?),
         4 => {
             let n = u.int_in_range(0..=7)?;
-            Value::Array((0..n).map(|_| number(u).map(Value::Float)).collect::<Result<_>>()?)
+            Value::Array(
+                (0..n)
+                    .map(|_| number(u).map(Value::Float))
+                    .collect::<Result<_>>()?,
+            )
         }
         _ => Value::Table(Table::new()),
     })

@@ -11,16 +11,19 @@ use libfuzzer_sys::fuzz_target;
 fn chasers() -> &'static [(ChaserModel, EndEffector)] {
     static CHASERS: OnceLock<Vec<(ChaserModel, EndEffector)>> = OnceLock::new();
     CHASERS.get_or_init(|| {
-        [("planar_table1", RootJoint::Planar, "end_effector"), ("ur5_on_base", RootJoint::Free, "tool0")]
-            .into_iter()
-            .map(|(name, root, ee)| {
-                let model = deorbit::scenario::builtin_model(name, root).expect("built-in model");
-                let ee = model
-                    .end_effector(ee, nalgebra::Isometry3::identity())
-                    .expect("end-effector link");
-                (model, ee)
-            })
-            .collect()
+        [
+            ("planar_table1", RootJoint::Planar, "end_effector"),
+            ("ur5_on_base", RootJoint::Free, "tool0"),
+        ]
+        .into_iter()
+        .map(|(name, root, ee)| {
+            let model = deorbit::scenario::builtin_model(name, root).expect("built-in model");
+            let ee = model
+                .end_effector(ee, nalgebra::Isometry3::identity())
+                .expect("end-effector link");
+            (model, ee)
+        })
+        .collect()
     })
 }
 
@@ -34,7 +37,10 @@ fuzz_target!(|data: &[u8]| {
     for (model, ee) in chasers() {
         if let Ok(out) = state.evaluate(model, ee, "state.json") {
             let printed = out.to_string();
-            assert!(!printed.contains("null"), "a figure is not finite: {printed}");
+            assert!(
+                !printed.contains("null"),
+                "a figure is not finite: {printed}"
+            );
         }
     }
 });

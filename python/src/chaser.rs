@@ -222,7 +222,10 @@ impl Chaser {
         let pose = self.dy.kin.ee_pose(self.ee()?);
         let r = pose.rotation;
         Ok((
-            array(py, finite("ee_position", pose.translation.vector.as_slice())?),
+            array(
+                py,
+                finite("ee_position", pose.translation.vector.as_slice())?,
+            ),
             array(py, finite("ee_quaternion_wxyz", &[r.w, r.i, r.j, r.k])?),
         ))
     }

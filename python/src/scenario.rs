@@ -68,7 +68,7 @@ impl Scenario {
             deorbit::scenario::SCENARIO_LIMIT,
             "a scenario file",
         )
-            .map_err(|e| ScenarioError::new_err(format!("{label}: {e}")))?;
+        .map_err(|e| ScenarioError::new_err(format!("{label}: {e}")))?;
         let file = ScenarioFile::parse(&text, &label).map_err(scenario_err)?;
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         Self::checked(file, base, label)
