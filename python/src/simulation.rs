@@ -225,7 +225,8 @@ pub(crate) fn drive(
                 Step::Finished => return Ok(None),
                 Step::Accepted(info) => info,
             };
-            if !(info.t1 < until) || info.finished {
+            // `until` NaN: one step.
+            if info.finished || until.is_nan() || info.t1 >= until {
                 return Ok(Some(info));
             }
             if checked.elapsed() >= SIGNAL_CHECK {
