@@ -3,6 +3,7 @@ No Rust panic may reach Python, and a failed run keeps its error."""
 
 import _thread
 import concurrent.futures
+import signal
 import threading
 import time
 
@@ -129,7 +130,18 @@ def test_a_scenario_can_be_changed_while_another_thread_simulates_it():
 
 
 def interrupted_after(delay: float, run) -> float:
-    """Seconds from Ctrl-C (sent `delay` s into `run`) to KeyboardInterrupt."""
+    """Seconds from Ctrl-C (sent `delay` s into `run`) to KeyboardInterrupt. Python's own SIGINT
+    handler is installed for the call: a process started in the background by a shell without
+    job control (as CI runs the tests) inherits SIGINT ignored, and then `interrupt_main` does
+    nothing, as a real Ctrl-C would not reach it either."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        return _interrupted_after(delay, run)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _interrupted_after(delay: float, run) -> float:
     sent = {}
 
     def ctrl_c():
