@@ -180,6 +180,16 @@ impl From<Setting> for Piece {
 pub struct Message(pub Vec<Piece>);
 
 impl Message {
+    /// Appends `settings`, separated by commas.
+    pub fn push_settings(&mut self, settings: &[Setting]) {
+        for (i, &s) in settings.iter().enumerate() {
+            if i > 0 {
+                self.0.push(", ".into());
+            }
+            self.0.push(s.into());
+        }
+    }
+
     /// The text, each setting named by `name`.
     pub fn render(&self, name: &dyn Fn(Setting) -> Cow<'static, str>) -> String {
         let mut out = String::new();

@@ -322,12 +322,7 @@ fn check_physical(
                  smaller step diverges at the same time, it is): these settings make it differ \
                  from the designed loop: "
             )];
-            for (i, &s) in loop_changes.iter().enumerate() {
-                if i > 0 {
-                    m.0.push(", ".into());
-                }
-                m.0.push(s.into());
-            }
+            m.push_settings(loop_changes);
             m
         };
         return Err(SimError::Diverged { time: t, what });

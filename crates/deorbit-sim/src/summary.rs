@@ -184,12 +184,7 @@ impl Summary {
                     );
                 } else {
                     m.0.push("these settings make the loop differ from the designed one: ".into());
-                    for (i, &s) in self.loop_changes.iter().enumerate() {
-                        if i > 0 {
-                            m.0.push(", ".into());
-                        }
-                        m.0.push(s.into());
-                    }
+                    m.push_settings(&self.loop_changes);
                 }
                 out.push(m);
             }
