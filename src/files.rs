@@ -102,7 +102,11 @@ fn staging_list() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
 /// leaves its output folder as it was. For a program that owns its signals (the CLI; not a
 /// library user such as the Python package, whose Ctrl-C is Python's). Call once.
 pub fn remove_staging_on_signal() -> std::io::Result<()> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
+    use signal_hook::consts::{SIGINT, SIGTERM, SIGXFSZ};
+    // A file-size limit (`ulimit -f`, a quota) would kill the process at the write that crosses
+    // it, the staging folder left behind; with a handler the write fails instead (EFBIG), and
+    // the run ends with an error naming the file, its staging folder removed.
+    signal_hook::flag::register(SIGXFSZ, std::sync::Arc::new(Default::default()))?;
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])?;
     std::thread::spawn(move || {
         if let Some(signal) = signals.forever().next() {

@@ -99,6 +99,7 @@ pub fn mission_for(scenario: &Scenario, request: &MissionRequest) -> Result<Miss
         isp: orbit.isp,
         ballistic: orbit.ballistic,
         max_time: request.max_time,
+        entry_altitude: orbit.entry_altitude,
     })
 }
 
@@ -130,6 +131,8 @@ pub fn mission_json(m: &Mission, r: &MissionResult) -> serde_json::Value {
         "target_mass": m.target_mass,
         "chaser_mass": m.chaser_mass,
         "reached": r.reached,
+        "stopped_by": r.stop.name(),
+        "entry_altitude": m.entry_altitude,
         "push_time": r.push_time,
         "elapsed": r.elapsed,
         "delta_v": r.delta_v,

@@ -40,5 +40,24 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
             "warning: trajectory.impact_velocity = {v:.4e} m/s is outside the contact-retention envelope (0, {v_max:.4e}] m/s: contact may be lost"
         );
     }
+    if let Some(l) = model.sampled_loop() {
+        report_sampled_loop(l)?;
+    }
+    Ok(())
+}
+
+/// The sampled loop's set-up assessment (`docs/sampled-control.md`): both phases' spectral
+/// radius and bound, then the warning when one is unstable.
+fn report_sampled_loop(l: &deorbit::sim::SampledLoop) -> anyhow::Result<()> {
+    say!(
+        "sampled loop at controller.period = {} s (docs/sampled-control.md):\n  free space: {}\n  contact: {} (estimated with the end-effector's mass along the normal at q0, {:.4} kg; the run assesses it again at contact onset)",
+        deorbit::scenario::number(l.period),
+        l.free.describe(),
+        l.contact.describe(),
+        l.effective_mass
+    );
+    if let Some(w) = l.warning() {
+        say!("warning: {}", deorbit::scenario::render(&w));
+    }
     Ok(())
 }

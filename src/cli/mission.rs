@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use deorbit::mission::{MissionRequest, mission_json, size};
-use deorbit::orbit::{Goal, Mission, MissionResult, PushDirection, Schedule};
+use deorbit::orbit::{Goal, Mission, MissionResult, PushDirection, Schedule, Stop};
 
 /// Push direction on the command line.
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -64,11 +64,17 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
             Schedule::Arc { width } => format!("on a {:.1} deg arc per orbit", width.to_degrees()),
         }
     );
-    if !r.reached {
-        say!(
-            "  GOAL NOT REACHED within {} days: the figures are where the push stopped",
+    match r.stop {
+        Stop::Goal => {}
+        Stop::Entry => say!(
+            "  ENTERS BEFORE THE GOAL: the perigee fell to the entry altitude ({:.1} km, orbit.entry_altitude) after {:.3} h of push, so the target enters within this orbit; the figures are at that point",
+            m.entry_altitude / 1e3,
+            r.push_time / 3600.0
+        ),
+        Stop::Horizon => say!(
+            "  GOAL NOT REACHED within {} days (--max-days): the figures are where the push stopped",
             args.max_days
-        );
+        ),
     }
     print_figures(&m, &r)
 }

@@ -136,3 +136,35 @@ fn a_steady_state_force_far_from_the_design_is_a_warning_naming_its_cause() {
     assert!(w.contains("from the designed 9.9010e-2 N"), "{w}");
     assert!(w.ends_with("controller.target_mass_estimate"), "{w}");
 }
+
+/// The mission sizer says what stopped it: on the LEO example a one-day push would take the
+/// perigee below the ground, so it stops where the perigee reaches the entry altitude (about
+/// 5.1 h in), says so, and writes `stopped_by = "entry"`; a horizon too short says that instead.
+#[test]
+fn the_mission_sizer_says_what_stopped_it() {
+    let p = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/leo_deorbit.toml");
+    let text = deorbit_ok(&["mission", p, "--duration", "86400"]).stdout;
+    let text = String::from_utf8_lossy(&text);
+    assert!(
+        text.contains("ENTERS BEFORE THE GOAL: the perigee fell to the entry altitude (100.0 km, orbit.entry_altitude)"),
+        "{text}"
+    );
+    assert!(!text.contains("GOAL NOT REACHED"), "{text}");
+    let json = deorbit_ok(&["mission", p, "--duration", "86400", "--json"]).stdout;
+    let v: serde_json::Value = serde_json::from_slice(&json).unwrap();
+    assert_eq!(v["stopped_by"], "entry");
+    assert_eq!(v["reached"], false);
+    let perigee = v["final"]["perigee_altitude"].as_f64().unwrap();
+    assert!((perigee - 100e3).abs() < 100.0, "{perigee}");
+    let push = v["push_time"].as_f64().unwrap();
+    assert!(push > 4.0 * 3600.0 && push < 6.0 * 3600.0, "{push}");
+    let short = deorbit_ok(&["mission", p, "--duration", "86400", "--max-days", "0.1"]).stdout;
+    let short = String::from_utf8_lossy(&short);
+    assert!(
+        short.contains("GOAL NOT REACHED within 0.1 days (--max-days)"),
+        "{short}"
+    );
+    let goal = deorbit_ok(&["mission", p, "--json"]).stdout;
+    let goal: serde_json::Value = serde_json::from_slice(&goal).unwrap();
+    assert_eq!(goal["stopped_by"], "goal");
+}

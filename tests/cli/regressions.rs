@@ -1,7 +1,8 @@
 //! The regression corpus (`tests/regressions/`): inputs that crashed, hung, ran to nonsense or
 //! were accepted before issue 15's fixes. Each scenario names its expected outcome on its first
-//! line (`# expect: refused KEY` or `# expect: runs`); URDFs and state files must be refused in
-//! one line. The fuzz targets (`fuzz/`) use the same files as seeds.
+//! line (`# expect: refused KEY`, `# expect: runs`, or `# expect: warns TEXT`: `check` accepts it
+//! with a warning holding TEXT, and `simulate` says it again, in its error or in the summary's
+//! warnings); URDFs and state files must be refused in one line. The fuzz targets (`fuzz/`) use the same files as seeds.
 
 use std::path::{Path, PathBuf};
 
@@ -28,6 +29,10 @@ fn every_scenario_in_the_corpus_is_refused_by_key_or_runs() {
             .unwrap_or_else(|| panic!("{}: no '# expect:' line", path.display()));
         let p = path.to_str().unwrap();
         let check = deorbit(&["check", p]);
+        if let Some(text) = expect.strip_prefix("warns ") {
+            expect_warning(&path, &check, text);
+            continue;
+        }
         match expect.strip_prefix("refused ") {
             Some(key) => {
                 assert_one_line_error(&check, &format!(": {key}"));
@@ -63,6 +68,35 @@ fn every_scenario_in_the_corpus_is_refused_by_key_or_runs() {
                 );
             }
         }
+    }
+}
+
+/// `check` accepted the scenario at `path` with a warning holding `text`, and `simulate` says it
+/// again: in its one-line error, or in `summary.json`'s warnings.
+fn expect_warning(path: &Path, check: &std::process::Output, text: &str) {
+    let stdout = String::from_utf8_lossy(&check.stdout);
+    assert!(check.status.success(), "{}: {:?}", path.display(), check);
+    assert!(
+        stdout.contains(&format!("warning: {text}")),
+        "{}: {stdout}",
+        path.display()
+    );
+    let dir = scratch(&format!(
+        "regression_{}",
+        path.file_stem().unwrap().to_str().unwrap()
+    ));
+    let out = dir.join("out");
+    let sim = deorbit(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    if sim.status.success() {
+        let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        assert!(summary.contains(text), "{}: {summary}", path.display());
+    } else {
+        assert_one_line_error(&sim, text);
     }
 }
 

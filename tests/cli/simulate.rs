@@ -501,3 +501,29 @@ fn an_interrupted_run_leaves_no_staging_folder() {
         assert_eq!(names(&out), Vec::<String>::new(), "SIG{signal}");
     }
 }
+
+/// A file-size limit (`ulimit -f`: a full disk, for this process) ends the run with one line
+/// naming the file and its error, and leaves the folder as it was: before, SIGXFSZ killed the
+/// process at the write that crossed it, and its staging folder stayed behind.
+#[test]
+fn a_file_size_limit_is_an_error_and_leaves_no_staging_folder() {
+    let dir = scratch("rundir_size_limit");
+    let out = dir.join("out");
+    let script = "ulimit -f 16 && exec \"$0\" \"$@\"";
+    let ran = std::process::Command::new("bash")
+        .args([
+            "-c",
+            script,
+            env!("CARGO_BIN_EXE_deorbit"),
+            "simulate",
+            "examples/paper_planar.toml",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert_one_line_error(&ran, "File too large");
+    assert_eq!(ran.status.code(), Some(1));
+    assert_eq!(names(&out), Vec::<String>::new());
+}

@@ -1,26 +1,39 @@
 //! `cargo xtask fuzz [--seconds N] [--mutants N] [--seed S] [--jobs J] [--out DIR] [--bin PATH]
-//! [--only NAME,..]`: mutates the example scenarios key by key (zero, negative, tiny, huge, NaN,
-//! infinity, wrong type, missing, an extra array element; and three physical extremes: a
-//! million times smaller or larger, an angle of 180), two or three keys at once, or a whole
-//! table (removed, written as an array of tables, an `[orbit]` table added or removed)
-//! and runs `deorbit check` and `deorbit simulate` on each mutant (with a step budget of
-//! 250,000, [`MUTANT_MAX_STEPS`]) as a separate process, with a
-//! time limit (240 s of processor time, so that a loaded machine does not turn a slow run into a
-//! timeout; 600 s of wall time at most), classifying every outcome:
+//! [--only NAME,..] [--family scenario,fs] [--python PYTHON [--python-calls N]]`: three families
+//! of hostile input.
+//!
+//! - `scenario` (four fifths of the mutants): mutates the example scenarios key by key (zero,
+//!   negative, tiny, huge, NaN, infinity, wrong type, missing, an extra array element; and three
+//!   physical extremes: a million times smaller or larger, an angle of 180), two or three keys
+//!   at once, or a whole table (removed, written as an array of tables, an `[orbit]` table added
+//!   or removed), and runs `deorbit check` and `deorbit simulate` on each mutant (with a step
+//!   budget of 250,000, [`MUTANT_MAX_STEPS`]).
+//! - `fs` (a fifth): an example's run (cut to 20 s) written by `simulate` or `plan` into an
+//!   output folder that meets a filesystem fault (`fuzz_faults.rs`: a file in its place, a full
+//!   device, a name too long, a lock held, a user's file, a file-size limit, a second run).
+//! - `python` (with `--python`, after the mutants): `python/tests/fuzz_api.py`'s seeded hostile
+//!   calls of the package, classified by the script (`clean`, `passed_through`, `panic`,
+//!   `other`).
+//!
+//! Each mutant runs as a separate process with a time limit (240 s of processor time, so that a
+//! loaded machine does not turn a slow run into a timeout; 600 s of wall time at most), and
+//! every outcome is classified:
 //!
 //! - `refused`: a non-zero exit with one line on stderr (a clean refusal);
 //! - `finite`: a run that finished with a summary whose numbers are all finite (or `null`);
 //! - `panic`, `abort` (killed by a signal), `timeout`, `non_finite` (a summary with NaN or
 //!   infinity), `check_then_setup` (`check` accepted what `simulate` then refused at set-up or
-//!   at t = 0),
-//!   `multi_line` (an error of more than one line): the failures.
+//!   at t = 0), `multi_line` (an error of more than one line), `left_behind` (a filesystem
+//!   fault left a staging folder, a refused run wrote a file, or a user's file changed), and the
+//!   Python family's `panic` and `other`: the failures.
 //!
 //! Mutants are drawn at random (seeded) until `--seconds` are up or `--mutants` are done (a
 //! fixed count gives the same mutants on every machine; default 60 s), in the order they are
 //! drawn, and run by `--jobs` workers at once (default: one per core); the report lists them in
-//! that order, so it does not depend on the number of workers. It writes `report.md`,
-//! `summary.json` and every failing mutant (`failures/`) into DIR (default `target/fuzz/`), and
-//! exits non-zero if anything failed.
+//! that order, so it does not depend on the number of workers. It writes `report.md` (counts
+//! per class, then per family with the first outcome of each class), `summary.json` and every
+//! failing mutant (`failures/`) into DIR (default `target/fuzz/`), and exits non-zero if
+//! anything failed.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -32,6 +45,8 @@ use anyhow::{Context, bail};
 use deorbit::sim::SplitMix64;
 use serde_json::json;
 use toml::Value;
+
+use crate::fuzz_faults::FS_FAULTS;
 
 /// One way to change a value: the nine of the issue, and three physical extremes a valid-looking
 /// scenario can carry (a value a million times smaller or larger, an angle of half a turn).
@@ -125,9 +140,9 @@ fn set(root: &mut Value, path: &[String], value: Option<Value>) {
 }
 
 /// What a process did.
-struct Ran {
+pub(crate) struct Ran {
     code: Option<i32>,
-    stderr: String,
+    pub(crate) stderr: String,
     timed_out: bool,
 }
 
@@ -135,7 +150,7 @@ struct Ran {
 /// limit means the same on a loaded machine as on an idle one), and `wall` of wall-clock time at
 /// most (a process that waits instead of computing; the only limit where `/proc` is missing).
 #[derive(Clone, Copy)]
-struct Limit {
+pub(crate) struct Limit {
     cpu: Duration,
     wall: Duration,
 }
@@ -150,13 +165,18 @@ fn cpu_time(pid: u32) -> Option<Duration> {
     Some(Duration::from_millis((tick(11)? + tick(12)?) * 10))
 }
 
-fn run(bin: &Path, args: &[&str], limit: Limit) -> anyhow::Result<Ran> {
-    let mut child = Command::new(bin)
+pub(crate) fn run(bin: &Path, args: &[&str], limit: Limit) -> anyhow::Result<Ran> {
+    run_command(Command::new(bin), args, limit)
+}
+
+/// [`run`] of a command prepared by the caller (a shell that sets a limit first).
+pub(crate) fn run_command(mut cmd: Command, args: &[&str], limit: Limit) -> anyhow::Result<Ran> {
+    let mut child = cmd
         .args(args)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
-        .with_context(|| format!("cannot run {}", bin.display()))?;
+        .with_context(|| format!("cannot run {}", cmd.get_program().to_string_lossy()))?;
     let start = Instant::now();
     loop {
         if let Some(status) = child.try_wait()? {
@@ -189,7 +209,7 @@ fn run(bin: &Path, args: &[&str], limit: Limit) -> anyhow::Result<Ran> {
     }
 }
 
-fn classify(r: &Ran) -> &'static str {
+pub(crate) fn classify(r: &Ran) -> &'static str {
     if r.timed_out {
         "timeout"
     } else if r.stderr.contains("panicked") {
@@ -248,6 +268,14 @@ struct FuzzArgs {
     jobs: usize,
     /// Only these examples (file stems); default all.
     only: Vec<String>,
+    /// The families drawn from: `scenario` (mutated keys and tables), `fs` (filesystem faults,
+    /// `fuzz_faults.rs`); default both.
+    families: Vec<String>,
+    /// A Python interpreter with the package installed: the `python` family
+    /// (`python/tests/fuzz_api.py`) runs with it after the mutants.
+    python: Option<PathBuf>,
+    /// How many Python calls (1000).
+    python_calls: usize,
 }
 
 fn parse_args(args: &[String]) -> anyhow::Result<FuzzArgs> {
@@ -259,6 +287,9 @@ fn parse_args(args: &[String]) -> anyhow::Result<FuzzArgs> {
         bin: None,
         jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
         only: Vec::new(),
+        families: vec!["scenario".into(), "fs".into()],
+        python: None,
+        python_calls: 1000,
     };
     let mut i = 0;
     while i < args.len() {
@@ -277,9 +308,25 @@ fn parse_args(args: &[String]) -> anyhow::Result<FuzzArgs> {
             "--out" => a.out = PathBuf::from(value),
             "--bin" => a.bin = Some(PathBuf::from(value)),
             "--only" => a.only = value.split(',').map(str::to_string).collect(),
+            "--python" => a.python = Some(PathBuf::from(value)),
+            "--python-calls" => {
+                a.python_calls = value
+                    .parse()
+                    .context("--python-calls takes a whole number")?
+            }
+            "--family" => {
+                a.families = value.split(',').map(str::to_string).collect();
+                if let Some(f) = a
+                    .families
+                    .iter()
+                    .find(|f| !["scenario", "fs"].contains(&f.as_str()))
+                {
+                    bail!("--family {f}: the families are scenario and fs");
+                }
+            }
             other => {
                 bail!(
-                    "unknown fuzz option '{other}' (--seconds N --mutants N --seed S --jobs J --out DIR --bin PATH --only NAME,NAME)"
+                    "unknown fuzz option '{other}' (--seconds N --mutants N --seed S --jobs J --out DIR --bin PATH --only NAME,NAME --family scenario,fs --python PYTHON --python-calls N)"
                 )
             }
         }
@@ -360,6 +407,9 @@ struct Mutant {
     n: usize,
     label: String,
     text: String,
+    /// A filesystem fault and the verb that meets it (the `fs` family), with the generator
+    /// state its parameter is drawn from.
+    fault: Option<(&'static str, &'static str, u64)>,
 }
 
 /// What a mutant did: its class and the stderr that explains it.
@@ -374,6 +424,7 @@ struct Outcome {
 /// The seeded stream of mutants: the same sequence whatever the number of workers.
 struct Draw {
     bases: Vec<Base>,
+    families: Vec<String>,
     g: SplitMix64,
     drawn: usize,
     mutants: usize,
@@ -391,6 +442,27 @@ impl Draw {
             let (name, base, paths) =
                 &self.bases[(g.next_u64() % self.bases.len() as u64) as usize];
             let mut v = base.clone();
+            let fs = match self.families.len() {
+                1 => self.families[0] == "fs",
+                _ => g.next_u64() % 5 == 4,
+            };
+            if fs {
+                let fault = FS_FAULTS[(g.next_u64() % FS_FAULTS.len() as u64) as usize];
+                let verb = if g.next_u64().is_multiple_of(4) {
+                    "plan"
+                } else {
+                    "simulate"
+                };
+                shorten(&mut v);
+                let n = self.drawn;
+                self.drawn += 1;
+                return Ok(Some(Mutant {
+                    n,
+                    label: format!("{name}: {verb} meets {fault}"),
+                    text: toml::to_string(&v)?,
+                    fault: Some((fault, verb, g.next_u64())),
+                }));
+            }
             let family = g.next_u64() % 4;
             let label = if family == 3 {
                 let how = TABLE_MUTATIONS[(g.next_u64() % TABLE_MUTATIONS.len() as u64) as usize];
@@ -429,9 +501,19 @@ impl Draw {
                 n,
                 label: format!("{name}: {label}"),
                 text: toml::to_string(&v)?,
+                fault: None,
             }));
         }
         Ok(None)
+    }
+}
+
+/// Cuts an example's run to 20 s (a filesystem fault needs a run, not a long one).
+fn shorten(v: &mut Value) {
+    if let Some(t) = v.get_mut("simulation").and_then(|s| s.as_table_mut())
+        && let Some(d) = t.get("duration").and_then(Value::as_float)
+    {
+        t.insert("duration".into(), Value::Float(d.min(20.0)));
     }
 }
 
@@ -511,7 +593,14 @@ fn work(
         let Some(m) = next else { return Ok(()) };
         let file = dir.join("examples").join(format!("m{}.toml", m.n));
         std::fs::write(&file, &m.text)?;
-        let (class, stderr) = run_mutant(bin, &file, &dir.join(format!("run{}", m.n)), limit)?;
+        let run_dir = dir.join(format!("run{}", m.n));
+        let (class, stderr) = match m.fault {
+            None => run_mutant(bin, &file, &run_dir, limit)?,
+            Some((fault, verb, seed)) => {
+                let mut g = SplitMix64::new(seed);
+                crate::fuzz_faults::run_fault(bin, &file, &run_dir, (fault, verb), &mut g, limit)?
+            }
+        };
         let _ = std::fs::remove_file(&file);
         done.lock().expect("no worker panics").push(Outcome {
             n: m.n,
@@ -556,6 +645,7 @@ pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
     let start = Instant::now();
     let draw = Mutex::new(Draw {
         bases,
+        families: a.families.clone(),
         g: SplitMix64::new(a.seed),
         drawn: 0,
         mutants: a.mutants,
@@ -574,37 +664,136 @@ pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
     let mut outcomes = done.into_inner().expect("no worker panics");
     outcomes.sort_by_key(|o| o.n);
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut families = Families::new();
     let mut failures = Vec::new();
     for o in &outcomes {
         *counts.entry(o.class).or_default() += 1;
+        let family = match o.label.split_once(" meets ") {
+            Some((_, fault)) => format!("fs {fault}"),
+            None => "scenario".to_string(),
+        };
+        let f = families.entry(family).or_default();
+        *f.0.entry(o.class).or_default() += 1;
+        f.1.entry(o.class)
+            .or_insert_with(|| format!("{}: {}", o.label, o.stderr));
         if !matches!(o.class, "finite" | "refused") {
             failures.push((o.label.clone(), o.class, o.stderr.clone()));
             std::fs::write(out.join("failures").join(format!("m{}.toml", o.n)), &o.text)?;
         }
     }
+    let mut n = outcomes.len();
+    if let Some(py) = &a.python {
+        n += python_family(
+            py,
+            &root,
+            (a.seed, a.python_calls),
+            &mut counts,
+            &mut families,
+            &mut failures,
+        )?;
+    }
     write_report(
         out,
-        a.seed,
-        outcomes.len(),
-        start.elapsed().as_secs_f64(),
+        (a.seed, n, start.elapsed().as_secs_f64()),
         &counts,
+        &families,
         &failures,
     )?;
     Ok(failures.is_empty())
 }
 
+/// The `python` family: `python/tests/fuzz_api.py` run by `py` with `seed` for `calls` calls
+/// (three hours of wall time at most), its classes merged into the counts (`panic` and `other`
+/// are failures). Returns the number of calls.
+fn python_family(
+    py: &Path,
+    root: &Path,
+    (seed, calls): (u64, usize),
+    counts: &mut BTreeMap<&'static str, usize>,
+    families: &mut Families,
+    failures: &mut Vec<(String, &'static str, String)>,
+) -> anyhow::Result<usize> {
+    let script = root.join("python/tests/fuzz_api.py");
+    let out = Command::new(py)
+        .arg(&script)
+        .args(["--seed", &seed.to_string(), "--calls", &calls.to_string()])
+        .stderr(Stdio::inherit())
+        .output()
+        .with_context(|| format!("cannot run {}", py.display()))?;
+    if !out.status.success() {
+        bail!(
+            "{} {} failed: {}",
+            py.display(),
+            script.display(),
+            out.status
+        );
+    }
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .with_context(|| format!("{} printed no JSON", script.display()))?;
+    let family = families.entry("python".to_string()).or_default();
+    for (class, c) in v["counts"].as_object().into_iter().flatten() {
+        let class: &'static str = match class.as_str() {
+            "clean" => "clean",
+            "passed_through" => "passed_through",
+            "panic" => "panic",
+            _ => "other",
+        };
+        let c = c.as_u64().unwrap_or(0) as usize;
+        *counts.entry(class).or_default() += c;
+        *family.0.entry(class).or_default() += c;
+    }
+    for f in v["failures"].as_array().into_iter().flatten() {
+        let class = if f["class"] == "panic" {
+            "panic"
+        } else {
+            "other"
+        };
+        let (input, error) = (f["input"].to_string(), f["error"].to_string());
+        family
+            .1
+            .entry(class)
+            .or_insert_with(|| format!("{input}: {error}"));
+        failures.push((format!("python: {input}"), class, error));
+    }
+    Ok(calls)
+}
+
+/// Counts per family (`scenario`, `fs FAULT`) and class, with the first outcome of each class.
+type Families = BTreeMap<
+    String,
+    (
+        BTreeMap<&'static str, usize>,
+        BTreeMap<&'static str, String>,
+    ),
+>;
+
+/// `text` on one line, cut to `max` characters.
+pub(crate) fn shorten_line(text: &str, max: usize) -> String {
+    let one = text.replace('\n', " ");
+    match one.char_indices().nth(max) {
+        Some((i, _)) => format!("{}...", &one[..i]),
+        None => one,
+    }
+}
+
 /// `report.md` and `summary.json`; prints the report.
 fn write_report(
     out: &Path,
-    seed: u64,
-    n: usize,
-    wall: f64,
+    (seed, n, wall): (u64, usize, f64),
     counts: &BTreeMap<&str, usize>,
+    families: &Families,
     failures: &[(String, &str, String)],
 ) -> anyhow::Result<()> {
-    let mut md = format!("# Scenario fuzz (seed {seed}, {n} mutants, {wall:.0} s)\n\n");
+    let mut md = format!("# Fuzz (seed {seed}, {n} mutants, {wall:.0} s)\n\n");
     for (k, c) in counts {
         md += &format!("- {k}: {c}\n");
+    }
+    md += "\n## By family (the first outcome of each class)\n\n";
+    for (family, (c, first)) in families {
+        md += &format!("- {family}: {c:?}\n");
+        for (class, example) in first {
+            md += &format!("  - {class}: {}\n", crate::fuzz::shorten_line(example, 300));
+        }
     }
     md += "\n## Failures\n\n";
     for (label, class, err) in failures {
@@ -618,6 +807,7 @@ fn write_report(
             "seed": seed,
             "mutants": n,
             "counts": counts,
+            "by_family": families.iter().map(|(k, v)| (k.clone(), json!(v.0))).collect::<BTreeMap<_, _>>(),
             "failures": failures.iter().map(|f| json!({"input": f.0, "class": f.1, "stderr": f.2})).collect::<Vec<_>>(),
         }))?,
     )?;

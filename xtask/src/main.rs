@@ -11,9 +11,10 @@
 //!   [--sbatch-line LINE]... [--dry-run]` submits it to Slurm as a job array and a merge job
 //!   (see `slurm.rs`).
 //! - `fuzz [--seconds N | --mutants N] [--seed S] [--jobs J] [--out DIR] [--bin PATH]
-//!   [--only NAME,..]`:
-//!   mutated example scenarios through `check` and
-//!   `simulate`, each outcome classified (see `fuzz.rs`).
+//!   [--only NAME,..] [--family scenario,fs] [--python PYTHON [--python-calls N]]`:
+//!   mutated example scenarios through `check` and `simulate`, output folders that meet
+//!   filesystem faults, and hostile calls of the Python package, each outcome classified (see
+//!   `fuzz.rs`, `fuzz_faults.rs`, `python/tests/fuzz_api.py`).
 //! - `golden [--write] [--no-sweep]`: compares every example's summary and the default sweep's
 //!   with `tests/golden/` bit for bit (see `golden.rs`).
 //! - `ci [--quick]`: the lint gates, the tests and the golden examples, timed (`--quick`, the
@@ -27,6 +28,7 @@ mod campaign;
 mod ci;
 mod fn_lengths;
 mod fuzz;
+mod fuzz_faults;
 mod golden;
 mod slurm;
 mod sweep;

@@ -18,10 +18,12 @@
 //! | (56)-(57) | [`ImpedanceDesign::amplitude_min`], [`ImpedanceDesign::undershoot`] |
 //! | envelope `(0, v_max]` | [`ImpedanceDesign::envelope_max`] |
 //! | (24), (44), (45), (25) | [`ImpedanceController::compute`], [`BlendParams`] |
+//! | the law sampled and held | [`HeldLoop`] (`docs/sampled-control.md`) |
 
 mod design;
 mod law;
 mod posture;
+mod sampled;
 
 pub use design::{DesignFigure, DesignParams, ImpedanceDesign};
 pub use law::{
@@ -29,6 +31,7 @@ pub use law::{
     ImpedanceController, LawSettings, Measurement, saturate,
 };
 pub use posture::PostureControl;
+pub use sampled::{HeldLoop, MAX_ASSESSED_DELAY};
 
 use deorbit_dynamics::DynamicsError;
 use deorbit_kinematics::KinematicsError;

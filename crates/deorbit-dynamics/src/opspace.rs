@@ -242,3 +242,27 @@ impl OperationalSpace {
         w
     }
 }
+
+/// The mass a force along `direction` (world; normalised here) at the end-effector point feels,
+/// with no moment: `1 / (n^T J_p H^-1 J_p^T n)`, `J_p` the linear rows of `J_v`, at the state of
+/// `dynamics` (configuration updated, H computed and factorized). For a free-floating chaser it
+/// includes the base's recoil. Allocates one column.
+pub fn effective_mass(
+    model: &ChaserModel,
+    dynamics: &mut DynamicsWorkspace,
+    ee: &EndEffector,
+    direction: &Vector3<f64>,
+) -> f64 {
+    let n = direction.normalize();
+    let nv = model.nv();
+    let mut jv = Mat::<f64>::zeros(6, nv);
+    dynamics.kin.ee_jacobian(model, ee, jv.as_mut());
+    // v = J_p^T n, solved in place to H^-1 v.
+    let v: Vec<f64> = (0..nv)
+        .map(|c| n.x * jv[(0, c)] + n.y * jv[(1, c)] + n.z * jv[(2, c)])
+        .collect();
+    let mut x = Mat::<f64>::from_fn(nv, 1, |r, _| v[r]);
+    dynamics.solve_in_place(x.as_mut());
+    let inverse: f64 = (0..nv).map(|r| v[r] * x[(r, 0)]).sum();
+    1.0 / inverse
+}

@@ -34,7 +34,7 @@ pub use gauss::{InPlaneState, PushDirection, in_plane_rates};
 pub use gravity::{differential_gravity, gravity_gradient_torque, j2_acceleration, point_gravity};
 pub use kepler::KeplerOrbit;
 pub use lvlh::{lvlh_angular_acceleration, lvlh_angular_velocity, lvlh_rotation};
-pub use mission::{Goal, Mission, MissionResult, Schedule, size_mission, years};
+pub use mission::{Goal, Mission, MissionResult, Schedule, Stop, size_mission, years};
 
 /// Standard gravity for specific impulse (m/s^2).
 pub const G0: f64 = 9.806_65;
@@ -81,6 +81,8 @@ pub enum OrbitParam {
     GoalLifetime,
     /// The mission's goal: a duration.
     GoalDuration,
+    /// The altitude below which the mission's target enters.
+    EntryAltitude,
 }
 
 impl std::fmt::Display for OrbitParam {
@@ -105,6 +107,7 @@ impl std::fmt::Display for OrbitParam {
             Self::GoalPerigeeAltitude => "goal perigee altitude",
             Self::GoalLifetime => "goal lifetime",
             Self::GoalDuration => "goal duration",
+            Self::EntryAltitude => "entry altitude",
         })
     }
 }

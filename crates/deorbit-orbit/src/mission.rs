@@ -11,6 +11,10 @@
 //! (Isp g0)` (mass changes neglected: the propellant is small against the chaser's mass).
 //! Drag and J2 are left out during the push (minutes to hours: their effect on `a` over that
 //! time is far below the push's).
+//!
+//! The push stops at its goal, or earlier when the perigee falls to the entry altitude (the
+//! target then enters within this orbit, and pushing on is pointless: [`Stop::Entry`], located
+//! like a perigee goal), or at the longest time to try ([`Stop::Horizon`]).
 
 use crate::gauss::{InPlaneState, PushDirection, in_plane_rates};
 use crate::{Earth, Elements, G0, OrbitError, OrbitParam, SECONDS_PER_YEAR, invalid, lifetime};
@@ -38,6 +42,29 @@ pub enum Goal {
     Duration(f64),
 }
 
+/// Why the push stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// The goal was met.
+    Goal,
+    /// The perigee fell to [`Mission::entry_altitude`] before the goal: the target enters within
+    /// this orbit.
+    Entry,
+    /// [`Mission::max_time`] passed before either.
+    Horizon,
+}
+
+impl Stop {
+    /// The name `deorbit mission --json` writes (`goal`, `entry`, `horizon`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Goal => "goal",
+            Self::Entry => "entry",
+            Self::Horizon => "horizon",
+        }
+    }
+}
+
 /// The inputs of [`size_mission`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mission {
@@ -63,13 +90,18 @@ pub struct Mission {
     pub ballistic: f64,
     /// Longest time in orbit to try (s).
     pub max_time: f64,
+    /// The push stops when the perigee falls to this altitude (m): the target enters within
+    /// the orbit.
+    pub entry_altitude: f64,
 }
 
 /// What [`size_mission`] found.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MissionResult {
-    /// Whether the goal was met within [`Mission::max_time`].
+    /// Whether the goal was met within [`Mission::max_time`] (`stop == Stop::Goal`).
     pub reached: bool,
+    /// Why the push stopped.
+    pub stop: Stop,
     /// Time the force acted (s).
     pub push_time: f64,
     /// Time in orbit from the first push to the last (s).
@@ -134,6 +166,22 @@ impl Mission {
         };
         if !(v.is_finite() && v > 0.0) {
             return Err(invalid(param, v, "must be positive and finite"));
+        }
+        let entry = self.entry_altitude;
+        if !(entry.is_finite() && entry >= 0.0) {
+            return Err(invalid(
+                OrbitParam::EntryAltitude,
+                entry,
+                "must be finite and not negative",
+            ));
+        }
+        let perigee = self.elements.a * (1.0 - self.elements.e) - self.earth.radius;
+        if perigee <= entry {
+            return Err(invalid(
+                OrbitParam::EntryAltitude,
+                entry,
+                "must be below the initial perigee altitude",
+            ));
         }
         Ok(())
     }
@@ -237,7 +285,7 @@ pub fn size_mission(mission: &Mission) -> Result<MissionResult, OrbitError> {
     let lifetime_before = lifetime_of(&start)?;
     let perigee = |s: &InPlaneState| s.a * (1.0 - s.eccentricity()) - earth.radius;
     let (mut s, mut t, mut on_time) = (start, 0.0, 0.0);
-    let mut reached = false;
+    let mut stop = Stop::Horizon;
     // Lifetime goal: checked each 1/20 orbit of push time, then bisected.
     let check_every = period / 20.0;
     let mut next_check = check_every;
@@ -252,18 +300,23 @@ pub fn size_mission(mission: &Mission) -> Result<MissionResult, OrbitError> {
         let next_on = on_time + if on { h } else { 0.0 };
         match mission.goal {
             Goal::Duration(d) if next_on >= d => {
-                (s, t, on_time, reached) = (next, t + h, next_on, true);
-                break;
-            }
-            Goal::PerigeeAltitude(z) if on && perigee(&next) <= z => {
-                // Linear interpolation within the step, then that partial step.
-                let (p0, p1) = (perigee(&s), perigee(&next));
-                let frac = ((p0 - z) / (p0 - p1)).clamp(0.0, 1.0);
-                let part = integ.step(&s, h * frac, true);
-                (s, t, on_time, reached) = (part, t + h * frac, on_time + h * frac, true);
+                (s, t, on_time, stop) = (next, t + h, next_on, Stop::Goal);
                 break;
             }
             _ => {}
+        }
+        // A perigee goal, or the entry altitude: whichever the perigee reaches first.
+        let floor = match mission.goal {
+            Goal::PerigeeAltitude(z) if z >= mission.entry_altitude => (z, Stop::Goal),
+            _ => (mission.entry_altitude, Stop::Entry),
+        };
+        if on && perigee(&next) <= floor.0 {
+            // Linear interpolation within the step, then that partial step.
+            let (p0, p1) = (perigee(&s), perigee(&next));
+            let frac = ((p0 - floor.0) / (p0 - p1)).clamp(0.0, 1.0);
+            let part = integ.step(&s, h * frac, true);
+            (s, t, on_time, stop) = (part, t + h * frac, on_time + h * frac, floor.1);
+            break;
         }
         (s, t, on_time) = (next, t + h, next_on);
         if let Goal::Lifetime(years) = mission.goal
@@ -277,20 +330,17 @@ pub fn size_mission(mission: &Mission) -> Result<MissionResult, OrbitError> {
                 s = end;
                 t = t0 + hi + (t - t0 - (on_time - on0)).max(0.0);
                 on_time = on0 + hi;
-                reached = true;
+                stop = Stop::Goal;
                 break;
             }
             checkpoint = (s, t, on_time);
-        }
-        if perigee(&s) <= 0.0 {
-            break;
         }
     }
     let lifetimes = [lifetime_before, lifetime_of(&s)?];
     Ok(result_of(
         mission,
         [&start, &s],
-        (t, on_time, reached),
+        (t, on_time, stop),
         lifetimes,
     ))
 }
@@ -300,12 +350,13 @@ pub fn size_mission(mission: &Mission) -> Result<MissionResult, OrbitError> {
 fn result_of(
     mission: &Mission,
     [start, end]: [&InPlaneState; 2],
-    (elapsed, push_time, reached): (f64, f64, bool),
+    (elapsed, push_time, stop): (f64, f64, Stop),
     [lifetime_before, lifetime_after]: [f64; 2],
 ) -> MissionResult {
     let thrust = mission.force * (1.0 + mission.chaser_mass / mission.target_mass);
     MissionResult {
-        reached,
+        reached: stop == Stop::Goal,
+        stop,
         push_time,
         elapsed,
         delta_v: mission.force * push_time / mission.target_mass,

@@ -40,6 +40,7 @@ mod scenario;
 pub mod sensing;
 mod setting;
 mod simulation;
+mod stability;
 mod summary;
 mod trace;
 
@@ -68,6 +69,7 @@ pub use scenario::{
 };
 pub use setting::{Message, Piece, Setting};
 pub use simulation::{RunUntil, Simulation, Step, StepInfo};
+pub use stability::{PhaseStability, SampledLoop};
 pub use summary::{
     DESIGN_BOUNDS, DESIGN_FIELDS, Entry, Field, Figure, ORBIT_FIELDS, RUN_FIELDS,
     SUMMARY_SCHEMA_VERSION, Summary, design_figures, documented_design_bounds, documented_fields,
@@ -105,9 +107,10 @@ pub enum SimError {
     /// A planner error.
     #[error(transparent)]
     Planner(#[from] deorbit_planner::PlannerError),
-    /// The trace sink failed.
+    /// The trace sink failed. Its text is in this message, not a source (a chain would say it
+    /// twice).
     #[error("writing the trace: {0}")]
-    TraceSink(#[from] TraceSinkError),
+    TraceSink(TraceSinkError),
     /// A failure during the run, with the time and the original error as its source.
     #[error("the run failed at t = {time:.6} s")]
     AtTime {
@@ -174,6 +177,12 @@ pub enum SimError {
         /// What failed.
         what: Message,
     },
+}
+
+impl From<TraceSinkError> for SimError {
+    fn from(e: TraceSinkError) -> Self {
+        Self::TraceSink(e)
+    }
 }
 
 /// What a run's budget counts ([`SimError::TooLarge`]).

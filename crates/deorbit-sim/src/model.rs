@@ -21,6 +21,7 @@ use crate::budget::RunBudget;
 use crate::plant::{Plant, PlantState};
 use crate::scales::fill_physical_scale;
 use crate::simulation::{MAX_RATE, MAX_SPEED};
+use crate::stability::SampledLoop;
 use crate::trace::TraceSchema;
 use crate::{Accuracy, ErrorScales, IntegratorKind, Scenario, Setting, SimError};
 
@@ -43,6 +44,7 @@ struct Compiled {
     scale: Vec<f64>,
     adaptive_scale: Option<(f64, f64)>,
     loop_changes: Vec<Setting>,
+    sampled: Option<SampledLoop>,
 }
 
 thread_local! {
@@ -83,9 +85,11 @@ impl RunModel {
             (tolerances, _) => tolerances,
         };
         let loop_changes = loop_changes(&scenario);
+        let sampled = SampledLoop::of(&scenario, &design);
         Ok(Self {
             compiled: Arc::new(Compiled {
                 loop_changes,
+                sampled,
                 schema: scenario.trace_schema(),
                 scenario,
                 budget,
@@ -132,6 +136,13 @@ impl RunModel {
     /// order: what a divergence names as its likely cause.
     pub fn loop_changes(&self) -> &[Setting] {
         &self.compiled.loop_changes
+    }
+
+    /// The impedance loop under sampled control, assessed at set-up (`None` under continuous
+    /// control): the spectral radius of each phase at `controller.period`, and its warning when
+    /// a phase is unstable (`docs/sampled-control.md`).
+    pub fn sampled_loop(&self) -> Option<&SampledLoop> {
+        self.compiled.sampled.as_ref()
     }
 
     /// The step and trace-row budgets.

@@ -24,7 +24,7 @@ use crate::scales::fill_scale;
 use crate::sensing::{DelayLine, NoiseModel, SampleClock, WhiteNoise};
 use crate::summary::Summary;
 use crate::trace::{TraceSchema, TraceSink};
-use crate::{Setting, SimError};
+use crate::{SampledLoop, Setting, SimError};
 
 /// What one call of [`Simulation::step`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -168,6 +168,9 @@ pub struct Simulation<'s> {
     builtins: Vec<Box<dyn Observer>>,
     trace: Option<TraceRows<'s>>,
     observers: Vec<Box<dyn Observer + 's>>,
+    /// Whether the controller is the model's impedance law (its sampled loop's assessment then
+    /// applies: [`RunModel::sampled_loop`]).
+    impedance: bool,
 }
 
 /// Everything of a run that changes while it steps, besides the plant's and the integrator's
@@ -186,6 +189,8 @@ struct RunData {
     end_contact: ContactState,
     /// The first onset (time, impact velocity) and every loss's time.
     onset: Option<(f64, f64)>,
+    /// The sampled loop assessed at the first contact onset (impedance law, sampled control).
+    onset_loop: Option<SampledLoop>,
     losses: Vec<f64>,
     /// How many times the world origin was moved onto the target (in orbit).
     recentrings: usize,
@@ -230,6 +235,7 @@ impl RunData {
             prev_rate: 0.0,
             end_contact,
             onset: None,
+            onset_loop: None,
             losses: Vec::new(),
             recentrings: 0,
             entered: None,
@@ -291,6 +297,7 @@ fn check_physical(
     translations: usize,
     t: f64,
     loop_changes: &[Setting],
+    sampled: Option<&SampledLoop>,
 ) -> Result<(), SimError> {
     if s.q.iter().chain(s.u.iter()).any(|v| !v.is_finite()) {
         return Err(SimError::NonFinite {
@@ -323,6 +330,10 @@ fn check_physical(
                  from the designed loop: "
             )];
             m.push_settings(loop_changes);
+            if let Some(w) = sampled.and_then(SampledLoop::warning) {
+                m.0.push("; and ".into());
+                m.0.extend(w.0);
+            }
             m
         };
         return Err(SimError::Diverged { time: t, what });
@@ -336,7 +347,9 @@ impl<'s> Simulation<'s> {
     pub fn new(model: impl IntoRunModel) -> Result<Self, SimError> {
         let model = model.into_run_model()?;
         let controller = model.impedance_controller()?;
-        Self::with_controller(model, Box::new(controller))
+        let mut sim = Self::with_controller(model, Box::new(controller))?;
+        sim.impedance = true;
+        Ok(sim)
     }
 
     /// The same with a controller of the caller's (called at each control sample under sampled
@@ -364,6 +377,7 @@ impl<'s> Simulation<'s> {
             builtins,
             trace: None,
             observers: Vec::new(),
+            impedance: false,
         })
     }
 
@@ -411,6 +425,16 @@ impl<'s> Simulation<'s> {
     /// The trace schema of this run.
     pub fn schema(&self) -> &TraceSchema {
         self.model.schema()
+    }
+
+    /// The sampled loop's assessment when the controller is the model's impedance law (a
+    /// caller's controller has its own loop): at the first contact onset once there is one,
+    /// at set-up before.
+    pub fn assessed_loop(&self) -> Option<&SampledLoop> {
+        self.data
+            .onset_loop
+            .as_ref()
+            .or(self.model.sampled_loop().filter(|_| self.impedance))
     }
 
     /// The compiled model this run steps.
@@ -823,6 +847,32 @@ impl<'s> Simulation<'s> {
 
     /// Takes the accepted step of size `h`: the end state becomes the state, the contact log
     /// and the budget are updated.
+    /// Records a contact event: onset (the first one's time, impact velocity and sampled-loop
+    /// assessment at the state it touches in) or loss.
+    fn record_event(&mut self, event: Option<ContactEvent>) {
+        match event {
+            Some(ContactEvent::Onset {
+                time,
+                impact_velocity,
+            }) => {
+                self.data.contact = true;
+                if self.data.onset.is_none() {
+                    self.data.onset = Some((time, impact_velocity));
+                    if self.impedance {
+                        let st = &self.plant.start;
+                        let (s, d) = (self.model.scenario(), self.model.design());
+                        self.data.onset_loop = SampledLoop::at(s, d, &st.q, &st.target, Some(time));
+                    }
+                }
+            }
+            Some(ContactEvent::Loss { time }) => {
+                self.data.contact = false;
+                self.data.losses.push(time);
+            }
+            None => {}
+        }
+    }
+
     fn take(
         &mut self,
         h: f64,
@@ -834,22 +884,8 @@ impl<'s> Simulation<'s> {
         self.data.t += h;
         self.data.steps += 1;
         self.integrator.accept(h, event.is_some(), &plant.last_rate);
-        match event {
-            Some(ContactEvent::Onset {
-                time,
-                impact_velocity,
-            }) => {
-                self.data.contact = true;
-                if self.data.onset.is_none() {
-                    self.data.onset = Some((time, impact_velocity));
-                }
-            }
-            Some(ContactEvent::Loss { time }) => {
-                self.data.contact = false;
-                self.data.losses.push(time);
-            }
-            None => {}
-        }
+        self.record_event(event);
+        let plant = &mut self.plant;
         self.data.prev_rate = end.error_rate;
         self.data.prev_error = end.error;
         self.data.end_contact = end;
@@ -858,6 +894,10 @@ impl<'s> Simulation<'s> {
             plant.chaser().root().base_translations(),
             self.data.t,
             self.model.loop_changes(),
+            self.data
+                .onset_loop
+                .as_ref()
+                .or(self.model.sampled_loop().filter(|_| self.impedance)),
         )?;
         if let (Some(frame), Some(o)) = (plant.orbit.as_ref(), self.model.scenario().orbit.as_ref())
         {
@@ -937,6 +977,7 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         end_time: sim.time(),
         wall_time_s: sim.data.started.elapsed().as_secs_f64(),
         loop_changes: sim.model.loop_changes().to_vec(),
+        sampled_loop: sim.assessed_loop().copied(),
         ..Summary::of_design(design)
     };
     let end = RunEnd {

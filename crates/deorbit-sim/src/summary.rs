@@ -84,6 +84,10 @@ pub struct Summary {
     /// The settings that made the closed loop differ from the designed one
     /// ([`crate::RunModel::loop_changes`]): what a warning names as a likely cause.
     pub loop_changes: Vec<Setting>,
+    /// The sampled loop's assessment ([`crate::Simulation::assessed_loop`]: at the first
+    /// contact onset, or at set-up when there was none): its warning leads the summary's when a
+    /// phase is unstable.
+    pub sampled_loop: Option<crate::SampledLoop>,
 }
 
 /// How far the measured impact velocity may be from the planned one before the run warns.
@@ -130,15 +134,21 @@ impl Summary {
             orbit: None,
             orbit_error: None,
             loop_changes: Vec::new(),
+            sampled_loop: None,
         }
     }
 
     /// What a reader of the run should not miss, one sentence each: an impact velocity more
     /// than 10% from the planned one, or outside the contact-retention envelope `(0, v_max]`
     /// (where eq. 57's guarantee of no undershoot below zero does not hold), or a planned impact
-    /// velocity outside it. Empty for a run that went as planned.
+    /// velocity outside it; first, a sampled loop assessed unstable at set-up. Empty for a run
+    /// that went as planned.
     pub fn warnings(&self) -> Vec<Message> {
-        let mut out = Vec::new();
+        let mut out: Vec<Message> = self
+            .sampled_loop
+            .and_then(|l| l.warning())
+            .into_iter()
+            .collect();
         let planned = self.planned_impact_velocity;
         let envelope = match self.v_max {
             Some(v) => format!("(0, {v:.4e}] m/s"),

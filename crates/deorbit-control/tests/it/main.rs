@@ -8,3 +8,4 @@ mod counting_alloc;
 mod design;
 mod envelope;
 mod moving_target;
+mod sampled;

@@ -1,7 +1,7 @@
 //! H symmetric positive definite, RNEA vs CRBA, planar vs free, W and its inverse, error paths.
 
 use deorbit_dynamics::{
-    DynamicsError, DynamicsWorkspace, OperationalSpace, euler_form_mass_matrix,
+    DynamicsError, DynamicsWorkspace, OperationalSpace, effective_mass, euler_form_mass_matrix,
 };
 use deorbit_kinematics::catalog::planar_table1_model;
 use deorbit_kinematics::task::euler_form_map;
@@ -168,6 +168,50 @@ fn w_inverse_matches_explicit_w_and_w_is_jr_hinv_jvt() {
                 assert!(
                     (wx[r] - y[r]).abs() < 1e-8 * (1.0 + y.norm()),
                     "{label}: W W^-1 y != y"
+                );
+            }
+        }
+    }
+}
+
+/// The effective mass along n is what a force along n at the end-effector point accelerates
+/// that point by, from rest: `n . a = f / m_eff` (forward dynamics, independent of the solve).
+/// On a free root it is below the total mass, and it never exceeds the mass a fixed root gives.
+#[test]
+fn effective_mass_is_the_force_over_the_acceleration_it_gives() {
+    let mut rng = Rng::new(29);
+    for (label, model, ee) in test_models() {
+        let mut dy = DynamicsWorkspace::new(&model);
+        let total: f64 = model.bodies().iter().map(|b| b.inertia.mass).sum();
+        for _ in 0..5 {
+            let q = random_q(&model, &mut rng);
+            let u = vec![0.0; model.nv()];
+            let n = Vector3::new(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0.0).normalize();
+            dy.update(&model, &q, &u).unwrap();
+            dy.compute_mass_matrix(&model);
+            if dy.factorize(&model).is_err() {
+                continue;
+            }
+            let m = effective_mass(&model, &mut dy, &ee, &n);
+            let f = 3.7;
+            let mut tau = vec![0.0; model.nv()];
+            dy.add_ee_wrench(&model, &ee, &(n * f), &Vector3::zeros(), &mut tau);
+            let mut udot = vec![0.0; model.nv()];
+            dy.forward_dynamics(&model, &tau, &mut udot).unwrap();
+            let mut jv = Mat::<f64>::zeros(6, model.nv());
+            dy.kin.ee_jacobian(&model, &ee, jv.as_mut());
+            let a: f64 = (0..model.nv())
+                .map(|c| (n.x * jv[(0, c)] + n.y * jv[(1, c)] + n.z * jv[(2, c)]) * udot[c])
+                .sum();
+            assert!(
+                (a - f / m).abs() < 1e-10 * (f / m).abs(),
+                "{label}: n . a = {a}, f / m_eff = {}",
+                f / m
+            );
+            if label.ends_with("planar") || label.ends_with("free") {
+                assert!(
+                    m > 0.0 && m <= total * (1.0 + 1e-12),
+                    "{label}: {m} kg of {total}"
                 );
             }
         }

@@ -2,7 +2,7 @@
 
 use deorbit_orbit::{
     Earth, Elements, Goal, KeplerOrbit, Mission, OrbitError, OrbitParam, PushDirection, Schedule,
-    differential_gravity, gravity_gradient_torque, lifetime, lvlh_rotation, point_gravity,
+    Stop, differential_gravity, gravity_gradient_torque, lifetime, lvlh_rotation, point_gravity,
     size_mission,
 };
 use nalgebra::{Matrix3, Vector3};
@@ -195,6 +195,7 @@ fn a_tangential_push_changes_a_as_the_energy_equation_says() {
         isp: 220.0,
         ballistic: 0.022,
         max_time: 1e7,
+        entry_altitude: 100e3,
     };
     let r = size_mission(&m).unwrap();
     assert!(r.reached);
@@ -249,6 +250,7 @@ fn a_perigee_goal_is_met() {
         isp: 220.0,
         ballistic: 0.022,
         max_time: 1e6,
+        entry_altitude: 100e3,
     };
     let r = size_mission(&m).unwrap();
     assert!(r.reached);
@@ -264,4 +266,73 @@ fn a_perigee_goal_is_met() {
         "{} vs {dv}",
         r.delta_v
     );
+}
+
+/// A push that would take the perigee below the entry altitude stops there, says so, and its
+/// figures are those of the orbit at that point: a duration goal longer than the way down, and a
+/// perigee goal below the entry altitude, both stop at it; a perigee goal above it is met; a
+/// horizon shorter than the push says that instead. Refused: an entry altitude at or above the
+/// initial perigee, or negative.
+#[test]
+fn a_push_stops_when_the_perigee_reaches_the_entry_altitude() {
+    let base = Mission {
+        earth: Earth::WGS84,
+        elements: leo(0.0),
+        target_mass: 100.0,
+        chaser_mass: 521.0,
+        force: 2.0,
+        direction: PushDirection::RetrogradeLvlh,
+        schedule: Schedule::Continuous,
+        goal: Goal::Duration(86_400.0),
+        isp: 220.0,
+        ballistic: 0.022,
+        max_time: 30.0 * 86_400.0,
+        entry_altitude: 100e3,
+    };
+    let r = size_mission(&base).unwrap();
+    assert_eq!(r.stop, Stop::Entry);
+    assert!(!r.reached);
+    assert!((r.last[2] - 100e3).abs() < 100.0, "perigee {}", r.last[2]);
+    assert!(
+        r.push_time < 86_400.0 && r.push_time > 3600.0,
+        "{}",
+        r.push_time
+    );
+    // The same push time as a duration goal reaches that perigee: the stop is where it says.
+    let same = size_mission(&Mission {
+        goal: Goal::Duration(r.push_time),
+        entry_altitude: 0.0,
+        ..base
+    })
+    .unwrap();
+    assert_eq!(same.stop, Stop::Goal);
+    assert!((same.last[2] - r.last[2]).abs() < 100.0);
+    let below = size_mission(&Mission {
+        goal: Goal::PerigeeAltitude(50e3),
+        ..base
+    })
+    .unwrap();
+    assert_eq!(below.stop, Stop::Entry);
+    assert!((below.push_time - r.push_time).abs() < 1e-6 * r.push_time);
+    let above = size_mission(&Mission {
+        goal: Goal::PerigeeAltitude(300e3),
+        ..base
+    })
+    .unwrap();
+    assert_eq!(above.stop, Stop::Goal);
+    assert!((above.last[2] - 300e3).abs() < 100.0);
+    let short = size_mission(&Mission {
+        max_time: 3600.0,
+        ..base
+    })
+    .unwrap();
+    assert_eq!(short.stop, Stop::Horizon);
+    for entry in [800e3, 900e3, -1.0, f64::NAN] {
+        let e = size_mission(&Mission {
+            entry_altitude: entry,
+            ..base
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("entry altitude"), "{e}");
+    }
 }

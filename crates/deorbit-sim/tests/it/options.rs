@@ -504,3 +504,154 @@ fn a_non_finite_command_names_the_controller_and_the_run_keeps_its_error() {
         assert!(sim.summary().end_time.is_finite());
     }
 }
+
+/// The sampled loop's bound (`docs/sampled-control.md`) against the simulation on both sides
+/// of it. With a desired inertia below the contact's reduced mass (k_d = 4 N/m: m_d = 11.1 kg;
+/// zeta_f = 10 for zeta_c = 0.2) the held command over-compensates the contact force it
+/// measured, and the contact phase is stable only below a period the run computes at contact
+/// onset, from the end-effector's mass there (66.5 kg; 18.2 kg at q0, the set-up estimate).
+/// - Below it the run keeps contact at the designed force, and the contact error's decay per
+///   period (fitted to the trace at the samples) is the predicted spectral radius.
+/// - Above it, warned in the summary, contact is lost and the steady force is off.
+#[test]
+fn the_sampled_loop_bound_holds_on_both_sides() {
+    let soft = |period: f64| {
+        let mut s = short();
+        s.design.k_d = 4.0;
+        s.design.zeta_f = 10.0;
+        s.duration = 125.0;
+        s.controller.period = Some(period);
+        s.trace = TraceOptions {
+            interval: Some(period),
+            configuration: false,
+        };
+        s
+    };
+    let set_up = *deorbit_sim::RunModel::compile(soft(0.001))
+        .unwrap()
+        .sampled_loop()
+        .unwrap();
+    let first = simulate(soft(0.001), |_| {}).unwrap().summary;
+    let l = first.sampled_loop.unwrap();
+    let bound = l.contact.stable_below.unwrap();
+    println!(
+        "m_e = {:.3} kg at q0, {:.3} kg at onset {:?}: contact stable below {bound:.5} s \
+         (estimated at q0: {:?}), free space below {:?} s",
+        set_up.effective_mass,
+        l.effective_mass,
+        l.at_onset,
+        set_up.contact.stable_below,
+        l.free.stable_below
+    );
+    assert!(l.at_onset.is_some() && set_up.at_onset.is_none());
+    assert!((set_up.effective_mass - 18.23).abs() < 0.01);
+    assert!(
+        (l.effective_mass - 66.5).abs() < 0.5,
+        "{}",
+        l.effective_mass
+    );
+    for (factor, stable) in [(0.5, true), (0.8, true), (1.25, false)] {
+        let s = soft(factor * bound);
+        let r = simulate(&s, |_| {}).unwrap();
+        let sum = &r.summary;
+        let l = sum.sampled_loop.unwrap();
+        let predicted = l.contact.radius.unwrap();
+        let warnings: Vec<String> = sum.warnings().iter().map(|m| m.to_string()).collect();
+        let designed = sum.design.steady_force();
+        let force = sum.steady_state_force.unwrap();
+        println!(
+            "T = {factor} x bound: radius {predicted:.4}, {} losses, force {force:.4e} of \
+             {designed:.4e}, warnings {warnings:?}",
+            sum.contact_losses
+        );
+        assert!(sum.contact_made);
+        assert!(!l.free.unstable());
+        if stable {
+            assert!(!sum.contact_lost && warnings.is_empty(), "{warnings:?}");
+            assert!(
+                (force - designed).abs() < 1e-3 * designed,
+                "{force} of {designed}"
+            );
+            let measured = measured_radius(&r.trace, sum);
+            println!("  measured radius {measured:.6} (predicted {predicted:.6})");
+            assert!(
+                (measured - predicted).abs() < 1e-3,
+                "{measured} against {predicted}"
+            );
+        } else {
+            assert!(predicted > 1.0 && sum.contact_lost);
+            assert!(warnings[0].contains("sampled impedance loop unstable in contact"));
+            assert!(warnings[0].contains("at contact onset"));
+            assert!((force - designed).abs() > 0.1 * designed, "{force}");
+        }
+    }
+}
+
+/// The contact error's decay per control period, from the trace rows at the samples (the trace
+/// interval is the period): the largest root of the second-order recursion
+/// `d_{k+2} = alpha d_{k+1} + beta d_k` fitted by least squares to `d = e - e_ss` from 0.2 s to
+/// 3 s after onset.
+fn measured_radius(trace: &deorbit_sim::Trace, sum: &deorbit_sim::Summary) -> f64 {
+    let t = trace.column("t").unwrap();
+    let e = trace.column("contact_error").unwrap();
+    let onset = sum.contact_onset_time.unwrap();
+    let d: Vec<f64> = e.iter().map(|e| e - sum.design.e_ss).collect();
+    let (mut s11, mut s12, mut s22, mut r1, mut r2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for k in (0..d.len() - 2).filter(|&k| t[k] > onset + 0.2 && t[k] < onset + 3.0) {
+        let (a, b, c) = (d[k + 1], d[k], d[k + 2]);
+        s11 += a * a;
+        s12 += a * b;
+        s22 += b * b;
+        r1 += c * a;
+        r2 += c * b;
+    }
+    let det = s11 * s22 - s12 * s12;
+    let alpha = (r1 * s22 - r2 * s12) / det;
+    let beta = (s11 * r2 - s12 * r1) / det;
+    // Roots of z^2 - alpha z - beta.
+    let disc = alpha * alpha / 4.0 + beta;
+    if disc < 0.0 {
+        (-beta).sqrt()
+    } else {
+        (alpha / 2.0).abs() + disc.sqrt()
+    }
+}
+
+/// The free-space bound, `omega_nf T < min(4 zeta_f, 1 / zeta_f)` (1.667 s on the paper's design,
+/// whatever the masses), against the approach simulated on both sides of it: 20% below it the
+/// tracking error stays at the size the hold gives a stable loop, 25% above it it grows each
+/// period until the run diverges or the error is metres; the warning is given at set-up.
+#[test]
+fn the_free_space_bound_holds_on_both_sides() {
+    let bound = 1.0 / 0.6;
+    for (factor, stable) in [(0.8, true), (1.25, false)] {
+        let mut s = short();
+        s.duration = 80.0;
+        s.controller.period = Some(factor * bound);
+        let model = deorbit_sim::RunModel::compile(s.clone()).unwrap();
+        let l = model.sampled_loop().unwrap();
+        assert!((l.free.stable_below.unwrap() - bound).abs() < 1e-6 * bound);
+        assert_eq!(l.free.unstable(), !stable);
+        let warning = l.warning().map(|m| m.to_string());
+        assert_eq!(warning.is_some(), !stable);
+        let outcome = simulate(&s, |_| {});
+        let error = match &outcome {
+            Ok(r) => r.summary.max_free_space_tracking_error,
+            Err(_) => f64::INFINITY,
+        };
+        println!(
+            "T = {factor} x bound: radius {:?}, tracking error {error:.3e} m ({}), {warning:?}",
+            l.free.radius,
+            outcome
+                .as_ref()
+                .err()
+                .map_or("ran".to_string(), |e| e.to_string())
+        );
+        if stable {
+            assert!(outcome.is_ok() && error < 0.05, "{error}");
+        } else {
+            assert!(warning.unwrap().contains("unstable in free space"));
+            assert!(error > 1.0, "{error}");
+        }
+    }
+}
