@@ -369,7 +369,7 @@ impl Simulation {
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let run = self.run()?;
-        let s = run.sim.state();
+        let s = run.sim.state_in_own_frame();
         let d = PyDict::new(py);
         d.set_item("q", array(py, &s.q))?;
         d.set_item("u", array(py, &s.u))?;

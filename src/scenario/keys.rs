@@ -56,6 +56,7 @@ pub fn key(setting: Setting) -> Cow<'static, str> {
         StepTolerance => "simulation.step_tolerance",
         MaxSteps => "simulation.max_steps",
         MaxTraceRows => "simulation.max_trace_rows",
+        RecentreDistance => "simulation.recentre_distance",
         TraceInterval => "simulation.trace_interval",
     })
 }

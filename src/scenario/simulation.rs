@@ -55,6 +55,10 @@ pub struct SimulationFile {
     /// Trace-row budget; default 1e7.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_trace_rows: Option<usize>,
+    /// Without an orbit: how far the target may drift from the world origin before the origin
+    /// moves onto it (m); default 1000.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recentre_distance: Option<f64>,
 }
 
 /// The default relative tolerance of dopri5 (`simulation.rtol`): the step tolerance is defined
@@ -134,6 +138,7 @@ impl SimulationFile {
         deorbit_sim::RunLimits {
             max_steps: self.max_steps,
             max_trace_rows: self.max_trace_rows,
+            recentre_distance: self.recentre_distance,
             ..deorbit_sim::RunLimits::default()
         }
     }

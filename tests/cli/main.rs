@@ -31,6 +31,17 @@ pub fn deorbit_ok(args: &[&str]) -> Output {
     out
 }
 
+/// `deorbit simulate SCENARIO --out OUT`, asserted to succeed: the run's `summary.json`.
+pub fn simulate_summary(scenario: &Path, out: &Path) -> serde_json::Value {
+    deorbit_ok(&[
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
 /// A fresh scratch directory under the target directory.
 pub fn scratch(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);

@@ -119,15 +119,7 @@ fn a_steady_state_force_far_from_the_design_is_a_warning_naming_its_cause() {
         "[controller]\ntarget_mass_estimate = 1000.0\n\n[controller.posture]",
     );
     std::fs::write(&p, text).unwrap();
-    let out = dir.join("out");
-    deorbit_ok(&[
-        "simulate",
-        p.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = super::simulate_summary(&p, &dir.join("out"));
     let f = s["steady_state_force"].as_f64().unwrap();
     assert!((0.25..0.35).contains(&(f / 9.90099e-2)), "{f}");
     let w = s["warnings"].as_array().unwrap();

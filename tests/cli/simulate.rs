@@ -527,3 +527,73 @@ fn a_file_size_limit_is_an_error_and_leaves_no_staging_folder() {
     assert_eq!(ran.status.code(), Some(1));
     assert_eq!(names(&out), Vec::<String>::new());
 }
+
+/// Moving the world origin onto a drifting target (`simulation.recentre_distance`) is a change
+/// of frame: an hour of `sustained_push` (the stack drifts 6 km) with the origin never moved,
+/// moved every 1,000 m and every 50 m gives the same figures (the steady state
+/// within 1e-9 e_ss, the momentum and the final positions as the trace writes them in the run's
+/// own frame), a trace without jumps, and momentum bookkeeping that closes.
+#[test]
+fn moving_the_origin_with_a_drifting_target_changes_no_figure() {
+    let dir = scratch("recentre_drift");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/sustained_push.toml"
+    ))
+    .unwrap()
+    .replace(
+        "\"../models/",
+        concat!("\"", env!("CARGO_MANIFEST_DIR"), "/models/"),
+    )
+    .replace("duration = 700.0", "duration = 3600.0")
+    .replace("trace_interval = 0.1", "trace_interval = 1.0");
+    let run = |distance: &str| {
+        let p = dir.join(format!("push_{distance}.toml"));
+        let with = text.replace(
+            "[simulation]\n",
+            &format!("[simulation]\nrecentre_distance = {distance}\n"),
+        );
+        std::fs::write(&p, with).unwrap();
+        let out = dir.join(format!("out_{distance}"));
+        let s = super::simulate_summary(&p, &out);
+        let csv = std::fs::read_to_string(out.join("traces.csv")).unwrap();
+        let mut lines = csv.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = head.iter().position(|c| *c == "target_x").unwrap();
+        let x: Vec<f64> = lines
+            .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+            .collect();
+        (s, x)
+    };
+    let (never, x0) = run("1e12");
+    let e_ss = never["e_ss"].as_f64().unwrap();
+    let jump = |x: &[f64]| {
+        x.windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        x0.last().unwrap() > &5000.0,
+        "the stack drifted {} m",
+        x0.last().unwrap()
+    );
+    for distance in ["1000", "50"] {
+        let (s, x) = run(distance);
+        let f = |s: &serde_json::Value, k: &str| s[k].as_f64().unwrap();
+        let d_ss = (f(&s, "steady_state_error") - f(&never, "steady_state_error")).abs();
+        assert!(
+            d_ss < 1e-9 * e_ss,
+            "{distance}: steady state moved {d_ss:e} m"
+        );
+        assert!(f(&s, "momentum_bookkeeping_error") < 1e-9);
+        let p = |s: &serde_json::Value, i: usize| s["momentum_change"][i].as_f64().unwrap();
+        assert!((p(&s, 0) - p(&never, 0)).abs() < 1e-9 * p(&never, 0).abs());
+        assert!((p(&s, 5) - p(&never, 5)).abs() < 1e-7 * p(&never, 5).abs());
+        let last = (x.last().unwrap() - x0.last().unwrap()).abs();
+        assert!(
+            last < 1e-5,
+            "{distance}: the target ends {last:e} m from the reference"
+        );
+        assert!(jump(&x) < 1.0001 * jump(&x0), "{distance}: the trace jumps");
+    }
+}

@@ -198,6 +198,7 @@ max_step = 0.5
 step_tolerance = 5e-5
 max_steps = 1000000
 max_trace_rows = 1000000
+recentre_distance = 1e5
 [orbit]
 altitude = 800e3
 target_drag_area = 1.0

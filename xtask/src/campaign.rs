@@ -218,7 +218,7 @@ fn run_one(
     s.limits = RunLimits {
         stop_at_first_loss: true,
         max_steps: Some(300_000),
-        max_trace_rows: None,
+        ..RunLimits::default()
     };
     let peaks = if name == Campaign::Saturation {
         Some(simulate(&s, |_| {})?.summary)

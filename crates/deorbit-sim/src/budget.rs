@@ -181,6 +181,9 @@ fn non_negative(setting: Setting, v: f64) -> Result<(), SimError> {
 /// Checks a scenario's numbers before running it.
 pub fn validate(s: &Scenario) -> Result<(), SimError> {
     positive(Duration, s.duration)?;
+    if let Some(d) = s.limits.recentre_distance {
+        positive(Setting::RecentreDistance, d)?;
+    }
     for (name, v) in s.integrator.settings() {
         positive(Setting::of_integrator(name), v)?;
     }

@@ -68,7 +68,7 @@ pub use scenario::{
     paper_initial_configuration,
 };
 pub use setting::{Message, Piece, Setting};
-pub use simulation::{RunUntil, Simulation, Step, StepInfo};
+pub use simulation::{DRIFT_RECENTRE_DISTANCE, RunUntil, Simulation, Step, StepInfo};
 pub use stability::{PhaseStability, SampledLoop};
 pub use summary::{
     DESIGN_BOUNDS, DESIGN_FIELDS, Entry, Field, Figure, ORBIT_FIELDS, RUN_FIELDS,

@@ -165,6 +165,9 @@ pub struct StepView<'a> {
     pub end_report: ControlReport,
     /// A contact event at the step's end.
     pub event: Option<ContactEvent>,
+    /// Where the world origin is in the run's own world frame
+    /// ([`crate::Simulation::world_origin`]): positions in the states are from it.
+    pub origin: Vector3<f64>,
     /// The step's dense output.
     pub dense: Dense<'a>,
 }
@@ -564,6 +567,7 @@ impl Observer for TraceRows<'_> {
                 target_torque,
                 elements: orbit.map_or([f64::NAN; 3], |frame| osculating(frame, tt, st)),
                 world_to_lvlh: UnitQuaternion::identity(),
+                origin: s.origin,
             };
             let row = &mut self.row;
             row.clear();
@@ -574,7 +578,12 @@ impl Observer for TraceRows<'_> {
                 put(row, &ORBIT, &sample);
             }
             if self.configuration {
+                let base = row.len();
                 row.extend_from_slice(&st.q);
+                // The base's position from the run's own origin (the target's is a column above).
+                for k in 0..root.base_translations() {
+                    row[base + k] += s.origin[k];
+                }
                 put(row, &CONFIGURATION, &sample);
                 if let Some(world_to_lvlh) = s.dense.world_to_lvlh(tt) {
                     put(

@@ -36,7 +36,7 @@ pub fn simulate(
         while let Step::Accepted(_) = sim.step()? {
             progress(sim.time());
         }
-        (sim.summary(), sim.state().clone())
+        (sim.summary(), sim.state_in_own_frame())
     };
     Ok(RunResult {
         summary,

@@ -293,8 +293,9 @@ impl ErrorScales {
     }
 }
 
-/// Limits that end a run early: for campaigns, where the outcome is known at the first loss and a
-/// chattering contact would otherwise cost millions of steps.
+/// Limits that end a run early (for campaigns, where the outcome is known at the first loss and a
+/// chattering contact would otherwise cost millions of steps), and how far a drifting run may go
+/// before its origin follows the target.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RunLimits {
     /// End the run at the first contact loss.
@@ -305,6 +306,9 @@ pub struct RunLimits {
     /// Largest number of trace rows (`None`: `DEFAULT_MAX_TRACE_ROWS`); a run that would record
     /// more is refused at set-up.
     pub max_trace_rows: Option<usize>,
+    /// Without an orbit: how far the target may drift from the world origin before the origin
+    /// moves onto it (m; `None`: [`crate::DRIFT_RECENTRE_DISTANCE`]).
+    pub recentre_distance: Option<f64>,
 }
 
 /// A steady-state window for short runs (sweeps): settle for `min(5 / (zeta_c omega_nc),

@@ -121,6 +121,8 @@ settings! {
     MaxSteps => "limits.max_steps",
     /// The trace-row budget.
     MaxTraceRows => "limits.max_trace_rows",
+    /// How far a drifting target may go before a run without an orbit moves its origin.
+    RecentreDistance => "limits.recentre_distance",
     /// The trace's interval.
     TraceInterval => "trace.interval",
 }

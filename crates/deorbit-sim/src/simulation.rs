@@ -9,6 +9,8 @@
 use std::time::Instant;
 
 use deorbit_control::ImpedanceDesign;
+use deorbit_kinematics::RootJoint;
+use nalgebra::Vector3;
 
 use crate::OrbitObserver;
 use crate::controller::{ControlReport, Controller};
@@ -194,6 +196,9 @@ struct RunData {
     losses: Vec<f64>,
     /// How many times the world origin was moved onto the target (in orbit).
     recentrings: usize,
+    /// Without an orbit: where the world origin is now, in the run's own world frame (moved
+    /// onto the target by [`DRIFT_RECENTRE_DISTANCE`]s as the stack drifts; zero until then).
+    origin: Vector3<f64>,
     /// In orbit: when the target fell below the entry altitude (the run ended there).
     entered: Option<f64>,
     sensors: Option<Sensors>,
@@ -238,6 +243,7 @@ impl RunData {
             onset_loop: None,
             losses: Vec::new(),
             recentrings: 0,
+            origin: Vector3::zeros(),
             entered: None,
             sensors,
             held: vec![0.0; nv],
@@ -282,6 +288,12 @@ fn builtin_observers(model: &RunModel, plant: &Plant) -> Vec<Box<dyn Observer>> 
     }
     out
 }
+
+/// How far a drifting target may go from the world origin before a run without an orbit moves
+/// the origin onto it (m): a double resolves 1.5e-11 m there, a hundredth of the error a step
+/// of the one-day push may make (1.5e-4 of its e_ss); at 3,700 km, where that push ends without
+/// it, 40% of it.
+pub const DRIFT_RECENTRE_DISTANCE: f64 = 1e5;
 
 /// The fastest speed a state may reach (m/s) before the run counts as diverged.
 pub const MAX_SPEED: f64 = 1e6;
@@ -627,6 +639,7 @@ impl<'s> Simulation<'s> {
             self.plant.orbit.as_mut(),
             self.model.scenario().orbit.as_ref(),
         ) else {
+            self.follow_drift();
             return Ok(());
         };
         let (p, v) = (
@@ -659,6 +672,62 @@ impl<'s> Simulation<'s> {
         self.data.end_contact = self.plant.contact_state_at_start();
         self.integrator.restart();
         Ok(())
+    }
+
+    /// Without an orbit, under the impedance law: moves the world origin onto the target once it
+    /// is farther than [`DRIFT_RECENTRE_DISTANCE`], at a step's end. A translation of an
+    /// inertial frame, exact: positions keep the resolution of a double near the origin (a
+    /// day-long push carries the stack thousands of kilometres, where an ulp of position nears
+    /// the integrator's tolerance and steps are rejected for rounding). The plant state and the
+    /// delayed measurements move; the impulse's moment is taken about the new origin (as the
+    /// momentum's is); velocities do not change; the origin's place in the run's own world
+    /// frame is kept ([`Simulation::world_origin`]), and the trace, the summary and the state a
+    /// caller reads add it back. A caller's controller, which may hold world positions, and a
+    /// fixed base, which cannot move, keep the origin where it is.
+    fn follow_drift(&mut self) {
+        let root = self.plant.chaser().root();
+        if !self.impedance || root == RootJoint::Fixed {
+            return;
+        }
+        let mut p = self.plant.start.target.position;
+        if root == RootJoint::Planar {
+            p.z = 0.0;
+        }
+        let distance = self.model.scenario().limits.recentre_distance;
+        if p.norm() <= distance.unwrap_or(DRIFT_RECENTRE_DISTANCE) {
+            return;
+        }
+        let zero = Vector3::zeros();
+        let state = &mut self.plant.start;
+        state.shift_origin(root, &p, &zero);
+        let lin = Vector3::new(state.impulse[0], state.impulse[1], state.impulse[2]);
+        let moment = p.cross(&lin);
+        for k in 0..3 {
+            state.impulse[3 + k] -= moment[k];
+        }
+        if let Some(s) = &mut self.data.sensors {
+            s.delay.shift_origin(root, &p, &zero);
+        }
+        self.data.origin += p;
+        self.data.end_contact = self.plant.contact_state_at_start();
+        self.integrator.restart();
+    }
+
+    /// Where the world origin is, in the run's own world frame: zero, unless a run without an
+    /// orbit has moved it onto its drifting target (`Simulation::follow_drift`). The state
+    /// ([`Simulation::state`]) holds positions from it; add it for the run's own frame
+    /// ([`Simulation::state_in_own_frame`]).
+    pub fn world_origin(&self) -> Vector3<f64> {
+        self.data.origin
+    }
+
+    /// The state with positions in the run's own world frame (a copy:
+    /// [`Simulation::state`] with [`Simulation::world_origin`] added back).
+    pub fn state_in_own_frame(&self) -> PlantState {
+        let mut s = self.plant.start.clone();
+        let root = self.plant.chaser().root();
+        s.shift_origin(root, &-self.data.origin, &Vector3::zeros());
+        s
     }
 
     /// Attempts steps from `t0` until the integrator accepts one: `(its size, rejections)`.
@@ -820,6 +889,7 @@ impl<'s> Simulation<'s> {
             end_command: &cl.rec.command,
             end_report,
             event,
+            origin: self.data.origin,
             dense: Dense {
                 plant: cl.plant,
                 integrator: self.integrator.as_ref(),
@@ -948,11 +1018,22 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
     let end_state = sim.state().clone();
     let m_end = sim.plant.total_momentum(&end_state);
     let m_start = sim.plant.total_momentum(sim.model.initial_state());
+    // The end's momentum and the impulse's moments are about the world origin now; the start's
+    // about the run's own: both about the run's own (moments move by origin x linear part).
+    let o = sim.data.origin;
+    let about_own = |mut v: [f64; 6]| {
+        let m = o.cross(&Vector3::new(v[0], v[1], v[2]));
+        for k in 0..3 {
+            v[3 + k] += m[k];
+        }
+        v
+    };
+    let m_end = about_own(m_end);
     let mut momentum_change = [0.0; 6];
     for k in 0..6 {
         momentum_change[k] = m_end[k] - m_start[k];
     }
-    let imp = end_state.impulse;
+    let imp = about_own(end_state.impulse);
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
     let diff: Vec<f64> = (0..6).map(|k| momentum_change[k] - imp[k]).collect();
     let scale = norm(&imp)

@@ -282,6 +282,8 @@ pub(crate) struct RowSample<'a> {
     pub elements: [f64; 3],
     /// In orbit: the rotation from world axes to the target's LVLH axes.
     pub world_to_lvlh: UnitQuaternion<f64>,
+    /// Where the world origin is in the run's own frame (positions are written from that frame).
+    pub origin: Vector3<f64>,
 }
 
 /// A fixed trace column with how its value is computed: the one declaration the schema's names,
@@ -321,12 +323,12 @@ pub(crate) const TAIL: [Declared; 18] = [
     declared(column::BASE_TORQUE_X, |s| s.base_wrench.1.x),
     declared(column::BASE_TORQUE_Y, |s| s.base_wrench.1.y),
     declared(column::BASE_TORQUE_Z, |s| s.base_wrench.1.z),
-    declared(column::EE_X, |s| s.contact.ee_position.x),
-    declared(column::EE_Y, |s| s.contact.ee_position.y),
-    declared(column::EE_Z, |s| s.contact.ee_position.z),
-    declared(column::TARGET_X, |s| s.state.target.position.x),
-    declared(column::TARGET_Y, |s| s.state.target.position.y),
-    declared(column::TARGET_Z, |s| s.state.target.position.z),
+    declared(column::EE_X, |s| s.contact.ee_position.x + s.origin.x),
+    declared(column::EE_Y, |s| s.contact.ee_position.y + s.origin.y),
+    declared(column::EE_Z, |s| s.contact.ee_position.z + s.origin.z),
+    declared(column::TARGET_X, |s| s.state.target.position.x + s.origin.x),
+    declared(column::TARGET_Y, |s| s.state.target.position.y + s.origin.y),
+    declared(column::TARGET_Z, |s| s.state.target.position.z + s.origin.z),
     declared(column::TRACKING_ERROR, |s| s.report.tracking_error),
     declared(column::W_C, |s| s.report.w_c),
     declared(column::W_CONDITION, |s| s.report.condition),
