@@ -663,24 +663,7 @@ pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
     })?;
     let mut outcomes = done.into_inner().expect("no worker panics");
     outcomes.sort_by_key(|o| o.n);
-    let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
-    let mut families = Families::new();
-    let mut failures = Vec::new();
-    for o in &outcomes {
-        *counts.entry(o.class).or_default() += 1;
-        let family = match o.label.split_once(" meets ") {
-            Some((_, fault)) => format!("fs {fault}"),
-            None => "scenario".to_string(),
-        };
-        let f = families.entry(family).or_default();
-        *f.0.entry(o.class).or_default() += 1;
-        f.1.entry(o.class)
-            .or_insert_with(|| format!("{}: {}", o.label, o.stderr));
-        if !matches!(o.class, "finite" | "refused") {
-            failures.push((o.label.clone(), o.class, o.stderr.clone()));
-            std::fs::write(out.join("failures").join(format!("m{}.toml", o.n)), &o.text)?;
-        }
-    }
+    let (mut counts, mut families, mut failures) = tally(&outcomes, out)?;
     let mut n = outcomes.len();
     if let Some(py) = &a.python {
         n += python_family(
@@ -702,9 +685,40 @@ pub fn fuzz(args: &[String]) -> anyhow::Result<bool> {
     Ok(failures.is_empty())
 }
 
+/// Counts per class, per family, and the failures (input, class, stderr).
+type Tally = (
+    BTreeMap<&'static str, usize>,
+    Families,
+    Vec<(String, &'static str, String)>,
+);
+
+/// The mutants' counts per class and per family (`scenario`, `fs FAULT`), and their failures,
+/// each failing mutant written into `out/failures/`.
+fn tally(outcomes: &[Outcome], out: &Path) -> anyhow::Result<Tally> {
+    let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut families = Families::new();
+    let mut failures = Vec::new();
+    for o in outcomes {
+        *counts.entry(o.class).or_default() += 1;
+        let family = match o.label.split_once(" meets ") {
+            Some((_, fault)) => format!("fs {fault}"),
+            None => "scenario".to_string(),
+        };
+        let f = families.entry(family).or_default();
+        *f.0.entry(o.class).or_default() += 1;
+        f.1.entry(o.class)
+            .or_insert_with(|| format!("{}: {}", o.label, o.stderr));
+        if !matches!(o.class, "finite" | "refused") {
+            failures.push((o.label.clone(), o.class, o.stderr.clone()));
+            std::fs::write(out.join("failures").join(format!("m{}.toml", o.n)), &o.text)?;
+        }
+    }
+    Ok((counts, families, failures))
+}
+
 /// The `python` family: `python/tests/fuzz_api.py` run by `py` with `seed` for `calls` calls
-/// (three hours of wall time at most), its classes merged into the counts (`panic` and `other`
-/// are failures). Returns the number of calls.
+/// (each call's runs are short: about 5 ms a call), its classes merged into the counts (`panic`
+/// and `other` are failures). Returns the number of calls.
 fn python_family(
     py: &Path,
     root: &Path,

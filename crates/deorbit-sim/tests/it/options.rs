@@ -575,7 +575,7 @@ fn the_sampled_loop_bound_holds_on_both_sides() {
             let measured = measured_radius(&r.trace, sum);
             println!("  measured radius {measured:.6} (predicted {predicted:.6})");
             assert!(
-                (measured - predicted).abs() < 1e-3,
+                (measured - predicted).abs() < 1e-4,
                 "{measured} against {predicted}"
             );
         } else {
