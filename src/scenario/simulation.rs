@@ -11,6 +11,8 @@ use super::common::{Keys, ScenarioError};
 pub enum IntegratorFile {
     /// Dormand-Prince 5(4), adaptive (default).
     Dopri5,
+    /// Dormand-Prince 8(5,3), adaptive.
+    Dop853,
     /// Classical RK4, fixed step.
     Rk4,
 }
@@ -21,16 +23,16 @@ pub enum IntegratorFile {
 pub struct SimulationFile {
     /// End time (s).
     pub duration: f64,
-    /// `dopri5` (default) or `rk4`.
+    /// `dopri5` (default), `dop853` or `rk4`.
     #[serde(default)]
     pub integrator: Option<IntegratorFile>,
-    /// Relative tolerance (dopri5).
+    /// Relative tolerance (dopri5, dop853).
     #[serde(default)]
     pub rtol: Option<f64>,
-    /// Absolute tolerance (dopri5).
+    /// Absolute tolerance (dopri5, dop853).
     #[serde(default)]
     pub atol: Option<f64>,
-    /// Largest step (dopri5) (s).
+    /// Largest step (dopri5, dop853) (s).
     #[serde(default)]
     pub max_step: Option<f64>,
     /// Integration error allowed per step, as a fraction of the design's e_ss at the default
@@ -56,7 +58,7 @@ pub struct SimulationFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_trace_rows: Option<usize>,
     /// Without an orbit: how far the target may drift from the world origin before the origin
-    /// moves onto it (m); default 1000.
+    /// moves onto it (m); default [`deorbit_sim::DRIFT_RECENTRE_DISTANCE`] (1e5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub recentre_distance: Option<f64>,
 }
@@ -80,7 +82,7 @@ impl SimulationFile {
             if self.step_tolerance.is_some() {
                 return Err(k.invalid(
                     "simulation.step_tolerance",
-                    "applies to dopri5 only (rk4 takes a fixed dt)".into(),
+                    "applies to dopri5 and dop853 only (rk4 takes a fixed dt)".into(),
                 ));
             }
             return Ok(Accuracy::StateRelative);
@@ -100,22 +102,30 @@ impl SimulationFile {
         k: &Keys,
     ) -> Result<(IntegratorKind, TraceOptions), ScenarioError> {
         let s = self;
+        let IntegratorKind::Dopri5 {
+            rtol,
+            atol,
+            max_step,
+        } = IntegratorKind::default()
+        else {
+            unreachable!("the default integrator is Dormand-Prince 5(4)")
+        };
+        let (rtol, atol, max_step) = (
+            s.rtol.unwrap_or(rtol),
+            s.atol.unwrap_or(atol),
+            s.max_step.unwrap_or(max_step),
+        );
         let integrator = match s.integrator {
-            None | Some(IntegratorFile::Dopri5) => {
-                let IntegratorKind::Dopri5 {
-                    rtol,
-                    atol,
-                    max_step,
-                } = IntegratorKind::default()
-                else {
-                    unreachable!()
-                };
-                IntegratorKind::Dopri5 {
-                    rtol: s.rtol.unwrap_or(rtol),
-                    atol: s.atol.unwrap_or(atol),
-                    max_step: s.max_step.unwrap_or(max_step),
-                }
-            }
+            None | Some(IntegratorFile::Dopri5) => IntegratorKind::Dopri5 {
+                rtol,
+                atol,
+                max_step,
+            },
+            Some(IntegratorFile::Dop853) => IntegratorKind::Dop853 {
+                rtol,
+                atol,
+                max_step,
+            },
             Some(IntegratorFile::Rk4) => IntegratorKind::Rk4 {
                 dt: s.dt.ok_or_else(|| {
                     k.invalid("simulation.dt", "required with integrator = \"rk4\"".into())

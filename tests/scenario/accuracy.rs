@@ -45,3 +45,35 @@ fn step_tolerance_is_checked_by_key() {
         assert!(err.contains(key), "{value}: {err}");
     }
 }
+
+#[test]
+fn dormand_prince_8_matches_the_theory_closer_than_5_at_the_same_tolerances() {
+    let five = paper_with("integrator = \"dopri5\"", "integrator = \"dopri5\"");
+    let eight = paper_with("integrator = \"dopri5\"", "integrator = \"dop853\"");
+    assert!(matches!(
+        eight.integrator,
+        deorbit::sim::IntegratorKind::Dop853 { .. }
+    ));
+    let (a, b) = (
+        simulate(&five, |_| {}).unwrap().summary,
+        simulate(&eight, |_| {}).unwrap().summary,
+    );
+    let d = a.design;
+    let off = |r: &deorbit::sim::Summary| {
+        (r.first_undershoot.unwrap().0 - d.undershoot().unwrap().0).abs() / d.e_ss
+    };
+    println!(
+        "first undershoot off eq. (57): dopri5 {:.2e} e_ss in {} evaluations, dop853 {:.2e} e_ss in {}; free-space tracking error {:.2e} and {:.2e} m",
+        off(&a),
+        a.rhs_evaluations,
+        off(&b),
+        b.rhs_evaluations,
+        a.max_free_space_tracking_error,
+        b.max_free_space_tracking_error
+    );
+    // Measured: 2.7e-5 and 6.9e-6 e_ss (5,360 and 5,902 evaluations); 2.3e-10 and 1.6e-13 m.
+    assert!(b.contact_made && !b.contact_lost);
+    assert!(off(&b) < 0.5 * off(&a), "{:e} {:e}", off(&a), off(&b));
+    assert!(b.max_free_space_tracking_error < 1e-2 * a.max_free_space_tracking_error);
+    assert!(b.momentum_bookkeeping_error < 1e-11);
+}

@@ -170,7 +170,7 @@ fn rows_csv(rows: &[CaseRow]) -> String {
     out
 }
 
-fn read_rows(path: &Path) -> anyhow::Result<Vec<CaseRow>> {
+pub(crate) fn read_rows(path: &Path) -> anyhow::Result<Vec<CaseRow>> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let mut lines = text.lines();

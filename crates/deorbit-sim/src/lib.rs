@@ -51,7 +51,8 @@ pub use budget::{
 pub use cases::{DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
 pub use controller::{ControlReport, Controller, expected_contact_frame, target_model};
 pub use integrator::{
-    Dopri5, Integrator, IntegratorKind, IntegratorMethod, RateFn, Rk4, Trial, hermite_offset,
+    Dop853, Dopri5, Integrator, IntegratorKind, IntegratorMethod, RateFn, Rk4, Trial,
+    hermite_offset,
 };
 pub use model::{IntoRunModel, RunModel};
 pub use observers::{

@@ -250,7 +250,9 @@ fn resolve_accuracy(scenario: &mut Scenario, design: &ImpedanceDesign) -> Result
             ),
         ));
     }
-    if let (true, IntegratorKind::Dopri5 { atol, .. }) = (derive_atol, &mut scenario.integrator) {
+    if let (true, IntegratorKind::Dopri5 { atol, .. } | IntegratorKind::Dop853 { atol, .. }) =
+        (derive_atol, &mut scenario.integrator)
+    {
         *atol = atol_default;
     }
     scenario.accuracy = Accuracy::Scales(es);

@@ -256,20 +256,32 @@ impl Observer for Undershoot {
 }
 
 /// The steady state: the mean contact error and force over a window after onset (whole contact
-/// periods from onset + 5/(zeta_c omega_nc) to the end, or [`SteadyStateOptions`]), sampled on
-/// the dense output at 400 points per period.
+/// periods from onset + 5/(zeta_c omega_nc) to the end, or [`SteadyStateOptions`]), integrated on
+/// the dense output of each step by Gauss-Legendre quadrature (four nodes on each piece of a
+/// step inside the window, a piece at most an eighth of a period).
 #[derive(Clone, Debug)]
 pub struct SteadyState {
     damped_frequency: Option<f64>,
     settle: f64,
     t_end: f64,
     options: Option<SteadyStateOptions>,
+    /// `(start, end, period)` once contact is made.
     window: Option<(f64, f64, f64)>,
-    next: f64,
-    sum_error: f64,
-    sum_force: f64,
-    samples: usize,
+    integral_error: f64,
+    integral_force: f64,
+    /// How much of the window the integrals cover (s).
+    covered: f64,
 }
+
+/// Four-point Gauss-Legendre nodes on [-1, 1] and their weights: exact for polynomials of
+/// degree 7, so for the dense output of a step (degree 4 in DOPRI5, 7 in DOP853) the error is
+/// that of the contact error's curvature in the state, far below the integrator's.
+const GAUSS_LEGENDRE_4: [(f64, f64); 4] = [
+    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_85),
+    (-0.339_981_043_584_856_26, 0.652_145_154_862_546_1),
+    (0.339_981_043_584_856_26, 0.652_145_154_862_546_1),
+    (0.861_136_311_594_052_6, 0.347_854_845_137_453_85),
+];
 
 impl SteadyState {
     /// For `design`, a run ending at `t_end`.
@@ -280,19 +292,18 @@ impl SteadyState {
             t_end,
             options,
             window: None,
-            next: f64::INFINITY,
-            sum_error: 0.0,
-            sum_force: 0.0,
-            samples: 0,
+            integral_error: 0.0,
+            integral_force: 0.0,
+            covered: 0.0,
         }
     }
 
     /// `(mean error, mean force)`, if the window was reached.
     pub fn means(&self) -> Option<(f64, f64)> {
-        (self.samples > 0).then(|| {
+        (self.covered > 0.0).then(|| {
             (
-                self.sum_error / self.samples as f64,
-                self.sum_force / self.samples as f64,
+                self.integral_error / self.covered,
+                self.integral_force / self.covered,
             )
         })
     }
@@ -315,31 +326,34 @@ impl SteadyState {
             }
         };
         if let Some((ws, we)) = window {
-            let dt = p / 400.0;
-            self.window = Some((ws, we, dt));
-            self.next = ws + 0.5 * dt;
+            self.window = Some((ws, we, p));
         }
     }
 }
 
 impl SteadyState {
-    /// Samples the window on `[.., t1]` with `contact_at(t) -> (e, F)`, then opens it if contact
-    /// was first made at `onset`.
+    /// Integrates the window's part of the step `[t0, t1]` with `contact_at(t) -> (e, F)`, then
+    /// opens the window if contact was first made at `onset`.
     pub fn update(
         &mut self,
-        t1: f64,
+        (t0, t1): (f64, f64),
         mut contact_at: impl FnMut(f64) -> (f64, f64),
         first_onset: Option<f64>,
     ) {
-        if let Some((ws, we, dt)) = self.window {
-            while self.next <= t1 && self.next < we {
-                if self.next >= ws {
-                    let (e, f) = contact_at(self.next);
-                    self.sum_error += e;
-                    self.sum_force += f;
-                    self.samples += 1;
+        if let Some((ws, we, p)) = self.window {
+            let (a, b) = (t0.max(ws), t1.min(we));
+            if b > a {
+                let pieces = ((b - a) / (p / 8.0)).ceil().max(1.0);
+                let half = 0.5 * (b - a) / pieces;
+                for k in 0..pieces as usize {
+                    let mid = a + (2 * k + 1) as f64 * half;
+                    for (x, w) in GAUSS_LEGENDRE_4 {
+                        let (e, f) = contact_at(mid + half * x);
+                        self.integral_error += half * w * e;
+                        self.integral_force += half * w * f;
+                    }
                 }
-                self.next += dt;
+                self.covered += b - a;
             }
         }
         if let Some(t) = first_onset {
@@ -362,7 +376,7 @@ impl Observer for SteadyState {
         };
         let d = &mut s.dense;
         self.update(
-            s.t1,
+            (s.t0, s.t1),
             |t| {
                 let c = d.contact_at(t);
                 (c.error, c.force)
@@ -640,22 +654,30 @@ mod tests {
     fn steady_state_averages_whole_periods_after_settling() {
         let design = ImpedanceDesign::new(DesignParams::default()).unwrap();
         let wd = design.damped_frequency().unwrap();
+        let p = 2.0 * std::f64::consts::PI / wd;
         let mut ss = SteadyState::new(&design, 200.0, None);
         // A constant plus a sine of the contact period: the mean over whole periods is the
-        // constant (to the midpoint rule's error).
+        // constant (to the quadrature's error), on steps that do not line up with the window.
         let signal = |t: f64| (2.0 + (wd * t).sin(), 3.0);
-        ss.update(100.0, signal, Some(100.0));
+        ss.update((99.0, 100.0), signal, Some(100.0));
         let mut t: f64 = 100.0;
         while t < 200.0 {
-            t += 0.37;
-            ss.update(t.min(200.0), signal, None);
+            let t1 = (t + 0.37).min(200.0);
+            ss.update((t, t1), signal, None);
+            t = t1;
         }
         let (e, f) = ss.means().unwrap();
-        assert!((e - 2.0).abs() < 1e-9 && (f - 3.0).abs() < 1e-12, "{e} {f}");
         assert!(
-            ss.samples >= 400 && ss.samples.is_multiple_of(400),
-            "{}",
-            ss.samples
+            (e - 2.0).abs() < 1e-12 && (f - 3.0).abs() < 1e-12,
+            "{e} {f}"
+        );
+        // The window is the whole periods after settling that end at the run's end.
+        let k = ((100.0 - 5.0 / (design.zeta_c * design.omega_nc)) / p).floor();
+        assert!(
+            (ss.covered - k * p).abs() < 1e-9,
+            "{} {}",
+            ss.covered,
+            k * p
         );
     }
 

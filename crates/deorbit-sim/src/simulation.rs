@@ -999,6 +999,12 @@ impl<'s> Simulation<'s> {
                 ],
                 _ => format!(". Mean step {mean_step:.3e} s").into(),
             };
+            // A loop known to be unstable grows until its steps shrink to nothing: say so.
+            let mut why = why;
+            if let Some(w) = self.assessed_loop().and_then(SampledLoop::warning) {
+                why.0.push("; and ".into());
+                why.0.extend(w.0);
+            }
             return Err(SimError::StepBudget {
                 time: self.data.t,
                 steps: self.data.steps,

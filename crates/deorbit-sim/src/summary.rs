@@ -495,7 +495,7 @@ pub const RUN_FIELDS: &[Field<Summary>] = &[
     Field {
         key: "steady_state_error",
         unit: "m",
-        meaning: "mean contact error over whole contact periods from `onset + 5 / (zeta_c omega_nc)` to the end; `null` if the run ends before one period",
+        meaning: "mean contact error over whole contact periods from `onset + 5 / (zeta_c omega_nc)` to the end (the dense output integrated over the window by four-point Gauss-Legendre quadrature on each step's part of it, a piece at most an eighth of a period); `null` if the run ends before one period",
         label: Some("steady-state error"),
         value: |s| Figure::Maybe(s.steady_state_error),
     },

@@ -11,9 +11,11 @@
 //! a method defined in the test file alone). RK4 and Dormand-Prince are built in as variants so
 //! that scenarios compare and print by value.
 
+mod dop853;
 mod dopri5;
 mod rk4;
 
+pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 pub use rk4::Rk4;
 
@@ -57,6 +59,16 @@ pub enum IntegratorKind {
         /// Largest step (s).
         max_step: f64,
     },
+    /// Dormand-Prince 8(5,3), adaptive, with dense output: fewer evaluations than
+    /// [`IntegratorKind::Dopri5`] where steps are set by a tight tolerance.
+    Dop853 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+        /// Largest step (s).
+        max_step: f64,
+    },
     /// A method defined elsewhere.
     Custom(std::sync::Arc<dyn IntegratorMethod>),
 }
@@ -72,6 +84,18 @@ impl PartialEq for IntegratorKind {
                     max_step: c,
                 },
                 IntegratorKind::Dopri5 {
+                    rtol: x,
+                    atol: y,
+                    max_step: z,
+                },
+            ) => (a, b, c) == (x, y, z),
+            (
+                IntegratorKind::Dop853 {
+                    rtol: a,
+                    atol: b,
+                    max_step: c,
+                },
+                IntegratorKind::Dop853 {
                     rtol: x,
                     atol: y,
                     max_step: z,
@@ -104,6 +128,7 @@ impl IntegratorKind {
         match *self {
             IntegratorKind::Rk4 { dt } => Box::new(Rk4::new(dim, dt)),
             IntegratorKind::Dopri5 { max_step, .. } => Box::new(Dopri5::new(dim, max_step)),
+            IntegratorKind::Dop853 { max_step, .. } => Box::new(Dop853::new(dim, max_step)),
             IntegratorKind::Custom(ref m) => m.build(dim),
         }
     }
@@ -113,7 +138,8 @@ impl IntegratorKind {
     pub fn tolerances(&self) -> Option<(f64, f64)> {
         match *self {
             IntegratorKind::Rk4 { .. } => None,
-            IntegratorKind::Dopri5 { rtol, atol, .. } => Some((rtol, atol)),
+            IntegratorKind::Dopri5 { rtol, atol, .. }
+            | IntegratorKind::Dop853 { rtol, atol, .. } => Some((rtol, atol)),
             IntegratorKind::Custom(ref m) => m.tolerances(),
         }
     }
@@ -122,7 +148,9 @@ impl IntegratorKind {
     pub fn largest_step(&self) -> f64 {
         match *self {
             IntegratorKind::Rk4 { dt } => dt,
-            IntegratorKind::Dopri5 { max_step, .. } => max_step,
+            IntegratorKind::Dopri5 { max_step, .. } | IntegratorKind::Dop853 { max_step, .. } => {
+                max_step
+            }
             IntegratorKind::Custom(ref m) => m.largest_step(),
         }
     }
@@ -132,6 +160,11 @@ impl IntegratorKind {
         match *self {
             IntegratorKind::Rk4 { dt } => vec![("dt", dt)],
             IntegratorKind::Dopri5 {
+                rtol,
+                atol,
+                max_step,
+            }
+            | IntegratorKind::Dop853 {
                 rtol,
                 atol,
                 max_step,
