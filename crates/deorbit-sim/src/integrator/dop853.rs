@@ -5,11 +5,14 @@
 //! A step takes twelve stages; the rate at its end (a thirteenth evaluation, the next step's
 //! first stage) is taken once the step is accepted, so that the last evaluation the engine sees
 //! is at the step's end, as it is for Dormand-Prince 5(4). The dense output takes three more
-//! stages, then the end rate again for the same reason: sixteen evaluations on a step whose
-//! dense output is asked for, twelve on one whose is not. Where the steps are set by accuracy,
-//! the eighth order makes them several times longer than DOPRI5's at the same tolerance; where
-//! they are set by stability it does not help (its stability region per evaluation is about
-//! DOPRI5's).
+//! stages, then the end rate again for the same reason: sixteen evaluations a step, since the
+//! engine prepares the dense output of every accepted step (its observers read it).
+//!
+//! Measured on deorbit's runs: in contact the steps resolve the designed oscillation at
+//! `h omega_nc` of 0.3 to 0.5, where the eighth order takes 10-35% more evaluations than
+//! DOPRI5 at the same tolerances, for first-undershoot errors four times and free-space
+//! tracking and momentum-bookkeeping errors 100 to 1000 times smaller: a method for accuracy,
+//! not for speed at the default tolerances.
 
 // The coefficients as Hairer's DOP853 prints them (30 digits): rounded to a double on reading.
 #![allow(clippy::excessive_precision)]

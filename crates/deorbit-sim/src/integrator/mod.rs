@@ -59,8 +59,9 @@ pub enum IntegratorKind {
         /// Largest step (s).
         max_step: f64,
     },
-    /// Dormand-Prince 8(5,3), adaptive, with dense output: fewer evaluations than
-    /// [`IntegratorKind::Dopri5`] where steps are set by a tight tolerance.
+    /// Dormand-Prince 8(5,3), adaptive, with dense output: far smaller errors than
+    /// [`IntegratorKind::Dopri5`] at the same tolerances, for 10-35% more evaluations on the
+    /// examples.
     Dop853 {
         /// Relative tolerance.
         rtol: f64,
