@@ -15,6 +15,7 @@ pub use deorbit_orbit as orbit;
 pub use deorbit_planner as planner;
 pub use deorbit_sim as sim;
 
+pub mod decimate;
 pub mod files;
 pub mod mission;
 pub mod output;

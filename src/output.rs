@@ -97,7 +97,7 @@ pub fn write_run(
 }
 
 /// Writes `summary.json` into `dir`, moves a streamed trace into place and draws the plots from
-/// it (streaming). Returns the files written.
+/// the windows its rows fed as they were written. Returns the files written.
 pub fn write_streamed_run(
     dir: &Path,
     summary: &Summary,
@@ -107,12 +107,14 @@ pub fn write_streamed_run(
     if let Some(t) = trace
         && t.rows() > 0
     {
-        let p = t.finish()?;
-        files.extend(crate::plot::plot_run_file(
-            dir,
-            &p,
-            Some((summary.contact_onset_time, summary.end_time)),
-        )?);
+        let (p, plots) = t.finish()?;
+        if let Some(plots) = plots {
+            files.extend(crate::plot::plot_stream(
+                dir,
+                plots,
+                summary.contact_onset_time,
+            )?);
+        }
         files.push(p);
     }
     Ok(files)

@@ -10,6 +10,7 @@ use deorbit_sim::{Column, Trace, column};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::decimate::PlotStream;
 use crate::files::{OutputError, temp_path};
 
 static FONT: Once = Once::new();
@@ -179,111 +180,10 @@ fn figure(
     )
 }
 
-/// Pixel columns of a decimated window: more than any figure's width, so a window with fewer
-/// rows than this is drawn from every row.
+/// Buckets of a decimated window at most (`StreamDecimator`): more than any figure's width, so
+/// a window of fewer evenly spaced rows than this is drawn from every row, and a longer one from
+/// at least half as many buckets.
 pub const DECIMATION_BUCKETS: usize = 4000;
-
-/// Min/max decimation of a stream of trace rows over a time window `[t0, t1]` into buckets (one
-/// per pixel column or finer): a bucket with one or two rows keeps them as they are; one with
-/// more becomes two rows at its first and last times holding each column's minimum and
-/// maximum, in the order they occurred. Every column's envelope is kept exactly; memory is
-/// bounded by the bucket count, whatever the length of the run.
-pub struct Decimator {
-    t0: f64,
-    t1: f64,
-    width: usize,
-    count: Vec<usize>,
-    first: Vec<Vec<f64>>,
-    last_t: Vec<f64>,
-    min: Vec<Vec<(f64, f64)>>,
-    max: Vec<Vec<(f64, f64)>>,
-    second: Vec<Vec<f64>>,
-}
-
-impl Decimator {
-    /// Rows of `width` columns (the first is t) over `[t0, t1]` into `buckets`.
-    pub fn new(width: usize, t0: f64, t1: f64, buckets: usize) -> Self {
-        let v = || vec![Vec::new(); buckets];
-        Self {
-            t0,
-            t1,
-            width,
-            count: vec![0; buckets],
-            first: v(),
-            last_t: vec![f64::NAN; buckets],
-            min: vec![Vec::new(); buckets],
-            max: vec![Vec::new(); buckets],
-            second: v(),
-        }
-    }
-
-    /// Adds a row (ignored outside the window).
-    pub fn push(&mut self, row: &[f64]) {
-        let t = row[0];
-        if !(t >= self.t0 && t <= self.t1) {
-            return;
-        }
-        let n = self.count.len();
-        let span = (self.t1 - self.t0).max(f64::MIN_POSITIVE);
-        let k = (((t - self.t0) / span * n as f64) as usize).min(n - 1);
-        self.count[k] += 1;
-        self.last_t[k] = t;
-        match self.count[k] {
-            1 => {
-                self.first[k] = row.to_vec();
-                self.min[k] = row.iter().map(|&v| (v, t)).collect();
-                self.max[k] = self.min[k].clone();
-            }
-            c => {
-                if c == 2 {
-                    self.second[k] = row.to_vec();
-                }
-                for j in 0..self.width {
-                    if row[j] < self.min[k][j].0 {
-                        self.min[k][j] = (row[j], t);
-                    }
-                    if row[j] > self.max[k][j].0 {
-                        self.max[k][j] = (row[j], t);
-                    }
-                }
-            }
-        }
-    }
-
-    /// The decimated rows as a trace with `columns`.
-    pub fn finish(self, columns: &[String]) -> Trace {
-        let mut data = Vec::new();
-        for k in 0..self.count.len() {
-            match self.count[k] {
-                0 => {}
-                1 => data.extend_from_slice(&self.first[k]),
-                2 => {
-                    data.extend_from_slice(&self.first[k]);
-                    data.extend_from_slice(&self.second[k]);
-                }
-                _ => {
-                    let (mut a, mut b) = (vec![0.0; self.width], vec![0.0; self.width]);
-                    for j in 0..self.width {
-                        let (lo, hi) = (self.min[k][j], self.max[k][j]);
-                        (a[j], b[j]) = if lo.1 <= hi.1 {
-                            (lo.0, hi.0)
-                        } else {
-                            (hi.0, lo.0)
-                        };
-                    }
-                    a[0] = self.first[k][0];
-                    b[0] = self.last_t[k];
-                    data.extend(a);
-                    data.extend(b);
-                }
-            }
-        }
-        Trace {
-            columns: columns.to_vec(),
-            data,
-        }
-    }
-}
 
 fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, OutputError> {
     let c = trace.column(name).ok_or_else(|| OutputError::Trace {
@@ -299,90 +199,48 @@ fn col(trace: &Trace, name: &str) -> Result<Vec<f64>, OutputError> {
     Ok(c)
 }
 
-/// The plotting windows of a run: the contact phase (from a second before onset to the end),
-/// the approach (to onset) and the whole run; without contact, all three are the whole run.
-fn windows(onset: Option<f64>, end: f64) -> [(f64, f64); 3] {
-    let start = onset.map(|t| (t - 1.0).max(0.0)).unwrap_or(0.0);
-    [(start, end), (0.0, onset.unwrap_or(end)), (0.0, end)]
-}
-
-fn decimators(width: usize, windows: &[(f64, f64); 3]) -> [Decimator; 3] {
-    windows.map(|(t0, t1)| Decimator::new(width, t0, t1, DECIMATION_BUCKETS))
-}
-
-/// Draws the run's figures from a trace held in memory (decimated as a stream would be).
+/// Draws the run's figures from a trace held in memory (decimated as a stream is), the contact
+/// window from a second before `onset` (the first row in contact when not given).
 pub fn plot_run(
     dir: &Path,
     trace: &Trace,
     onset: Option<f64>,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let t_all = col(trace, column::T.name)?;
-    let onset = match onset {
-        Some(t) => Some(t),
-        None => first_contact(trace)?,
-    };
-    let end = t_all.iter().copied().fold(0.0, f64::max);
-    let mut decimated = decimators(trace.columns.len(), &windows(onset, end));
+    col(trace, column::T.name)?;
+    let mut stream = PlotStream::new(&trace.columns, DECIMATION_BUCKETS);
     for i in 0..trace.rows() {
-        for d in &mut decimated {
-            d.push(trace.row(i));
-        }
+        stream.push(trace.row(i));
     }
-    plot_windows(dir, decimated.map(|d| d.finish(&trace.columns)), onset)
+    plot_stream(dir, stream, onset)
 }
 
-fn first_contact(trace: &Trace) -> Result<Option<f64>, OutputError> {
-    let (t, ic) = (
-        col(trace, column::T.name)?,
-        col(trace, column::IN_CONTACT.name)?,
-    );
-    Ok(t.iter().zip(&ic).find(|(_, c)| **c > 0.5).map(|(t, _)| *t))
-}
-
-/// Draws the run's figures from a trace file, streaming it twice (once for the end time and
-/// the first contact when `onset_end` is not given, once through the decimators): memory is
-/// bounded whatever the file's length.
-pub fn plot_run_file(
+/// Draws the run's figures from the windows fed while its trace was written (or read).
+pub fn plot_stream(
     dir: &Path,
-    path: &Path,
-    onset_end: Option<(Option<f64>, f64)>,
+    stream: PlotStream,
+    onset: Option<f64>,
 ) -> Result<Vec<PathBuf>, OutputError> {
-    let (onset, end) = match onset_end {
-        Some(v) => v,
-        None => {
-            let mut end = 0.0f64;
-            let mut onset = None;
-            let mut ic = None;
-            crate::tracefile::stream_trace_csv(path, |cols, row| {
-                let j = *ic
-                    .get_or_insert_with(|| cols.iter().position(|c| c == column::IN_CONTACT.name));
-                end = end.max(row[0]);
-                if onset.is_none() && j.is_some_and(|j| row[j] > 0.5) {
-                    onset = Some(row[0]);
-                }
-            })?;
-            (onset, end)
-        }
-    };
-    let spans = windows(onset, end);
-    let mut decimated: Option<[Decimator; 3]> = None;
-    let mut columns = Vec::new();
+    let (windows, onset) = stream.finish(onset);
+    plot_windows(dir, windows, onset)
+}
+
+/// Draws the run's figures from a trace file, streaming it once through the decimators (the
+/// contact window from a second before the first row in contact): memory is bounded whatever
+/// the file's length.
+pub fn plot_run_file(dir: &Path, path: &Path) -> Result<Vec<PathBuf>, OutputError> {
+    let mut stream: Option<PlotStream> = None;
     crate::tracefile::stream_trace_csv(path, |cols, row| {
-        let ds = decimated.get_or_insert_with(|| {
-            columns = cols.to_vec();
-            decimators(cols.len(), &spans)
-        });
-        for d in ds {
-            d.push(row);
-        }
+        stream
+            .get_or_insert_with(|| PlotStream::new(cols, DECIMATION_BUCKETS))
+            .push(row);
     })?;
-    let Some(ds) = decimated else {
+    let Some(stream) = stream else {
         return Err(OutputError::Trace {
             path: path.display().to_string(),
             message: "no rows to plot".into(),
         });
     };
-    plot_windows(dir, ds.map(|d| d.finish(&columns)), onset).map_err(|e| match e {
+    plot_stream(dir, stream, None).map_err(|e| match e {
         OutputError::Trace { message, .. } => OutputError::Trace {
             path: path.display().to_string(),
             message,

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use deorbit_sim::{Trace, TraceSchema, TraceSink, TraceSinkError};
 
+use crate::decimate::PlotStream;
 use crate::files::{OutputError, io_err, temp_path};
 
 /// Appends `v` in the form `format!("{v:e}")` writes (the shortest digits that read back to
@@ -12,9 +13,9 @@ use crate::files::{OutputError, io_err, temp_path};
 /// three times faster. Where two shortest forms are equally close to `v` (417 of 400,000 random
 /// doubles in the test), `ryu` and the standard library may pick different last
 /// digits; both read back to `v`.
-pub fn push_exp(out: &mut String, v: f64, ryu: &mut ryu::Buffer) {
+pub fn push_exp(out: &mut Vec<u8>, v: f64, ryu: &mut ryu::Buffer) {
     if !v.is_finite() {
-        use std::fmt::Write;
+        use std::io::Write;
         let _ = write!(out, "{v:e}");
         return;
     }
@@ -26,7 +27,7 @@ pub fn push_exp(out: &mut String, v: f64, ryu: &mut ryu::Buffer) {
     let mut digits = [0u8; 40];
     let (count, e) = significant_digits(rest, &mut digits);
     if count == 0 {
-        out.push_str(if negative { "-0e0" } else { "0e0" });
+        out.extend_from_slice(if negative { b"-0e0" } else { b"0e0" });
         return;
     }
     let mut buf = [0u8; 48];
@@ -61,7 +62,7 @@ pub fn push_exp(out: &mut String, v: f64, ryu: &mut ryu::Buffer) {
         mag /= 10;
     }
     n += width;
-    out.push_str(std::str::from_utf8(&buf[..n]).expect("ASCII digits"));
+    out.extend_from_slice(&buf[..n]);
 }
 
 /// The significant digits of ryu's unsigned `I.F`, `IeX` or `I.FeX` into `digits` (leading and
@@ -98,38 +99,40 @@ fn significant_digits(text: &[u8], digits: &mut [u8; 40]) -> (usize, i32) {
 }
 
 /// One CSV line of `values` (their [`push_exp`] forms, comma-separated, then a newline).
-fn push_row(line: &mut String, values: &[f64], ryu: &mut ryu::Buffer) {
+fn push_row(line: &mut Vec<u8>, values: &[f64], ryu: &mut ryu::Buffer) {
     for (i, &v) in values.iter().enumerate() {
         if i > 0 {
-            line.push(',');
+            line.push(b',');
         }
         push_exp(line, v, ryu);
     }
-    line.push('\n');
+    line.push(b'\n');
 }
 
 /// The trace as CSV text (header row, then one row per sample).
 pub fn trace_csv(trace: &Trace) -> Result<Vec<u8>, OutputError> {
-    let mut text = trace.columns.join(",");
-    text.push('\n');
+    let mut text = trace.columns.join(",").into_bytes();
+    text.push(b'\n');
     let mut ryu = ryu::Buffer::new();
     for i in 0..trace.rows() {
         push_row(&mut text, trace.row(i), &mut ryu);
     }
-    Ok(text.into_bytes())
+    Ok(text)
 }
 
 /// A `traces.csv` written row by row as a run goes (a [`TraceSink`]): into a temporary name in
 /// the output folder, renamed into place by [`TraceFile::finish`]. Dropped without `finish` (a
 /// failed run), it removes its temporary file. Rows are formatted as [`trace_csv`] formats them,
-/// so the file is byte-identical to the in-memory route.
+/// so the file is byte-identical to the in-memory route. The rows also feed the plots' decimated
+/// windows ([`PlotStream`]), so the plots need not read the file back.
 pub struct TraceFile {
     path: PathBuf,
     tmp: PathBuf,
     out: Option<std::io::BufWriter<std::fs::File>>,
-    field: String,
+    field: Vec<u8>,
     ryu: ryu::Buffer,
     rows: usize,
+    plots: Option<PlotStream>,
 }
 
 impl TraceFile {
@@ -141,9 +144,10 @@ impl TraceFile {
             path: path.to_path_buf(),
             tmp,
             out: Some(std::io::BufWriter::with_capacity(1 << 16, file)),
-            field: String::with_capacity(32),
+            field: Vec::with_capacity(512),
             ryu: ryu::Buffer::new(),
             rows: 0,
+            plots: None,
         })
     }
 
@@ -159,8 +163,9 @@ impl TraceFile {
             .map_err(|e| TraceSinkError(format!("{}: {e}", self.tmp.display())))
     }
 
-    /// Flushes the file and renames it into place.
-    pub fn finish(mut self) -> Result<PathBuf, OutputError> {
+    /// Flushes the file and renames it into place; returns its path and the plots' windows of
+    /// its rows.
+    pub fn finish(mut self) -> Result<(PathBuf, Option<PlotStream>), OutputError> {
         use std::io::Write;
         let mut out = self.out.take().expect("open until finish");
         out.flush().map_err(|e| io_err(&self.tmp, e))?;
@@ -168,7 +173,7 @@ impl TraceFile {
         file.sync_all().map_err(|e| io_err(&self.tmp, e))?;
         drop(file);
         std::fs::rename(&self.tmp, &self.path).map_err(|e| io_err(&self.path, e))?;
-        Ok(self.path.clone())
+        Ok((self.path.clone(), self.plots.take()))
     }
 }
 
@@ -182,7 +187,9 @@ impl Drop for TraceFile {
 
 impl TraceSink for TraceFile {
     fn begin(&mut self, schema: &TraceSchema) -> Result<(), TraceSinkError> {
-        let header = schema.names().join(",") + "\n";
+        let names = schema.names();
+        self.plots = Some(PlotStream::new(names, crate::plot::DECIMATION_BUCKETS));
+        let header = names.join(",") + "\n";
         self.put(header.as_bytes())
     }
 
@@ -190,9 +197,12 @@ impl TraceSink for TraceFile {
         let mut line = std::mem::take(&mut self.field);
         line.clear();
         push_row(&mut line, values, &mut self.ryu);
-        let r = self.put(line.as_bytes());
+        let r = self.put(&line);
         self.field = line;
         self.rows += 1;
+        if let Some(p) = &mut self.plots {
+            p.push(values);
+        }
         r
     }
 }
@@ -269,9 +279,9 @@ mod tests {
     use super::*;
 
     fn exp(v: f64) -> String {
-        let mut s = String::new();
+        let mut s = Vec::new();
         push_exp(&mut s, v, &mut ryu::Buffer::new());
-        s
+        String::from_utf8(s).expect("ASCII")
     }
 
     /// `exp(v)` reads back to `v` and is as short as the standard library's form, and equal to

@@ -35,7 +35,7 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<()> {
     // Under the folder's lock, staged and then moved in beside the run's files (the manifest
     // lists them), as `simulate` writes.
     let out = deorbit::files::RunDir::open(&dir)?;
-    plot_run_file(out.staging(), &args.traces, None)?;
+    plot_run_file(out.staging(), &args.traces)?;
     let files = out.commit_add("plot")?;
     say!(
         "drew {} plot files from {rows} rows into {}",
