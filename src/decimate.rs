@@ -119,8 +119,7 @@ impl StreamDecimator {
     fn absorb(&mut self, into: usize, from: usize) {
         let (ci, cf) = (self.cells(into), self.cells(from));
         if self.count[into] == 1 {
-            self.second
-                .copy_within(cf.start..cf.start + self.width_cols, ci.start);
+            self.second[ci.clone()].copy_from_slice(&self.first[cf.clone()]);
         }
         self.count[into] += self.count[from];
         self.last_t[into] = self.last_t[from];
@@ -442,6 +441,28 @@ mod tests {
             d.rows_into(1, &mut y);
             assert_eq!(format!("{x:?}"), format!("{y:?}"), "split at {split}");
         }
+    }
+
+    /// Two single rows merged are kept as they are, in order, and so are rows at uneven gaps
+    /// through any number of doublings.
+    #[test]
+    fn merged_rows_stay_in_time_order() {
+        let mut d = StreamDecimator::new(2, 2);
+        d.begin_bucket(0, &[1.0, 10.0]);
+        d.begin_bucket(1, &[2.0, 20.0]);
+        d.absorb(0, 1);
+        let mut out = Vec::new();
+        d.rows_into(0, &mut out);
+        assert_eq!(out, [1.0, 10.0, 2.0, 20.0]);
+        let mut d = StreamDecimator::new(2, 16);
+        let mut t = 0.0;
+        for i in 0..1000 {
+            t += 0.01 * (1 + i % 7) as f64;
+            d.push(&[t, -t]);
+        }
+        let rows = rows(&d);
+        assert!(rows.windows(2).all(|p| p[1][0] > p[0][0]), "{rows:?}");
+        assert!(rows.iter().all(|r| r[1] == -r[0]), "{rows:?}");
     }
 
     #[test]
