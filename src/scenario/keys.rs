@@ -87,6 +87,7 @@ pub(crate) fn contact_key(e: &deorbit_contact::ContactError) -> &'static str {
             Stiffness => "contact.k_e",
             NaturalLength => "contact.l0",
             HuntCrossley => "contact.hunt_crossley",
+            Face => "contact.face",
         },
         _ => "target",
     }

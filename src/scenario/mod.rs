@@ -271,7 +271,7 @@ impl ScenarioFile {
             ));
         }
         let chaser = self.chaser.build(base_dir, &k)?;
-        let (target, mut target_state) = self.target.build(&k)?;
+        let (mut target, mut target_state) = self.target.build(&k)?;
         let orbit = match &self.orbit {
             Some(o) => Some(o.build(&target, &mut target_state, &k)?),
             None if target.attitude_mode == deorbit_contact::AttitudeMode::Lvlh => {
@@ -288,6 +288,12 @@ impl ScenarioFile {
         let (normal, contact_attitude) =
             target::contact_geometry(self.target.normal, &self.trajectory, &target_state.attitude)
                 .map_err(|(key, m)| k.invalid(key, m))?;
+        if let Some(face) = &self.contact.face {
+            target.face = Some(
+                target::contact_face(face, &normal, &self.target)
+                    .map_err(|(key, m)| k.invalid(key, m))?,
+            );
+        }
         let controller = self.controller.build(
             &chaser.model,
             (&chaser.q0, chaser.space),

@@ -1,7 +1,7 @@
 //! `[target]` and `[contact]`: the target body, its initial state, the contact geometry
 //! (normal and contact attitude, given once) and the wrist's contact law.
 
-use deorbit_contact::{AttitudeMode, ContactLaw, TargetBody, TargetState};
+use deorbit_contact::{AttitudeMode, ContactLaw, Face, TargetBody, TargetState};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -86,6 +86,113 @@ pub struct ContactFile {
     /// Hunt-Crossley damping (N s/m^2).
     #[serde(default)]
     pub hunt_crossley: f64,
+    /// The contact face's edges: `"box"` (the face of `target.size` the push enters),
+    /// or `[a, b]`, a rectangle of those sides (m) centred on the contact point; absent: an
+    /// infinite plane (the paper's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub face: Option<FaceFile>,
+}
+
+/// `contact.face`: a named face or a rectangle's sides.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum FaceFile {
+    /// `"box"`.
+    Named(String),
+    /// `[a, b]` (m), along the face's two body axes in order (y then z for a normal along x).
+    Size([f64; 2]),
+}
+
+impl<'de> Deserialize<'de> for FaceFile {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        const EXPECTED: &str = "\"box\" or the face's sides [a, b] (m)";
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = FaceFile;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(EXPECTED)
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<FaceFile, E> {
+                Ok(FaceFile::Named(v.to_string()))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut a: A,
+            ) -> Result<FaceFile, A::Error> {
+                let mut sides = [0.0; 2];
+                for (i, side) in sides.iter_mut().enumerate() {
+                    *side = a
+                        .next_element()?
+                        .ok_or_else(|| serde::de::Error::invalid_length(i, &EXPECTED))?;
+                }
+                if a.next_element::<serde::de::IgnoredAny>()?.is_some() {
+                    return Err(serde::de::Error::invalid_length(3, &EXPECTED));
+                }
+                Ok(FaceFile::Size(sides))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// The finite face `contact.face` asks for, on the body-frame contact normal `normal`: its
+/// edges run along the two body axes the normal is not (it must lie along a body axis), its
+/// centre the box face's (`"box"`, from `target.size`) or the contact point's. Errors name the
+/// key.
+pub(crate) fn contact_face(
+    face: &FaceFile,
+    normal: &Vector3<f64>,
+    t: &TargetFile,
+) -> Result<Face, KeyError> {
+    let n = normal.normalize();
+    let k = (0..3)
+        .max_by(|&a, &b| n[a].abs().total_cmp(&n[b].abs()))
+        .unwrap_or(0);
+    if n[k].abs() < 1.0 - 1e-12 || n[k].is_nan() {
+        return Err((
+            "contact.face",
+            format!(
+                "a finite face needs the contact normal along a body axis of the target;                  it is ({:.6}, {:.6}, {:.6}) in the body frame",
+                n.x, n.y, n.z
+            ),
+        ));
+    }
+    let axes = [(k + 1) % 3, (k + 2) % 3];
+    let axes = [axes[0].min(axes[1]), axes[0].max(axes[1])];
+    let cp = t.contact_point;
+    let (center, half) = match face {
+        FaceFile::Named(name) if name == "box" => {
+            let size = t.size.ok_or((
+                "contact.face",
+                "\"box\" takes the face's edges from target.size: give target.size".to_string(),
+            ))?;
+            ([0.0, 0.0], [0.5 * size[axes[0]], 0.5 * size[axes[1]]])
+        }
+        FaceFile::Named(name) => {
+            return Err((
+                "contact.face",
+                format!("unknown face \"{name}\": give \"box\" or the face's sides [a, b] (m)"),
+            ));
+        }
+        FaceFile::Size(ab) => {
+            if ab.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                return Err((
+                    "contact.face",
+                    format!("{ab:?} is invalid: both sides must be positive and finite (m)"),
+                ));
+            }
+            ([cp[axes[0]], cp[axes[1]]], [0.5 * ab[0], 0.5 * ab[1]])
+        }
+    };
+    let f = Face { axes, center, half };
+    let inside = f.margin(&Vector3::from(cp)).0;
+    if inside <= 0.0 || inside.is_nan() {
+        return Err((
+            "contact.face",
+            format!("the contact point target.contact_point = {cp:?} is not inside the face"),
+        ));
+    }
+    Ok(f)
 }
 
 impl TargetFile {

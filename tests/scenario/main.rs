@@ -6,6 +6,7 @@ mod alloc;
 mod compiled;
 mod contact_geometry;
 mod docs;
+mod face;
 mod orbit;
 mod posture;
 mod visuals;

@@ -40,6 +40,8 @@ pub enum ContactParam {
     AttitudeKp,
     /// The derivative gain of the target's attitude controller.
     AttitudeKd,
+    /// The contact face's edges.
+    Face,
 }
 
 impl std::fmt::Display for ContactParam {
@@ -52,6 +54,7 @@ impl std::fmt::Display for ContactParam {
             Self::TargetInertia => "target inertia (smallest principal moment)",
             Self::AttitudeKp => "target attitude kp",
             Self::AttitudeKd => "target attitude kd",
+            Self::Face => "contact face",
         })
     }
 }
@@ -217,6 +220,76 @@ pub struct TargetBody {
     pub attitude_mode: AttitudeMode,
     /// Contact point on the target surface, body frame, relative to the CoM (m).
     pub contact_point: Vector3<f64>,
+    /// The contact face's edges; `None`: the face is an infinite plane (the paper's).
+    pub face: Option<Face>,
+}
+
+/// An edge of a [`Face`]: the body axis it bounds (0 = x, 1 = y, 2 = z) and its side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FaceEdge {
+    /// The body axis along which the face ends at this edge.
+    pub axis: usize,
+    /// The edge at the axis' positive end.
+    pub positive: bool,
+}
+
+impl std::fmt::Display for FaceEdge {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let sign = if self.positive { '+' } else { '-' };
+        write!(f, "{sign}{}", ['x', 'y', 'z'][self.axis.min(2)])
+    }
+}
+
+/// A finite contact face: a rectangle in the target's body frame, its edges along two body axes
+/// (the face's normal is the third). A point is on the face while its coordinates along both
+/// axes are within the half extents of the centre's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Face {
+    /// The body axes the face spans (0 = x, 1 = y, 2 = z; distinct, neither the normal's).
+    pub axes: [usize; 2],
+    /// The centre's coordinates along `axes` (body frame, from the CoM, m).
+    pub center: [f64; 2],
+    /// Half the face's extent along each axis (m), positive.
+    pub half: [f64; 2],
+}
+
+impl Face {
+    /// How far inside the face the body-frame point `p` lies, measured to the nearest edge
+    /// (m; negative outside), and that edge.
+    pub fn margin(&self, p: &Vector3<f64>) -> (f64, FaceEdge) {
+        let mut best = (
+            f64::INFINITY,
+            FaceEdge {
+                axis: 0,
+                positive: true,
+            },
+        );
+        for k in 0..2 {
+            let d = p[self.axes[k]] - self.center[k];
+            let m = self.half[k] - d.abs();
+            if m < best.0 || m.is_nan() {
+                best = (
+                    m,
+                    FaceEdge {
+                        axis: self.axes[k],
+                        positive: d >= 0.0,
+                    },
+                );
+            }
+        }
+        best
+    }
+
+    /// The rate of [`Face::margin`] at `p` for the body-frame velocity `v` of the point
+    /// relative to the face.
+    pub fn margin_rate(&self, p: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+        let (_, edge) = self.margin(p);
+        if edge.positive {
+            -v[edge.axis]
+        } else {
+            v[edge.axis]
+        }
+    }
 }
 
 /// State of the target.
@@ -264,6 +337,7 @@ impl TargetBody {
             inertia,
             attitude_mode: AttitudeMode::Held,
             contact_point: Vector3::zeros(),
+            face: None,
         };
         t.validate()?;
         Ok(t)
@@ -288,6 +362,18 @@ impl TargetBody {
                 reason: "must be positive definite",
             });
         }
+        if let Some(f) = &self.face {
+            let axes_ok = f.axes[0] < 3 && f.axes[1] < 3 && f.axes[0] != f.axes[1];
+            let half_ok = f.half.iter().all(|h| h.is_finite() && *h > 0.0);
+            if !(axes_ok && half_ok && f.center.iter().all(|c| c.is_finite())) {
+                return Err(ContactError::InvalidParameter {
+                    param: ContactParam::Face,
+                    value: f.half[0].min(f.half[1]),
+                    reason: "must span two distinct body axes with positive, finite half \
+                             extents and a finite centre",
+                });
+            }
+        }
         if let AttitudeMode::Pd { kp, kd } = self.attitude_mode {
             positive(ContactParam::AttitudeKp, kp)?;
             positive(ContactParam::AttitudeKd, kd)?;
@@ -298,6 +384,26 @@ impl TargetBody {
     /// World position of the contact point.
     pub fn contact_point_world(&self, s: &TargetState) -> Vector3<f64> {
         s.position + s.attitude * self.contact_point
+    }
+
+    /// Where the world point `p` moving at world velocity `v` lies on the contact face: its
+    /// margin inside the face (m; negative off it), the margin's rate and the nearest edge.
+    /// `None` when the face is infinite.
+    pub fn face_margin(
+        &self,
+        s: &TargetState,
+        p: &Vector3<f64>,
+        v: &Vector3<f64>,
+    ) -> Option<(f64, f64, FaceEdge)> {
+        let face = self.face.as_ref()?;
+        let arm = p - s.position;
+        let inv = s.attitude.inverse();
+        let (pb, vb) = (
+            inv * arm,
+            inv * (v - s.velocity - s.angular_velocity.cross(&arm)),
+        );
+        let (m, edge) = face.margin(&pb);
+        Some((m, face.margin_rate(&pb, &vb), edge))
     }
 
     /// World velocity of the contact point.

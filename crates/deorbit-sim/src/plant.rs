@@ -97,9 +97,26 @@ pub struct ContactState {
     pub target_point: Vector3<f64>,
     /// Target contact-point velocity (world).
     pub target_point_velocity: Vector3<f64>,
+    /// With a finite face: how far inside it the end-effector's point lies (m; negative off
+    /// it), the margin's rate and the nearest edge; `face_edge` is `None` on an infinite face.
+    pub face_margin: f64,
+    /// The rate of `face_margin` (m/s).
+    pub face_margin_rate: f64,
+    /// The face edge nearest the end-effector's point.
+    pub face_edge: Option<deorbit_contact::FaceEdge>,
 }
 
 impl ContactState {
+    /// The signed distance from the contact's boundary the engine locates events on, and its
+    /// rate: the contact error on an infinite face; on a finite one the smaller of the error
+    /// and the face margin (in contact while both are positive).
+    pub fn indicator(&self) -> (f64, f64) {
+        match self.face_edge {
+            Some(_) if self.face_margin < self.error => (self.face_margin, self.face_margin_rate),
+            _ => (self.error, self.error_rate),
+        }
+    }
+
     /// Where the force acts on the target: the point of its face on the end-effector's line of
     /// action along n (the same line for both bodies, so the pair exerts no net moment).
     pub fn application_point(&self) -> Vector3<f64> {
@@ -292,7 +309,17 @@ impl Plant {
         // d/dt of n . (r_E - r_t) with n turning with the target.
         let error_rate =
             normal.dot(&(v_ee - tv)) + target.angular_velocity.cross(&normal).dot(&(p - tp));
-        let force = sc.contact.force(error, error_rate);
+        let (face_margin, face_margin_rate, face_edge) =
+            match sc.target.face_margin(target, &p, &v_ee) {
+                Some((m, rate, edge)) => (m, rate, Some(edge)),
+                None => (f64::INFINITY, 0.0, None),
+            };
+        // Off a finite face there is nothing to push on.
+        let force = if face_margin > 0.0 {
+            sc.contact.force(error, error_rate)
+        } else {
+            0.0
+        };
         ContactState {
             error,
             error_rate,
@@ -302,6 +329,9 @@ impl Plant {
             ee_twist: tw,
             target_point: tp,
             target_point_velocity: tv,
+            face_margin,
+            face_margin_rate,
+            face_edge,
         }
     }
 

@@ -188,12 +188,16 @@ struct RunData {
     /// The contact error and its rate at `t`.
     prev_error: f64,
     prev_rate: f64,
+    /// The event indicator and its rate at the last step's end ([`ContactState::indicator`]).
+    prev_indicator: (f64, f64),
     end_contact: ContactState,
     /// The first onset (time, impact velocity) and every loss's time.
     onset: Option<(f64, f64)>,
     /// The sampled loop assessed at the first contact onset (impedance law, sampled control).
     onset_loop: Option<SampledLoop>,
     losses: Vec<f64>,
+    /// Per loss, the face edge the pad slid off (`None`: it separated along n).
+    loss_edges: Vec<Option<deorbit_contact::FaceEdge>>,
     /// How many times the world origin was moved onto the target (in orbit).
     recentrings: usize,
     /// Without an orbit: where the world origin is now, in the run's own world frame (moved
@@ -235,13 +239,15 @@ impl RunData {
             steps: 0,
             rejected: 0,
             finished: false,
-            contact: end_contact.error > 0.0,
+            contact: end_contact.indicator().0 > 0.0,
             prev_error: end_contact.error,
             prev_rate: 0.0,
+            prev_indicator: (end_contact.indicator().0, 0.0),
             end_contact,
             onset: None,
             onset_loop: None,
             losses: Vec::new(),
+            loss_edges: Vec::new(),
             recentrings: 0,
             origin: Vector3::zeros(),
             entered: None,
@@ -778,16 +784,11 @@ impl<'s> Simulation<'s> {
     ) -> Result<(f64, bool, ContactState), SimError> {
         let contact = self.data.contact;
         let mut end = self.end_contact_of_step();
-        let mut event = events::crossed(contact, end.error);
+        let mut event = events::crossed(contact, end.indicator().0);
         let mut bound = step_h;
         let mut dense_ready = false;
         if !event
-            && events::may_hide_crossing(
-                contact,
-                (self.data.prev_error, self.data.prev_rate),
-                (end.error, end.error_rate),
-                step_h,
-            )
+            && events::may_hide_crossing(contact, self.data.prev_indicator, end.indicator(), step_h)
         {
             dense_ready = true;
             if let Some(t_min) = self.hidden_crossing(t0, step_h)? {
@@ -810,7 +811,7 @@ impl<'s> Simulation<'s> {
                 );
                 Ok::<_, SimError>(events::crossed(
                     contact,
-                    cl.plant.contact_state(probe).error,
+                    cl.plant.contact_state(probe).indicator().0,
                 ))
             })
             .map_err(|e| SimError::at(t0, e))?;
@@ -858,7 +859,7 @@ impl<'s> Simulation<'s> {
         let (tm, em) = golden_minimum(t0, t0 + step_h, |tt| {
             integrator.dense_offset(((tt - t0) / step_h).clamp(0.0, 1.0), xi);
             Plant::retract(plant.chaser(), &plant.start, xi, scratch);
-            Ok::<_, SimError>(sign * plant.contact_state(scratch).error)
+            Ok::<_, SimError>(sign * plant.contact_state(scratch).indicator().0)
         })?;
         Ok(((sign * em > 0.0) != contact).then_some(tm))
     }
@@ -919,7 +920,7 @@ impl<'s> Simulation<'s> {
     /// and the budget are updated.
     /// Records a contact event: onset (the first one's time, impact velocity and sampled-loop
     /// assessment at the state it touches in) or loss.
-    fn record_event(&mut self, event: Option<ContactEvent>) {
+    fn record_event(&mut self, event: Option<ContactEvent>, end: &ContactState) {
         match event {
             Some(ContactEvent::Onset {
                 time,
@@ -938,6 +939,9 @@ impl<'s> Simulation<'s> {
             Some(ContactEvent::Loss { time }) => {
                 self.data.contact = false;
                 self.data.losses.push(time);
+                // Off a finite face the pad slid off it; else it separated along n.
+                let edge = end.face_edge.filter(|_| end.face_margin <= end.error);
+                self.data.loss_edges.push(edge);
             }
             None => {}
         }
@@ -954,10 +958,11 @@ impl<'s> Simulation<'s> {
         self.data.t += h;
         self.data.steps += 1;
         self.integrator.accept(h, event.is_some(), &plant.last_rate);
-        self.record_event(event);
+        self.record_event(event, &end);
         let plant = &mut self.plant;
         self.data.prev_rate = end.error_rate;
         self.data.prev_error = end.error;
+        self.data.prev_indicator = end.indicator();
         self.data.end_contact = end;
         check_physical(
             &plant.start,
@@ -1054,6 +1059,16 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         contact_lost: !sim.data.losses.is_empty(),
         contact_losses: sim.data.losses.len(),
         loss_times: sim.data.losses.clone(),
+        loss_reasons: sim
+            .data
+            .losses
+            .iter()
+            .zip(&sim.data.loss_edges)
+            .map(|(t, e)| match e {
+                Some(edge) => format!("slid off the face at edge {edge}, t = {t:.6} s"),
+                None => format!("separated along the normal, t = {t:.6} s"),
+            })
+            .collect(),
         target_final_velocity: [v.x, v.y, v.z],
         momentum_change,
         actuator_impulse: imp,

@@ -34,6 +34,9 @@ pub struct Summary {
     pub contact_losses: usize,
     /// Times of losses.
     pub loss_times: Vec<f64>,
+    /// Why each loss happened: "separated along the normal, t = ..." or, on a finite face,
+    /// "slid off the face at edge +y, t = ...".
+    pub loss_reasons: Vec<String>,
     /// Mean e over whole contact periods from onset + 5/(zeta_c omega_nc) to the end.
     pub steady_state_error: Option<f64>,
     /// Mean F_ext over the same window.
@@ -113,6 +116,7 @@ impl Summary {
             contact_lost: false,
             contact_losses: 0,
             loss_times: Vec::new(),
+            loss_reasons: Vec::new(),
             steady_state_error: None,
             steady_state_force: None,
             peak_joint_torques: Vec::new(),
@@ -575,6 +579,20 @@ pub const RUN_FIELDS: &[Field<Summary>] = &[
         meaning: "times of the contact losses (array)",
         label: Some("loss times"),
         value: |s| Figure::Numbers(&s.loss_times),
+    },
+    Field {
+        key: "loss_reasons",
+        unit: "-",
+        meaning: "why each loss happened, in order: `separated along the normal` or, on a finite face (`contact.face`), `slid off the face at edge +y` (the body axis and side), with its time (array)",
+        label: Some("loss reasons"),
+        value: |s| {
+            Figure::Sentences(
+                s.loss_reasons
+                    .iter()
+                    .map(|r| Message(vec![r.clone().into()]))
+                    .collect(),
+            )
+        },
     },
     Field {
         key: "max_free_space_tracking_error",

@@ -311,7 +311,11 @@ pub(crate) const HEAD: [Declared; 8] = [
         s.contact.normal.dot(&s.contact.target_point_velocity)
     }),
     declared(column::IN_CONTACT, |s| {
-        if s.contact.error > 0.0 { 1.0 } else { 0.0 }
+        if s.contact.indicator().0 > 0.0 {
+            1.0
+        } else {
+            0.0
+        }
     }),
 ];
 
