@@ -238,6 +238,17 @@ impl StreamDecimator {
         }
     }
 
+    /// Drops the buckets whose rows all come after `t`.
+    pub fn forget_after(&mut self, t: f64) {
+        while self.len > 1 {
+            let s = self.slot(self.len - 1);
+            if self.count[s] > 0 && self.first[s * self.width_cols] <= t {
+                break;
+            }
+            self.len -= 1;
+        }
+    }
+
     /// The buckets holding rows.
     pub fn buckets(&self) -> usize {
         (0..self.len)
@@ -337,7 +348,9 @@ impl PlotStream {
 
     /// The windows' rows `[contact, approach, whole]`, the contact window from a second before
     /// `onset` (the located onset when known, else the first row in contact; without contact,
-    /// all three are the whole run), and the onset used.
+    /// all three are the whole run), and the onset used. A contact made and lost between two
+    /// rows (no row in contact) has its windows cut from the whole run's and the approach's
+    /// buckets at the located onset (to a bucket).
     pub fn finish(mut self, onset: Option<f64>) -> ([Trace; 3], Option<f64>) {
         let onset = onset.or(self.first_contact);
         let whole = self.whole.finish(&self.columns);
@@ -349,7 +362,14 @@ impl PlotStream {
                 let approach = self.approach.finish(&self.columns);
                 ([contact, approach, whole], onset)
             }
-            _ => ([whole.clone(), whole.clone(), whole], onset),
+            Some(t) => {
+                self.whole.forget_before(t - 1.0);
+                self.approach.forget_after(t);
+                let contact = self.whole.finish(&self.columns);
+                let approach = self.approach.finish(&self.columns);
+                ([contact, approach, whole], onset)
+            }
+            None => ([whole.clone(), whole.clone(), whole], onset),
         }
     }
 }
@@ -520,6 +540,24 @@ mod tests {
         // Two rows a bucket of the contact phase, and the lead-in as it was.
         assert!(contact.rows() <= 2 * 64 + 10, "{} rows", contact.rows());
         assert!(approach.data.chunks(3).all(|r| r[0] <= 100.05));
+    }
+
+    /// A bounce shorter than the row spacing leaves no row in contact: the windows still start
+    /// and end at the located onset.
+    #[test]
+    fn a_contact_between_two_rows_still_cuts_the_windows_at_onset() {
+        let cols: Vec<String> = ["t", column::IN_CONTACT.name].map(String::from).to_vec();
+        let mut p = PlotStream::new(&cols, 4000);
+        for i in 0..=100 {
+            p.push(&[0.1 * i as f64, 0.0]);
+        }
+        let ([contact, approach, whole], onset) = p.finish(Some(5.05));
+        assert_eq!(onset, Some(5.05));
+        assert_eq!(whole.rows(), 101);
+        let t = |tr: &Trace| tr.data.chunks(2).map(|r| r[0]).collect::<Vec<_>>();
+        let (c, a) = (t(&contact), t(&approach));
+        assert!(c[0] >= 4.05 && c[0] < 4.15 && c.len() == 101 - 41, "{c:?}");
+        assert!(a[a.len() - 1] <= 5.05 && a.len() == 51, "{a:?}");
     }
 
     #[test]
