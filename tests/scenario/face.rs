@@ -21,8 +21,8 @@ impl Controller for Limp {
 
 /// The target slides under a limp pad that starts 1e-7 m into a face 0.4 mm wide (along y):
 /// frictionless, the pad keeps its tangential velocity (zero, but for the normal force's
-/// coupling through the arm's inverse inertia, about 1e-6 m/s over the run against the
-/// target's 1e-2 m/s), so it leaves the face's -y edge when the target has moved half the
+/// coupling through the arm's inverse inertia, at most about 1e-6 m/s over the run against the
+/// target's 1e-2 m/s: 1e-4 of the time, the test's bound; measured 1.5e-6), so it leaves the face's -y edge when the target has moved half the
 /// width, at t = 2e-4 / 1e-2 = 0.02 s; the contact along n would last until about 0.07 s
 /// (a quarter period of the wrist on the arm's effective mass).
 #[test]
@@ -48,7 +48,7 @@ fn a_pad_slides_off_a_finite_face_when_the_target_has_moved_half_its_width() {
     assert_eq!(summary.loss_times.len(), 1, "{:?}", summary.loss_reasons);
     let t = summary.loss_times[0];
     println!("{} ({t:e})", summary.loss_reasons[0]);
-    assert!((t - 0.02).abs() < 1e-3 * 0.02, "slid off at {t}");
+    assert!((t - 0.02).abs() < 1e-4 * 0.02, "slid off at {t}");
     assert!(
         summary.loss_reasons[0].starts_with("slid off the face at edge -y"),
         "{}",

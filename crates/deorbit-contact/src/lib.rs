@@ -280,10 +280,9 @@ impl Face {
         best
     }
 
-    /// The rate of [`Face::margin`] at `p` for the body-frame velocity `v` of the point
-    /// relative to the face.
-    pub fn margin_rate(&self, p: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
-        let (_, edge) = self.margin(p);
+    /// The rate of [`Face::margin`] to its nearest edge `edge`, for the body-frame velocity
+    /// `v` of the point relative to the face.
+    pub fn margin_rate(edge: FaceEdge, v: &Vector3<f64>) -> f64 {
         if edge.positive {
             -v[edge.axis]
         } else {
@@ -403,7 +402,7 @@ impl TargetBody {
             inv * (v - s.velocity - s.angular_velocity.cross(&arm)),
         );
         let (m, edge) = face.margin(&pb);
-        Some((m, face.margin_rate(&pb, &vb), edge))
+        Some((m, Face::margin_rate(edge, &vb), edge))
     }
 
     /// World velocity of the contact point.

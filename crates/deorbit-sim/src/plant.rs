@@ -111,10 +111,17 @@ impl ContactState {
     /// rate: the contact error on an infinite face; on a finite one the smaller of the error
     /// and the face margin (in contact while both are positive).
     pub fn indicator(&self) -> (f64, f64) {
-        match self.face_edge {
-            Some(_) if self.face_margin < self.error => (self.face_margin, self.face_margin_rate),
-            _ => (self.error, self.error_rate),
+        match self.limiting_edge() {
+            Some(_) => (self.face_margin, self.face_margin_rate),
+            None => (self.error, self.error_rate),
         }
+    }
+
+    /// The face edge when the face margin, not the contact error, bounds the contact (so a
+    /// loss here is the pad sliding off at that edge); `None` on an infinite face or when the
+    /// error is the smaller.
+    pub fn limiting_edge(&self) -> Option<deorbit_contact::FaceEdge> {
+        self.face_edge.filter(|_| self.face_margin < self.error)
     }
 
     /// Where the force acts on the target: the point of its face on the end-effector's line of

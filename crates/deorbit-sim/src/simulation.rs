@@ -195,9 +195,8 @@ struct RunData {
     onset: Option<(f64, f64)>,
     /// The sampled loop assessed at the first contact onset (impedance law, sampled control).
     onset_loop: Option<SampledLoop>,
-    losses: Vec<f64>,
-    /// Per loss, the face edge the pad slid off (`None`: it separated along n).
-    loss_edges: Vec<Option<deorbit_contact::FaceEdge>>,
+    /// Every loss: its time and the face edge the pad slid off (`None`: it separated along n).
+    losses: Vec<(f64, Option<deorbit_contact::FaceEdge>)>,
     /// How many times the world origin was moved onto the target (in orbit).
     recentrings: usize,
     /// Without an orbit: where the world origin is now, in the run's own world frame (moved
@@ -247,7 +246,6 @@ impl RunData {
             onset: None,
             onset_loop: None,
             losses: Vec::new(),
-            loss_edges: Vec::new(),
             recentrings: 0,
             origin: Vector3::zeros(),
             entered: None,
@@ -938,10 +936,7 @@ impl<'s> Simulation<'s> {
             }
             Some(ContactEvent::Loss { time }) => {
                 self.data.contact = false;
-                self.data.losses.push(time);
-                // Off a finite face the pad slid off it; else it separated along n.
-                let edge = end.face_edge.filter(|_| end.face_margin <= end.error);
-                self.data.loss_edges.push(edge);
+                self.data.losses.push((time, end.limiting_edge()));
             }
             None => {}
         }
@@ -1058,12 +1053,11 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         impact_velocity: sim.data.onset.map(|o| o.1),
         contact_lost: !sim.data.losses.is_empty(),
         contact_losses: sim.data.losses.len(),
-        loss_times: sim.data.losses.clone(),
+        loss_times: sim.data.losses.iter().map(|(t, _)| *t).collect(),
         loss_reasons: sim
             .data
             .losses
             .iter()
-            .zip(&sim.data.loss_edges)
             .map(|(t, e)| match e {
                 Some(edge) => format!("slid off the face at edge {edge}, t = {t:.6} s"),
                 None => format!("separated along the normal, t = {t:.6} s"),
