@@ -86,10 +86,13 @@ def test_a_simulation_is_usable_from_other_threads_one_call_at_a_time():
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
         assert pool.submit(sim.run_until, 50.0).result() >= 50.0
         assert pool.submit(lambda: sim.time).result() >= 50.0
-    # Two threads at once: one steps, the other is told it is in use (never a crash).
+    # Two threads at once: one steps, the other is told it is in use (never a crash). The
+    # run goes in short calls until the reader has met one (a loaded machine may not schedule
+    # the reader during any one call), then to the end.
     seen = []
 
     def reader():
+        started.set()
         while not done.is_set():
             try:
                 seen.append(sim.time)
@@ -97,10 +100,13 @@ def test_a_simulation_is_usable_from_other_threads_one_call_at_a_time():
                 assert "in use" in str(e)
                 seen.append(None)
 
-    done = threading.Event()
+    started, done = threading.Event(), threading.Event()
     t = threading.Thread(target=reader)
     t.start()
+    started.wait()
     try:
+        while None not in seen and not sim.finished:
+            sim.run_until(min(sim.time + 0.5, 104.0))
         sim.run_until(104.0)
     finally:
         done.set()
