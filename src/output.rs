@@ -63,6 +63,7 @@ fn figure_json(f: Figure<'_>) -> Option<Value> {
         Figure::Sentences(m) => json!(m.iter().map(crate::scenario::render).collect::<Vec<_>>()),
         Figure::Orbit(o) => orbit_json(o?),
         Figure::Elements(f) => f.map_or(Value::Null, figures_json),
+        Figure::Friction(f) => figures_object(deorbit_sim::friction_figures(f?)),
     })
 }
 
@@ -121,13 +122,20 @@ pub fn write_streamed_run(
 }
 
 /// A readable table of a run's figures: a row for every field with a label in its declaration
-/// (`deorbit_sim::summary_figures`), the orbit's rows, then the warnings.
+/// (`deorbit_sim::summary_figures`), the friction's and the orbit's rows, then the warnings.
 pub fn summary_table(s: &Summary) -> String {
     let mut out = String::new();
     let mut line = |k: &str, v: String| out.push_str(&format!("  {k:<30} {v}\n"));
     for e in deorbit_sim::summary_figures(s) {
         if let (Some(label), Some(v)) = (e.label, table_value(&e.figure, e.unit)) {
             line(label, v);
+        }
+    }
+    if let Some(f) = &s.friction {
+        for e in deorbit_sim::friction_figures(f) {
+            if let (Some(label), Some(v)) = (e.label, table_value(&e.figure, e.unit)) {
+                line(label, v);
+            }
         }
     }
     if let Some(o) = &s.orbit {
@@ -180,7 +188,11 @@ fn table_value(f: &Figure<'_>, unit: &str) -> Option<String> {
             };
             format!("[{}{more}]{unit}", shown.join(", "))
         }
-        Figure::Version(_) | Figure::Sentences(_) | Figure::Orbit(_) | Figure::Elements(_) => {
+        Figure::Version(_)
+        | Figure::Sentences(_)
+        | Figure::Orbit(_)
+        | Figure::Elements(_)
+        | Figure::Friction(_) => {
             return None;
         }
     })

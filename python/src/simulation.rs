@@ -365,7 +365,9 @@ impl Simulation {
     }
 
     /// The plant state: `q`, `u` and the target's position, velocity, attitude (wxyz) and
-    /// angular velocity.
+    /// angular velocity; with friction also `friction_stretch` (the pad's offset from its anchor
+    /// along the face's tangent axes, m), `friction_stuck`, `slip_distance` (m) and
+    /// `friction_work` (J).
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let run = self.run()?;
@@ -374,6 +376,16 @@ impl Simulation {
         d.set_item("q", array(py, &s.q))?;
         d.set_item("u", array(py, &s.u))?;
         target_items(&d, &s.target)?;
+        if run.sim.model().scenario().contact.friction.is_some() {
+            let f = &s.friction;
+            d.set_item("friction_stretch", array(py, &f.stretch))?;
+            d.set_item(
+                "friction_stuck",
+                f.mode == deorbit::contact::FrictionMode::Stuck,
+            )?;
+            d.set_item("slip_distance", f.slip_distance)?;
+            d.set_item("friction_work", f.work)?;
+        }
         Ok(d)
     }
 

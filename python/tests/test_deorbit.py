@@ -313,3 +313,36 @@ def test_an_orbit_run_has_its_outcome_and_equals_the_cli(cli, root, tmp_path):
     run_cli(cli, "simulate", str(root / "examples" / "leo_deorbit.toml"), "--out", str(tmp_path / "full"))
     full = json.loads((tmp_path / "full" / "summary.json").read_text())
     assert full["orbit"]["within_5_years"] is True
+
+
+# --- friction ----------------------------------------------------------------------------------
+
+
+def test_friction_keys_columns_summary_and_state():
+    s = deorbit.Scenario.paper_planar()
+    s.set("trajectory.push_angle_deg", 10.0)
+    s.set("contact.mu_s", 0.5)  # a coefficient implies Coulomb friction
+    s.set("contact.mu_k", 0.4)
+    s.set("contact.friction", "coulomb")
+    s.set("simulation.duration", 110.0)
+    s.set("simulation.trace_interval", 0.5)
+    r = deorbit.simulate(s)
+    f = r.summary["friction"]
+    assert f["sticks"] == f["slips"] == 1
+    assert f["time_stuck"] > 9.0
+    for c in ["friction_t1", "friction_limit", "slip_velocity_t1", "stuck"]:
+        assert c in r.trace.columns
+    stuck = r.trace["stuck"]
+    assert stuck[-1] == 1.0
+    assert abs(r.trace["friction_t1"][-1]) <= r.trace["friction_limit"][-1]
+    sim = deorbit.Simulation(s)
+    sim.run_until(105.0)
+    st = sim.state
+    assert st["friction_stuck"] is True
+    assert len(st["friction_stretch"]) == 2 and st["friction_stretch"][1] == 0.0
+    with pytest.raises(deorbit.ScenarioError, match="contact.mu_s"):
+        t = deorbit.Scenario.paper_planar()
+        t.set("contact.friction", "coulomb")
+    frictionless = deorbit.simulate(deorbit.Scenario.paper_planar())
+    assert "friction" not in frictionless.summary
+    assert "friction_t1" not in frictionless.trace.columns

@@ -225,6 +225,7 @@ impl ControllerFile {
                 },
                 force_deadband: cf.force_deadband.unwrap_or(0.0),
                 posture,
+                pad_moment: false,
             },
         };
         Ok(controller)

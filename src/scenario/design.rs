@@ -49,6 +49,11 @@ pub struct TrajectoryFile {
     /// the frame whose z-axis is the world z-axis made perpendicular to n.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub contact_roll_deg: Option<f64>,
+    /// The push direction's angle from the contact normal (deg, default 0, at most 45 either
+    /// way): the contact attitude turned by it about its own z-axis, so the push leans towards
+    /// the attitude's y-axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub push_angle_deg: Option<f64>,
 }
 
 /// What the design table gives the controller.

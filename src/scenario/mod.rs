@@ -283,8 +283,12 @@ impl ScenarioFile {
             }
             None => None,
         };
-        let contact = self.contact.build(&k)?;
         let design = self.design.build(self.contact.k_e);
+        let omega_nc = {
+            let d = &design.design;
+            d.omega_nf * ((d.k_d + d.k_e) / d.k_d).sqrt()
+        };
+        let contact = self.contact.build(&k, omega_nc)?;
         let (normal, contact_attitude) =
             target::contact_geometry(self.target.normal, &self.trajectory, &target_state.attitude)
                 .map_err(|(key, m)| k.invalid(key, m))?;

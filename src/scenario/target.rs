@@ -1,7 +1,7 @@
 //! `[target]` and `[contact]`: the target body, its initial state, the contact geometry
 //! (normal and contact attitude, given once) and the wrist's contact law.
 
-use deorbit_contact::{AttitudeMode, ContactLaw, Face, TargetBody, TargetState};
+use deorbit_contact::{AttitudeMode, ContactLaw, Face, Friction, TargetBody, TargetState};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -91,6 +91,69 @@ pub struct ContactFile {
     /// infinite plane (the paper's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub face: Option<FaceFile>,
+    /// The tangential law at the pad: `"none"` (default) or `"coulomb"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<FrictionKind>,
+    /// Static friction coefficient (with `coulomb`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_s: Option<f64>,
+    /// Kinetic friction coefficient (with `coulomb`; default `mu_s`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_k: Option<f64>,
+    /// Tangential stiffness (N/m; default `k_e`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_t: Option<f64>,
+    /// Tangential damping (N s/m; default `k_t / omega_nc`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub c_t: Option<f64>,
+}
+
+/// `contact.friction`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrictionKind {
+    /// Frictionless, the paper's.
+    None,
+    /// Coulomb friction with static and kinetic coefficients over a tangential spring.
+    Coulomb,
+}
+
+impl ContactFile {
+    /// The friction law of `contact.friction` and its coefficients: `coulomb` when it says so or
+    /// when a coefficient is given (`none` with a coefficient is refused, by the coefficient's
+    /// key).
+    fn friction(&self, k: &Keys, omega_nc: f64) -> Result<Option<Friction>, ScenarioError> {
+        let given = [
+            ("contact.mu_s", self.mu_s),
+            ("contact.mu_k", self.mu_k),
+            ("contact.k_t", self.k_t),
+            ("contact.c_t", self.c_t),
+        ];
+        let coefficient = given.iter().find(|(_, v)| v.is_some()).map(|(key, _)| *key);
+        match (self.friction, coefficient) {
+            (Some(FrictionKind::None), Some(key)) => {
+                return Err(k.invalid(
+                    key,
+                    "is a friction coefficient, and contact.friction = \"none\": remove one".into(),
+                ));
+            }
+            (None | Some(FrictionKind::None), None) => return Ok(None),
+            _ => {}
+        }
+        let Some(mu_s) = self.mu_s else {
+            return Err(k.invalid(
+                "contact.mu_s",
+                "is required with Coulomb friction (the static coefficient)".into(),
+            ));
+        };
+        let stiffness = self.k_t.unwrap_or(self.k_e);
+        Ok(Some(Friction {
+            mu_s,
+            mu_k: self.mu_k.unwrap_or(mu_s),
+            stiffness,
+            damping: self.c_t.unwrap_or(stiffness / omega_nc),
+        }))
+    }
 }
 
 /// `contact.face`: a named face or a rectangle's sides.
@@ -247,11 +310,14 @@ impl TargetFile {
 
 impl ContactFile {
     /// The contact law.
-    pub(crate) fn build(&self, k: &Keys) -> Result<ContactLaw, ScenarioError> {
+    /// The contact law; `omega_nc` (rad/s), the design's contact frequency, sets the default
+    /// tangential damping.
+    pub(crate) fn build(&self, k: &Keys, omega_nc: f64) -> Result<ContactLaw, ScenarioError> {
         let contact = ContactLaw {
             stiffness: self.k_e,
             natural_length: self.l0,
             hunt_crossley: self.hunt_crossley,
+            friction: self.friction(k, omega_nc)?,
         };
         contact
             .validate()
@@ -271,7 +337,8 @@ pub const CONTACT_AXIS_TOLERANCE_RAD: f64 = 1e-4;
 /// `contact_roll_deg` about n), the attitude alone, or both when they agree within
 /// [`CONTACT_AXIS_TOLERANCE_RAD`]; then the attitude is turned so that its x-axis is the
 /// normal (its y-axis made perpendicular to n, Gram-Schmidt; only when they differ by more than
-/// round-off, 1e-12 rad). Errors name the key.
+/// round-off, 1e-12 rad); then turned by `trajectory.push_angle_deg` about its own z-axis (an
+/// oblique push, its x-axis the push direction). Errors name the key.
 pub(crate) fn contact_geometry(
     normal: Option<[f64; 3]>,
     tr: &TrajectoryFile,
@@ -292,6 +359,30 @@ pub(crate) fn contact_geometry(
     {
         return Err(("trajectory.contact_rpy_deg", format!("{r:?} is not finite")));
     }
+    let (n, att) = aligned_geometry(normal, tr, target_attitude)?;
+    match tr.push_angle_deg {
+        None => Ok((n, att)),
+        Some(a) if !(a.is_finite() && a.abs() <= deorbit_sim::MAX_PUSH_ANGLE_DEG) => Err((
+            "trajectory.push_angle_deg",
+            format!(
+                "{a} is outside [-{max}, {max}] deg: a push farther off the normal asks more \
+                 of the face sideways than along it",
+                max = deorbit_sim::MAX_PUSH_ANGLE_DEG
+            ),
+        )),
+        Some(a) => {
+            let turn = nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), a.to_radians());
+            Ok((n, att * turn.matrix()))
+        }
+    }
+}
+
+/// [`contact_geometry`] before the push angle: the attitude's x-axis on the normal.
+fn aligned_geometry(
+    normal: Option<Vector3<f64>>,
+    tr: &TrajectoryFile,
+    target_attitude: &UnitQuaternion<f64>,
+) -> Result<(Vector3<f64>, Matrix3<f64>), KeyError> {
     match (normal, tr.contact_rpy_deg, tr.contact_roll_deg) {
         (None, None, _) => Err((
             "target.normal",

@@ -58,7 +58,7 @@ fn a_summary_has_the_declared_keys_in_their_order() {
     let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
     let declared: Vec<&str> = deorbit::sim::documented_fields()
         .map(|f| f.0)
-        .filter(|k| *k != "orbit")
+        .filter(|k| !["orbit", "friction"].contains(k))
         .collect();
     assert_eq!(keys, declared);
 }
@@ -87,6 +87,44 @@ fn an_orbit_object_has_the_declared_keys_in_their_order() {
         .map(String::as_str)
         .collect();
     let declared: Vec<&str> = deorbit::sim::documented_orbit_fields()
+        .map(|f| f.0)
+        .collect();
+    assert_eq!(keys, declared);
+}
+
+#[test]
+fn every_friction_field_is_documented_as_declared_in_file_order() {
+    let text = doc("outputs.md");
+    let section = &text[text
+        .find("The `friction` object (runs with")
+        .expect("the friction section")..];
+    assert_rows_in_order(section, deorbit::sim::documented_friction_fields());
+}
+
+#[test]
+fn a_friction_object_has_the_declared_keys_and_a_frictionless_run_none() {
+    let mut s = deorbit::sim::PlanarCase::paper().scenario().unwrap();
+    s.trace.interval = None;
+    s.duration = 1.0;
+    let v = summary_json(&simulate(&s, |_| {}).unwrap().summary);
+    assert!(
+        v.get("friction").is_none(),
+        "a frictionless run has no friction object"
+    );
+    s.contact.friction = Some(deorbit::contact::Friction {
+        mu_s: 0.5,
+        mu_k: 0.4,
+        stiffness: 1e4,
+        damping: 1e3,
+    });
+    let v = summary_json(&simulate(&s, |_| {}).unwrap().summary);
+    let keys: Vec<&str> = v["friction"]
+        .as_object()
+        .expect("a friction object")
+        .keys()
+        .map(String::as_str)
+        .collect();
+    let declared: Vec<&str> = deorbit::sim::documented_friction_fields()
         .map(|f| f.0)
         .collect();
     assert_eq!(keys, declared);
@@ -163,6 +201,8 @@ attitude_kd = 1.0
 l0 = 0.1
 k_e = 1.0
 hunt_crossley = 0.0
+k_t = 1.0
+c_t = 1.0
 [design]
 zeta_f = 1.0
 omega_nf = 1.0

@@ -3,21 +3,9 @@
 
 use deorbit::contact::Face;
 use deorbit::scenario::{ScenarioError, ScenarioFile};
-use deorbit::sim::{ControlReport, Controller, PlanarCase, SimError, Simulation};
+use deorbit::sim::{PlanarCase, Simulation};
 
-/// No actuation at all: the chaser floats, and only the contact acts on it.
-struct Limp;
-
-impl Controller for Limp {
-    fn compute(
-        &mut self,
-        _m: &deorbit::control::Measurement<'_>,
-        q_act: &mut [f64],
-    ) -> Result<ControlReport, SimError> {
-        q_act.fill(0.0);
-        Ok(ControlReport::default())
-    }
-}
+use crate::Limp;
 
 /// The target slides under a limp pad that starts 1e-7 m into a face 0.4 mm wide (along y):
 /// frictionless, the pad keeps its tangential velocity (zero, but for the normal force's

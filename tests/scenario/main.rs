@@ -7,6 +7,8 @@ mod compiled;
 mod contact_geometry;
 mod docs;
 mod face;
+mod friction;
+mod oblique;
 mod orbit;
 mod posture;
 mod visuals;
@@ -16,6 +18,20 @@ mod visuals;
 mod counting_alloc;
 
 use deorbit::scenario::{PAPER_PLANAR_TOML, ScenarioFile, paper_planar};
+
+/// No actuation at all: the chaser floats, and only the contact acts on it.
+pub(crate) struct Limp;
+
+impl deorbit::sim::Controller for Limp {
+    fn compute(
+        &mut self,
+        _m: &deorbit::control::Measurement<'_>,
+        q_act: &mut [f64],
+    ) -> Result<deorbit::sim::ControlReport, deorbit::sim::SimError> {
+        q_act.fill(0.0);
+        Ok(deorbit::sim::ControlReport::default())
+    }
+}
 use deorbit::sim::{Scenario, TraceOptions, simulate};
 
 #[test]

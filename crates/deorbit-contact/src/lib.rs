@@ -16,8 +16,10 @@
 //! Sign convention: `F_ext` is the force the end-effector exerts **on the target**, along `+n`
 //! while in contact; the chaser feels `-F_ext` (eq. 3, `Q_ext = J_v^T F_ext`).
 
+mod friction;
 mod gravity;
 
+pub use friction::{Friction, FrictionForce, FrictionMode};
 pub use gravity::target_gravity;
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
@@ -42,6 +44,14 @@ pub enum ContactParam {
     AttitudeKd,
     /// The contact face's edges.
     Face,
+    /// The static friction coefficient `mu_s`.
+    StaticFriction,
+    /// The kinetic friction coefficient `mu_k`.
+    KineticFriction,
+    /// The tangential stiffness `k_t`.
+    TangentialStiffness,
+    /// The tangential damping `c_t`.
+    TangentialDamping,
 }
 
 impl std::fmt::Display for ContactParam {
@@ -55,6 +65,10 @@ impl std::fmt::Display for ContactParam {
             Self::AttitudeKp => "target attitude kp",
             Self::AttitudeKd => "target attitude kd",
             Self::Face => "contact face",
+            Self::StaticFriction => "static friction coefficient mu_s",
+            Self::KineticFriction => "kinetic friction coefficient mu_k",
+            Self::TangentialStiffness => "tangential stiffness k_t",
+            Self::TangentialDamping => "tangential damping c_t",
         })
     }
 }
@@ -118,6 +132,8 @@ pub struct ContactLaw {
     /// Hunt-Crossley damping coefficient `c_h` (N s/m^2): `F = k_e e + c_h e e_dot`, 0 for the
     /// paper's pure spring.
     pub hunt_crossley: f64,
+    /// Friction between the pad and the face; `None`: frictionless (the paper's).
+    pub friction: Option<Friction>,
 }
 
 impl ContactLaw {
@@ -127,6 +143,7 @@ impl ContactLaw {
             stiffness,
             natural_length,
             hunt_crossley: 0.0,
+            friction: None,
         };
         law.validate()?;
         Ok(law)
@@ -148,6 +165,9 @@ impl ContactLaw {
                 value: self.hunt_crossley,
                 reason: "must be finite and non-negative",
             });
+        }
+        if let Some(f) = &self.friction {
+            f.validate()?;
         }
         Ok(())
     }

@@ -142,6 +142,12 @@ pub struct LawSettings {
     pub force_deadband: f64,
     /// Null-space posture control (`None`: the paper's law, `Q_act = J_v^T F_act`).
     pub posture: Option<PostureControl>,
+    /// The measured contact force acts at the pad, the end-effector point's projection on the
+    /// face along n, not at the end-effector's point: the law then cancels its moment about
+    /// that point, `(r_pad - r_E) x F_ext`, as it cancels the force (a friction force's moment
+    /// would otherwise turn the wrist and, through the arm's inertia, move the pad). Without
+    /// friction the force is along n and the moment zero; `false` (the default) leaves it out.
+    pub pad_moment: bool,
 }
 
 impl LawSettings {
@@ -185,8 +191,13 @@ pub struct ControllerConfig {
     /// at contact for a target that does not rotate.
     pub contact_frame: Matrix3<f64>,
     /// The contact frame {n} in the target's body axes: at target attitude `R_t` the frame is
-    /// `R_t contact_frame_body`, turning with the target.
+    /// `R_t contact_frame_body`, turning with the target. Its x-axis is the push direction `d`.
     pub contact_frame_body: Matrix3<f64>,
+    /// The face's normal `n` in the target's body axes (unit). The push direction may lie at an
+    /// angle `theta` to it, at most [`MAX_PUSH_ANGLE_DEG`]: then the law asks `F_d / cos(theta)`
+    /// along `d`, so that the force along `n` is the design's `F_d`, and the plan ends where the
+    /// end-effector touches the face (`l0 / cos(theta)` short of it along `d`).
+    pub normal_body: Vector3<f64>,
     /// The approach plan (relative to the target's contact frame).
     pub plan: ApproachPlan,
     /// Task space.
@@ -199,7 +210,31 @@ pub struct ControllerConfig {
     pub orbit: Option<deorbit_dynamics::OrbitFrame>,
 }
 
+/// The cosine of the angle between the unit push direction `d` and the unit normal `n`:
+/// exactly 1 when they agree within 1e-9 rad.
+pub fn push_cosine(d: &Vector3<f64>, n: &Vector3<f64>) -> f64 {
+    if d.cross(n).norm() <= 1e-9 && d.dot(n) > 0.0 {
+        1.0
+    } else {
+        d.dot(n).clamp(-1.0, 1.0)
+    }
+}
+
+/// The largest angle between the push direction and the face's normal (deg): beyond it the
+/// tangential force a push asks (`F_d tan(theta)`) would exceed its normal force.
+pub const MAX_PUSH_ANGLE_DEG: f64 = 45.0;
+
 impl ControllerConfig {
+    /// The cosine of the angle between the push direction and the face's normal: exactly 1
+    /// when they agree within 1e-9 rad (an aligned push, the paper's, whose law then takes the
+    /// push direction as the normal, as it always did).
+    pub fn push_cosine(&self) -> f64 {
+        push_cosine(
+            &self.contact_frame_body.column(0).into_owned(),
+            &self.normal_body,
+        )
+    }
+
     /// Checks the configuration for a chaser of `joints` joints: the plan's dimension, the
     /// target model, the posture gains, the deadband, the blends and the frames.
     pub fn validate(&self, joints: usize) -> Result<(), ControlError> {
@@ -235,6 +270,22 @@ impl ControllerConfig {
                     reason: "must be a rotation matrix",
                 });
             }
+        }
+        let norm = self.normal_body.norm();
+        if (norm - 1.0).abs() > 1e-9 || norm.is_nan() {
+            return Err(ControlError::InvalidParameter {
+                name: "contact normal (body) length",
+                value: norm,
+                reason: "must be a unit vector",
+            });
+        }
+        let angle = self.push_cosine().acos().to_degrees();
+        if angle > MAX_PUSH_ANGLE_DEG + 1e-9 || angle.is_nan() {
+            return Err(ControlError::InvalidParameter {
+                name: "push angle (deg) between the contact frame's x-axis and the normal",
+                value: angle,
+                reason: "must be at most 45 degrees",
+            });
         }
         Ok(())
     }
@@ -454,7 +505,12 @@ impl ImpedanceController {
         let cfg = &self.config;
         let ts = &m.target;
         let (rt, rn) = (self.frame.rt, self.frame.rn);
-        let n = rn.column(0).into_owned();
+        let cos = cfg.push_cosine();
+        let n = if cos == 1.0 {
+            rn.column(0).into_owned()
+        } else {
+            rt * cfg.normal_body
+        };
         let tp = ts.position + rt * cfg.target.contact_point;
         let app = ee_position + n * n.dot(&(tp - ee_position));
         let mut acc = cfg
@@ -465,9 +521,10 @@ impl ImpedanceController {
             deorbit_contact::target_gravity(frame, &r_ref, &cfg.target, ts, &mut acc);
         }
         let (w, al) = (ts.angular_velocity, acc.angular);
-        // The contact pose's origin, l0 short of the target's point along n: a target-fixed
-        // point, so its velocity and acceleration are those of the rigid body there.
-        let rc = tp - n * cfg.natural_length;
+        // The contact pose's origin, where the end-effector touches the face: l0 / cos(theta)
+        // short of the target's point along the push direction (l0 along n when they agree). A
+        // target-fixed point, so its velocity and acceleration are those of the rigid body there.
+        let rc = tp - rn.column(0) * (cfg.natural_length / cos);
         let dim_pos = if cfg.space == TaskSpace::Planar { 2 } else { 3 };
         let rel = |p: &[f64; 6]| {
             let mut v = Vector3::zeros();
@@ -599,11 +656,12 @@ impl ImpedanceController {
         let e = x - xd;
         let e_dot = x_dot - xd_dot;
         // Eq. (45) along n, eq. (40).
-        // The contact normal at the measured target attitude (`references` updated the frame).
+        // The push direction at the measured target attitude (`references` updated the frame),
+        // asked F_d / cos(theta) so that the force along the normal is F_d.
         let cfg = &self.config;
-        let n = self.frame.rn.column(0).into_owned();
+        let d = self.frame.rn.column(0).into_owned();
         let f_des = cfg.blend.desired_force(cfg.design.params.f_d, fmag);
-        let f_des_task = self.task_force(&(n * f_des));
+        let f_des_task = self.task_force(&(d * (f_des / cfg.push_cosine())));
         let f_ext_task = self.task_force(&m.f_ext);
         let d = &cfg.design;
         // Eq. (24): F_act = F_ext + W^-1 [M^-1 (F_des - F_ext - B e_dot - K e) + x_d_ddot + J_r H^-1 c - J_r_dot z_dot].
@@ -613,7 +671,10 @@ impl ImpedanceController {
             y[k] = 0.0;
         }
         self.opspace.apply_w_inverse(&mut y);
-        let f_act = f_ext_task + y;
+        let mut f_act = f_ext_task + y;
+        if self.config.law.pad_moment {
+            self.add_pad_moment(m, &mut f_act);
+        }
         self.generalized_force(&f_act);
         if self.config.law.posture.is_some() {
             self.add_posture(m);
@@ -635,6 +696,24 @@ impl ImpedanceController {
         self.out.saturated = saturated;
         self.out.condition = self.opspace.condition;
         Ok(&self.out)
+    }
+
+    /// Adds the measured force's moment about the end-effector's point, acting at the pad
+    /// ([`LawSettings::pad_moment`]), to the wrench rows of `f_act`.
+    fn add_pad_moment(&self, m: &Measurement<'_>, f_act: &mut Vector6<f64>) {
+        let cfg = &self.config;
+        let ee = m.ee_pose.map_or(self.opspace.position, |(p, _)| p);
+        let n = self.frame.rt * cfg.normal_body;
+        let tp = m.target.position + self.frame.rt * cfg.target.contact_point;
+        let moment = (n * n.dot(&(tp - ee))).cross(&m.f_ext);
+        match cfg.space {
+            TaskSpace::Planar => f_act[2] += moment.z,
+            TaskSpace::Spatial => {
+                for k in 0..3 {
+                    f_act[3 + k] += moment[k];
+                }
+            }
+        }
     }
 
     /// The task state `(x, x_dot)`: from the model, or from the measured pose and twist when

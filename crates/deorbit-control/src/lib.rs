@@ -28,7 +28,7 @@ mod sampled;
 pub use design::{DesignFigure, DesignParams, ImpedanceDesign};
 pub use law::{
     ActuatorLimits, BLEND_FRACTION, BlendDerivatives, BlendParams, ControlOutput, ControllerConfig,
-    ImpedanceController, LawSettings, Measurement, saturate,
+    ImpedanceController, LawSettings, MAX_PUSH_ANGLE_DEG, Measurement, push_cosine, saturate,
 };
 pub use posture::PostureControl;
 pub use sampled::{HeldLoop, MAX_ASSESSED_DELAY};

@@ -13,7 +13,12 @@
 //! `u_k = (w^2 - a) e_{k-d} - b e'_{k-d}`,
 //!
 //! whose characteristic polynomial is `z^d (z^2 - 2 c z + 1) - b1 z - b0` with
-//! `b1 = k1 g1 + k2 g2`, `b0 = k1 g1 - k2 g2`, `k1 = w^2 - a`, `k2 = -b`. The loop is stable when
+//! `b1 = k1 g1 + k2 g2`, `b0 = k1 g1 - k2 g2`, `k1 = w^2 - a`, `k2 = -b`. A damper within the
+//! hold (`e'' = u - w^2 e - gamma e'`, a stuck pad's tangential damping over the reduced mass,
+//! which the law cancels as measured: `k2 = gamma - b`) makes `Phi` and `Gamma` the damped
+//! oscillator's, from the exponential of `[[0, 1, 0], [-w^2, -gamma, 1], [0, 0, 0]] T`, and the
+//! polynomial `z^d (z^2 - tr(Phi) z + det(Phi)) - b1 z - b0` with `b1 = k1 G1 + k2 G2`,
+//! `b0 = k1 (P12 G2 - P22 G1) + k2 (P21 G1 - P11 G2)`. The loop is stable when
 //! every root is inside the unit circle: the spectral radius below 1, found here by the
 //! Schur-Cohn test on the polynomial scaled to circles of radius `r`, bisected.
 
@@ -30,6 +35,9 @@ pub struct HeldLoop {
     pub zeta: f64,
     /// The plant's own frequency within a hold, `sqrt(k_e / m_r)` (rad/s); 0 in free space.
     pub hold_frequency: f64,
+    /// The plant's own damping rate within a hold, `c / m_r` (1/s): 0 for the wrist's spring;
+    /// a stuck pad's tangential damper over the reduced mass (the law cancels it as measured).
+    pub hold_damping: f64,
     /// The measurement delay, in periods.
     pub delay: usize,
 }
@@ -41,6 +49,7 @@ impl HeldLoop {
             omega_n: design.params.omega_nf,
             zeta: design.params.zeta_f,
             hold_frequency: 0.0,
+            hold_damping: 0.0,
             delay,
         }
     }
@@ -52,6 +61,7 @@ impl HeldLoop {
             omega_n: design.omega_nc,
             zeta: design.zeta_c,
             hold_frequency: (design.params.k_e / reduced_mass).sqrt(),
+            hold_damping: 0.0,
             delay,
         }
     }
@@ -59,6 +69,9 @@ impl HeldLoop {
     /// The characteristic polynomial of the one-period map at `period` (coefficients of
     /// `z^0, z^1, ...`).
     pub fn polynomial(&self, period: f64) -> Vec<f64> {
+        if self.hold_damping != 0.0 {
+            return self.damped_polynomial(period);
+        }
         let w = self.hold_frequency;
         let (g1, g2, c) = if w > 0.0 {
             let half = (0.5 * w * period).sin() / w;
@@ -79,6 +92,28 @@ impl HeldLoop {
         p[d + 2] += 1.0;
         p[d + 1] -= 2.0 * c;
         p[d] += 1.0;
+        p[1] -= b1;
+        p[0] -= b0;
+        p
+    }
+
+    /// [`HeldLoop::polynomial`] with a damper within the hold (module docs).
+    fn damped_polynomial(&self, period: f64) -> Vec<f64> {
+        let (w, g) = (self.hold_frequency, self.hold_damping);
+        let m = nalgebra::Matrix3::new(0.0, 1.0, 0.0, -w * w, -g, 1.0, 0.0, 0.0, 0.0) * period;
+        let e = m.exp();
+        let (p11, p12, p21, p22) = (e[(0, 0)], e[(0, 1)], e[(1, 0)], e[(1, 1)]);
+        let (g1, g2) = (e[(0, 2)], e[(1, 2)]);
+        let a = self.omega_n * self.omega_n;
+        let b = 2.0 * self.zeta * self.omega_n;
+        let (k1, k2) = (w * w - a, g - b);
+        let b1 = k1 * g1 + k2 * g2;
+        let b0 = k1 * (p12 * g2 - p22 * g1) + k2 * (p21 * g1 - p11 * g2);
+        let d = self.delay;
+        let mut p = vec![0.0; d + 3];
+        p[d + 2] += 1.0;
+        p[d + 1] -= p11 + p22;
+        p[d] += p11 * p22 - p12 * p21;
         p[1] -= b1;
         p[0] -= b0;
         p

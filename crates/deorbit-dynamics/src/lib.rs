@@ -27,7 +27,7 @@ mod rigid;
 pub use deorbit_orbit::OrbitFrame;
 pub use error::DynamicsError;
 pub use momentum::MomentumState;
-pub use opspace::{OperationalSpace, SINGULARITY_CONDITION, effective_mass};
+pub use opspace::{OperationalSpace, SINGULARITY_CONDITION, effective_mass, effective_mass_at};
 pub use rigid::{DynamicsWorkspace, H_PIVOT_TOLERANCE, coordinate_name};
 
 use deorbit_kinematics::ChaserModel;

@@ -253,13 +253,35 @@ pub fn effective_mass(
     ee: &EndEffector,
     direction: &Vector3<f64>,
 ) -> f64 {
+    effective_mass_at(model, dynamics, ee, direction, &Vector3::zeros())
+}
+
+/// The mass a force along `direction` (world; normalised here) at the point `offset` (world)
+/// from the end-effector point feels: its wrench there is `[n; offset x n]`, and the mass
+/// `1 / (w^T J_v H^-1 J_v^T w)` includes the end-effector's turning about its point (a pad
+/// ahead of the wrist is lighter sideways than the wrist). [`effective_mass`] at zero offset.
+pub fn effective_mass_at(
+    model: &ChaserModel,
+    dynamics: &mut DynamicsWorkspace,
+    ee: &EndEffector,
+    direction: &Vector3<f64>,
+    offset: &Vector3<f64>,
+) -> f64 {
     let n = direction.normalize();
+    let m = offset.cross(&n);
     let nv = model.nv();
     let mut jv = Mat::<f64>::zeros(6, nv);
     dynamics.kin.ee_jacobian(model, ee, jv.as_mut());
-    // v = J_p^T n, solved in place to H^-1 v.
+    // v = J_v^T w, solved in place to H^-1 v.
     let v: Vec<f64> = (0..nv)
-        .map(|c| n.x * jv[(0, c)] + n.y * jv[(1, c)] + n.z * jv[(2, c)])
+        .map(|c| {
+            let f = n.x * jv[(0, c)] + n.y * jv[(1, c)] + n.z * jv[(2, c)];
+            if m == Vector3::zeros() {
+                f
+            } else {
+                f + m.x * jv[(3, c)] + m.y * jv[(4, c)] + m.z * jv[(5, c)]
+            }
+        })
         .collect();
     let mut x = Mat::<f64>::from_fn(nv, 1, |r, _| v[r]);
     dynamics.solve_in_place(x.as_mut());

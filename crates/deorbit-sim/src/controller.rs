@@ -123,12 +123,14 @@ pub(crate) fn controller_config(
     impact: f64,
 ) -> Result<ControllerConfig, SimError> {
     let (start, start_v) = plan_start(scenario)?;
+    // The planned impact velocity is the normal one: along a push at theta to the normal the
+    // end-effector arrives at impact / cos(theta).
     let plan = ApproachPlan::new(
         scenario.trajectory.order,
         scenario.trajectory.duration,
         &start,
         &start_v,
-        impact,
+        impact / push_cosine_of(scenario),
     )?;
     let ts = &scenario.target_state;
     let rn = scenario.contact_attitude;
@@ -145,6 +147,8 @@ pub(crate) fn controller_config(
                 }
                 p
             }),
+            // With friction the contact force has a tangential part, acting at the pad.
+            pad_moment: scenario.contact.friction.is_some(),
             ..c.law.clone()
         },
         orbit: scenario.orbit.as_ref().and_then(|o| o.controller_frame),
@@ -153,6 +157,7 @@ pub(crate) fn controller_config(
         natural_length: scenario.contact.natural_length,
         contact_frame: expected_contact_frame(scenario),
         contact_frame_body: ts.attitude.to_rotation_matrix().matrix().transpose() * rn,
+        normal_body: scenario.normal_body.normalize(),
         plan,
         space: scenario.space,
     })
@@ -165,17 +170,23 @@ fn plan_start(scenario: &Scenario) -> Result<(Vec<f64>, Vec<f64>), SimError> {
     let model = &scenario.chaser;
     let rn = scenario.contact_attitude;
     let normal_world = scenario.target_state.attitude * scenario.normal_body.normalize();
-    if (rn.column(0) - normal_world).norm() > 1e-6 {
+    let cos = push_cosine_of(scenario);
+    let angle = cos.acos().to_degrees();
+    if angle > deorbit_control::MAX_PUSH_ANGLE_DEG + 1e-9 || angle.is_nan() {
         return Err(SimError::invalid(
             Setting::ContactAttitude,
             crate::message![
                 format!(
-                    "the contact attitude's x-axis {:?} is not the contact normal {:?} (",
+                    "the contact attitude's x-axis (the push direction) {:?} is {angle:.4} deg \
+                     from the contact normal {:?} (",
                     rn.column(0).as_slice(),
                     normal_world.as_slice()
                 ),
                 Setting::TargetNormal,
-                ")",
+                format!(
+                    "); a push may be at most {} deg off the normal",
+                    deorbit_control::MAX_PUSH_ANGLE_DEG
+                ),
             ],
         ));
     }
@@ -188,8 +199,10 @@ fn plan_start(scenario: &Scenario) -> Result<(Vec<f64>, Vec<f64>), SimError> {
     ws.update_velocity(model, &scenario.u0);
     let (p, r) = ws.ee_position_rotation(&scenario.ee);
     let tw = ws.ee_twist(&scenario.ee);
-    let rc =
-        scenario.target.contact_point_world(ts) - rn.column(0) * scenario.contact.natural_length;
+    // Where the end-effector touches the face: l0 / cos(theta) short of the contact point
+    // along the push direction.
+    let rc = scenario.target.contact_point_world(ts)
+        - rn.column(0) * (scenario.contact.natural_length / cos);
     let rel_p = rn.transpose() * (p - rc);
     // Relative to the target-fixed point where the end-effector is.
     let rel_v = rn.transpose()
@@ -211,6 +224,13 @@ fn plan_start(scenario: &Scenario) -> Result<(Vec<f64>, Vec<f64>), SimError> {
             )
         }
     })
+}
+
+/// The cosine of the angle between the push direction (the contact attitude's x-axis) and the
+/// contact normal at t = 0 ([`deorbit_control::push_cosine`]: exactly 1 for an aligned push).
+pub fn push_cosine_of(scenario: &Scenario) -> f64 {
+    let n = scenario.target_state.attitude * scenario.normal_body.normalize();
+    deorbit_control::push_cosine(&scenario.contact_attitude.column(0).into_owned(), &n)
 }
 
 /// The controller's model of the target: the true one with the scenario's estimates in place.

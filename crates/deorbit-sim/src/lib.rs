@@ -49,7 +49,10 @@ pub use budget::{
     RunBudget,
 };
 pub use cases::{DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
-pub use controller::{ControlReport, Controller, expected_contact_frame, target_model};
+pub use controller::{
+    ControlReport, Controller, expected_contact_frame, push_cosine_of, target_model,
+};
+pub use deorbit_control::MAX_PUSH_ANGLE_DEG;
 pub use integrator::{
     Dop853, Dopri5, Integrator, IntegratorKind, IntegratorMethod, RateFn, Rk4, Trial,
     hermite_offset,
@@ -60,7 +63,7 @@ pub use observers::{
     TraceRows, Undershoot, continuous_measurement,
 };
 pub use orbit::{OrbitFigures, OrbitObserver, OrbitOutcome};
-pub use plant::{ContactState, Plant, PlantState, TangentLayout};
+pub use plant::{ContactState, FrictionAt, FrictionState, Plant, PlantState, TangentLayout};
 pub use random::SplitMix64;
 pub use run::{RunResult, simulate};
 pub use scenario::{
@@ -72,9 +75,10 @@ pub use setting::{Message, Piece, Setting};
 pub use simulation::{DRIFT_RECENTRE_DISTANCE, RunUntil, Simulation, Step, StepInfo};
 pub use stability::{PhaseStability, SampledLoop};
 pub use summary::{
-    DESIGN_BOUNDS, DESIGN_FIELDS, Entry, Field, Figure, ORBIT_FIELDS, RUN_FIELDS,
-    SUMMARY_SCHEMA_VERSION, Summary, design_figures, documented_design_bounds, documented_fields,
-    documented_orbit_fields, orbit_figures, summary_figures,
+    DESIGN_BOUNDS, DESIGN_FIELDS, Entry, FRICTION_FIELDS, Field, Figure, FrictionFigures,
+    ORBIT_FIELDS, RUN_FIELDS, SUMMARY_SCHEMA_VERSION, Summary, design_figures,
+    documented_design_bounds, documented_fields, documented_friction_fields,
+    documented_orbit_fields, friction_figures, orbit_figures, summary_figures,
 };
 pub use trace::{
     Column, TRACE_SCHEMA_VERSION, Trace, TraceSchema, TraceSink, TraceSinkError, column,

@@ -18,7 +18,7 @@ use deorbit_kinematics::{check_configuration, check_velocity};
 use deorbit_planner::ApproachPlan;
 
 use crate::budget::RunBudget;
-use crate::plant::{Plant, PlantState};
+use crate::plant::PlantState;
 use crate::scales::fill_physical_scale;
 use crate::simulation::{MAX_RATE, MAX_SPEED};
 use crate::stability::SampledLoop;
@@ -41,6 +41,8 @@ struct Compiled {
     controller: ControllerConfig,
     init: PlantState,
     normal_body: nalgebra::Vector3<f64>,
+    /// The face's tangent axes (body frame) and how many the friction uses.
+    friction_axes: ([nalgebra::Vector3<f64>; 2], usize),
     scale: Vec<f64>,
     adaptive_scale: Option<(f64, f64)>,
     loop_changes: Vec<Setting>,
@@ -73,9 +75,11 @@ impl RunModel {
             u: scenario.u0.clone(),
             target: scenario.target_state,
             impulse: [0.0; 6],
+            friction: Default::default(),
         };
         let scenario_normal = scenario.normal_body.normalize();
-        let mut scale = vec![0.0; Plant::tangent_dim(&scenario.chaser)];
+        let friction_axes = friction_axes(&scenario, &scenario_normal);
+        let mut scale = vec![0.0; crate::TangentLayout::of(&scenario).dim()];
         let tolerances = scenario.integrator.tolerances();
         let adaptive_scale = match (tolerances, &scenario.accuracy) {
             (Some((rtol, atol)), Accuracy::Scales(es)) => {
@@ -96,6 +100,7 @@ impl RunModel {
                 controller,
                 init,
                 normal_body: scenario_normal,
+                friction_axes,
                 scale,
                 adaptive_scale,
             }),
@@ -123,7 +128,9 @@ impl RunModel {
     /// The impact velocity the approach is planned for: `trajectory.impact_velocity`, or the
     /// design's `v_d` (eq. 55).
     pub fn planned_impact_velocity(&self) -> f64 {
-        self.compiled.controller.plan.impact_velocity
+        // The plan's is along the push direction; the normal component is the planned one.
+        let c = &self.compiled.controller;
+        c.plan.impact_velocity * c.push_cosine()
     }
 
     /// The approach plan (relative to the target's contact frame).
@@ -182,6 +189,20 @@ impl RunModel {
     /// normalised).
     pub fn contact_normal_body(&self) -> nalgebra::Vector3<f64> {
         self.compiled.normal_body
+    }
+
+    /// The face's tangent axes in the target's body frame, along which friction's vectors
+    /// (stretch, slip velocity, force) are given: the contact attitude's y-axis made
+    /// perpendicular to the normal, then `n x t1`.
+    pub fn friction_axes(&self) -> [nalgebra::Vector3<f64>; 2] {
+        self.compiled.friction_axes.0
+    }
+
+    /// How many of [`RunModel::friction_axes`] friction acts along: 1 for a planar chaser or
+    /// task (the in-plane tangent; the chaser could not feel a force out of its plane), 2
+    /// otherwise.
+    pub fn friction_dims(&self) -> usize {
+        self.compiled.friction_axes.1
     }
 
     /// The plant's state at t = 0.
@@ -372,6 +393,16 @@ impl IntoRunModel for &RunModel {
     fn into_run_model(self) -> Result<RunModel, SimError> {
         Ok(self.clone())
     }
+}
+
+/// The face's tangent axes (body frame) and their number ([`RunModel::friction_axes`]).
+fn friction_axes(s: &Scenario, n: &nalgebra::Vector3<f64>) -> ([nalgebra::Vector3<f64>; 2], usize) {
+    let r0 = s.target_state.attitude.to_rotation_matrix();
+    let y = r0.matrix().transpose() * s.contact_attitude.column(1);
+    let t1 = (y - n * n.dot(&y)).normalize();
+    let planar = s.space == deorbit_kinematics::TaskSpace::Planar
+        || s.chaser.root() == deorbit_kinematics::RootJoint::Planar;
+    ([t1, n.cross(&t1)], if planar { 1 } else { 2 })
 }
 
 impl IntoRunModel for Scenario {

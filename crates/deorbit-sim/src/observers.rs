@@ -12,7 +12,7 @@ use crate::events::golden_minimum;
 use crate::integrator::Integrator;
 use crate::plant::{ContactState, Plant, PlantState};
 use crate::trace::{
-    CONFIGURATION, HEAD, LVLH, ORBIT, RowSample, TAIL, TraceSchema, TraceSink, put,
+    CONFIGURATION, FRICTION, HEAD, LVLH, ORBIT, RowSample, TAIL, TraceSchema, TraceSink, put,
 };
 use crate::{SimError, SteadyStateOptions, Summary};
 
@@ -75,7 +75,8 @@ impl Dense<'_> {
     pub fn contact_at(&mut self, t: f64) -> ContactState {
         let theta = ((t - self.t0) / self.h).clamp(0.0, 1.0);
         self.integrator.dense_offset(theta, self.xi);
-        Plant::retract(self.plant.chaser(), &self.plant.start, self.xi, self.state);
+        self.plant
+            .retract_own(&self.plant.start, self.xi, self.state);
         self.plant.contact_state(self.state)
     }
 
@@ -501,6 +502,7 @@ impl Observer for AttitudeDisturbance {
 /// Trace rows at a fixed interval, on the dense output, into a [`TraceSink`].
 pub struct TraceRows<'s> {
     configuration: bool,
+    friction: bool,
     interval: f64,
     t_end: f64,
     next: f64,
@@ -522,6 +524,7 @@ impl<'s> TraceRows<'s> {
         sink.begin(schema).map_err(|e| SimError::at(0.0, e))?;
         Ok(Self {
             configuration: schema.has_configuration(),
+            friction: schema.has_friction(),
             interval,
             t_end,
             next: 0.0,
@@ -590,6 +593,9 @@ impl Observer for TraceRows<'_> {
             put(row, &TAIL, &sample);
             if orbit.is_some() {
                 put(row, &ORBIT, &sample);
+            }
+            if self.friction {
+                put(row, &FRICTION, &sample);
             }
             if self.configuration {
                 let base = row.len();

@@ -12,21 +12,38 @@ use nalgebra::{UnitQuaternion, Vector3, Vector6};
 /// its rate). `2 nv + 18` components: the chaser's configuration offset (`nv`, the base's first),
 /// its velocity (`nv`), then the target's position, attitude (rotation vector), velocity and
 /// angular velocity (3 each), then the actuators' external impulse (6: force, then moment about
-/// the world origin).
+/// the world origin); with friction, 4 more: the pad's stretch (2, tangent coordinates), the
+/// distance it has slipped and the friction's work on the pair.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TangentLayout {
     /// Chaser velocity coordinates.
     pub nv: usize,
+    /// The contact has friction (its four components follow the impulse).
+    pub friction: bool,
 }
 
 impl TangentLayout {
-    /// The layout of a chaser with `nv` velocity coordinates.
+    /// The layout of a chaser with `nv` velocity coordinates, frictionless.
     pub fn new(nv: usize) -> Self {
-        Self { nv }
+        Self {
+            nv,
+            friction: false,
+        }
+    }
+    /// The layout of a run: its chaser's and, with friction, the friction's components.
+    pub fn of(scenario: &crate::Scenario) -> Self {
+        Self {
+            nv: scenario.chaser.nv(),
+            friction: scenario.contact.friction.is_some(),
+        }
     }
     /// Tangent dimension.
     pub fn dim(&self) -> usize {
-        2 * self.nv + 18
+        2 * self.nv + 18 + if self.friction { 4 } else { 0 }
+    }
+    /// The friction's components: the stretch (2), the slip distance, the work.
+    pub fn friction(&self) -> std::ops::Range<usize> {
+        self.target() + 18..self.target() + 22
     }
     /// The chaser's configuration offset.
     pub fn configuration(&self) -> std::ops::Range<usize> {
@@ -76,6 +93,23 @@ pub struct PlantState {
     /// control torque (3). Reaction wheels are not modelled as bodies, so their torque acts on
     /// the base from outside.
     pub impulse: [f64; 6],
+    /// The friction's state (zero, and not integrated, on a frictionless contact).
+    pub friction: FrictionState,
+}
+
+/// The friction's state at the pad ([`deorbit_contact::Friction`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrictionState {
+    /// The pad's stretch from its anchor along the face's tangent axes (m); reset to zero at
+    /// each contact onset.
+    pub stretch: [f64; 2],
+    /// The distance the pad has slipped over the face (m).
+    pub slip_distance: f64,
+    /// The friction's work on the chaser and the target together (J, negative: it dissipates,
+    /// less what the stuck pad's spring holds).
+    pub work: f64,
+    /// Stuck or slipping.
+    pub mode: deorbit_contact::FrictionMode,
 }
 
 /// Contact quantities at a state.
@@ -104,6 +138,45 @@ pub struct ContactState {
     pub face_margin_rate: f64,
     /// The face edge nearest the end-effector's point.
     pub face_edge: Option<deorbit_contact::FaceEdge>,
+    /// The friction at the pad; `None` on a frictionless contact.
+    pub friction: Option<FrictionAt>,
+}
+
+impl FrictionAt {
+    /// The rates of the friction's four state components under normal force `f_n`: the
+    /// stretch's, the slip distance's (the slip speed while slipping) and the work's, the
+    /// friction's power on the pair, `-f_t . v_s`.
+    fn rates(&self, f_n: f64, out: &mut [f64]) {
+        let slipping = self.mode == deorbit_contact::FrictionMode::Slipping && f_n > 0.0;
+        out[0] = self.law.stretch_rate.x;
+        out[1] = self.law.stretch_rate.y;
+        out[2] = if slipping {
+            self.slip_velocity.norm()
+        } else {
+            0.0
+        };
+        out[3] = -self.law.force.dot(&self.slip_velocity);
+    }
+}
+
+/// The friction at the pad at one instant (tangent coordinates along the face's tangent axes,
+/// [`crate::RunModel::friction_axes`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrictionAt {
+    /// The law's outputs: force on the target, stretch rate, trial force, switch indicator.
+    pub law: deorbit_contact::FrictionForce,
+    /// The pad's velocity over the face (m/s).
+    pub slip_velocity: nalgebra::Vector2<f64>,
+    /// The pad's place on the face, from the target's CoM (m).
+    pub place: nalgebra::Vector2<f64>,
+    /// The anchor: the pad's place less its stretch (m).
+    pub anchor: nalgebra::Vector2<f64>,
+    /// The friction force on the target (world, N).
+    pub world: Vector3<f64>,
+    /// What the friction can give in its mode: `mu_s F_n` stuck, `mu_k F_n` slipping (N).
+    pub limit: f64,
+    /// The mode it was evaluated in.
+    pub mode: deorbit_contact::FrictionMode,
 }
 
 impl ContactState {
@@ -130,9 +203,23 @@ impl ContactState {
         self.ee_position + self.normal * self.normal.dot(&(self.target_point - self.ee_position))
     }
 
-    /// The contact force on the target (world).
+    /// The moment about the end-effector's point of the contact force acting at the pad (with
+    /// friction; zero without it, where the force is along n through that point): the chaser
+    /// feels it through the full end-effector Jacobian.
+    pub fn pad_moment(&self) -> Vector3<f64> {
+        match self.friction {
+            Some(_) => (self.application_point() - self.ee_position).cross(&self.force_vector()),
+            None => Vector3::zeros(),
+        }
+    }
+
+    /// The contact force on the target (world): the normal force and, with friction, the
+    /// friction force.
     pub fn force_vector(&self) -> Vector3<f64> {
-        self.normal * self.force
+        match &self.friction {
+            None => self.normal * self.force,
+            Some(f) => self.normal * self.force + f.world,
+        }
     }
 }
 
@@ -143,6 +230,7 @@ impl ContactState {
 /// are the run model's, shared.
 pub struct Plant {
     run: RunModel,
+    layout: TangentLayout,
     pub(crate) dynamics: DynamicsWorkspace,
     /// The orbiting frame and its gravity; `None`: an inertial void (no gravity).
     pub(crate) orbit: Option<OrbitFrame>,
@@ -175,8 +263,9 @@ impl Plant {
     /// The plant of `run` starting from `state` (the orbit frame, if any, the model's at t = 0).
     pub fn new(run: &RunModel, state: PlantState) -> Self {
         let chaser = &run.scenario().chaser;
-        let (nv, nt) = (chaser.nv(), Self::tangent_dim(chaser));
+        let (nv, nt) = (chaser.nv(), TangentLayout::of(run.scenario()).dim());
         Self {
+            layout: TangentLayout::of(run.scenario()),
             dynamics: DynamicsWorkspace::new(chaser),
             orbit: run.scenario().orbit.as_ref().map(|o| o.frame),
             run: run.clone(),
@@ -244,9 +333,24 @@ impl Plant {
         [p.x, p.y, p.z, l.x, l.y, l.z]
     }
 
-    /// `out = start (+) xi`.
+    /// `out = start (+) xi` for a frictionless layout ([`Plant::retract_in`]).
     pub fn retract(model: &ChaserModel, start: &PlantState, xi: &[f64], out: &mut PlantState) {
-        let l = TangentLayout::new(model.nv());
+        Self::retract_in(TangentLayout::new(model.nv()), model, start, xi, out);
+    }
+
+    /// `out = start (+) xi` in the plant's own layout.
+    pub fn retract_own(&self, start: &PlantState, xi: &[f64], out: &mut PlantState) {
+        Self::retract_in(self.layout, self.chaser(), start, xi, out);
+    }
+
+    /// `out = start (+) xi` in layout `l`.
+    pub fn retract_in(
+        l: TangentLayout,
+        model: &ChaserModel,
+        start: &PlantState,
+        xi: &[f64],
+        out: &mut PlantState,
+    ) {
         integrate_configuration(model, &start.q, &xi[l.configuration()], &mut out.q);
         for (k, d) in xi[l.velocity()].iter().enumerate() {
             out.u[k] = start.u[k] + d;
@@ -261,6 +365,16 @@ impl Plant {
         for (k, d) in xi[l.impulse()].iter().enumerate() {
             out.impulse[k] = start.impulse[k] + d;
         }
+        out.friction.mode = start.friction.mode;
+        if l.friction {
+            let f = &xi[l.friction()];
+            out.friction.stretch = [
+                start.friction.stretch[0] + f[0],
+                start.friction.stretch[1] + f[1],
+            ];
+            out.friction.slip_distance = start.friction.slip_distance + f[2];
+            out.friction.work = start.friction.work + f[3];
+        }
     }
 
     /// Updates the plant kinematics at `state` and computes the contact state there (the
@@ -269,7 +383,7 @@ impl Plant {
         let (chaser, kin) = (&self.run.scenario().chaser, &mut self.dynamics.kin);
         kin.update_configuration(chaser, &state.q);
         kin.update_velocity(chaser, &state.u);
-        self.contact_from_kinematics(&state.target)
+        self.contact_from_kinematics(&state.target, &state.friction)
     }
 
     /// The contact error's acceleration at the last evaluated stage (kinematics updated there,
@@ -301,10 +415,10 @@ impl Plant {
         let (chaser, kin) = (&self.run.scenario().chaser, &mut self.dynamics.kin);
         kin.update_configuration(chaser, &self.start.q);
         kin.update_velocity(chaser, &self.start.u);
-        self.contact_from_kinematics(&self.start.target)
+        self.contact_from_kinematics(&self.start.target, &self.start.friction)
     }
 
-    fn contact_from_kinematics(&self, target: &TargetState) -> ContactState {
+    fn contact_from_kinematics(&self, target: &TargetState, fr: &FrictionState) -> ContactState {
         let (sc, kin) = (self.run.scenario(), &self.dynamics.kin);
         let (p, _) = kin.ee_position_rotation(&sc.ee);
         let tw = kin.ee_twist(&sc.ee);
@@ -327,7 +441,7 @@ impl Plant {
         } else {
             0.0
         };
-        ContactState {
+        let mut cs = ContactState {
             error,
             error_rate,
             force,
@@ -339,6 +453,56 @@ impl Plant {
             face_margin,
             face_margin_rate,
             face_edge,
+            friction: None,
+        };
+        if let Some(law) = &sc.contact.friction {
+            cs.friction = Some(self.friction_at(law, target, fr, &cs));
+        }
+        cs
+    }
+
+    /// The friction at the pad, the end-effector's point on the face along n
+    /// ([`ContactState::application_point`]), carried by the end-effector's body.
+    fn friction_at(
+        &self,
+        law: &deorbit_contact::Friction,
+        target: &TargetState,
+        fr: &FrictionState,
+        cs: &ContactState,
+    ) -> FrictionAt {
+        let [t1, t2] = self.run.friction_axes();
+        let dims = self.run.friction_dims();
+        let pad = cs.application_point();
+        let tw = &cs.ee_twist;
+        let (v_ee, w_ee) = (
+            Vector3::new(tw[0], tw[1], tw[2]),
+            Vector3::new(tw[3], tw[4], tw[5]),
+        );
+        // The pad's and the face's material velocities there.
+        let arm = pad - target.position;
+        let rel = v_ee + w_ee.cross(&(pad - cs.ee_position))
+            - target.velocity
+            - target.angular_velocity.cross(&arm);
+        let inv = target.attitude.inverse();
+        let (rel_b, arm_b) = (inv * rel, inv * arm);
+        let along = |v: &Vector3<f64>| {
+            nalgebra::Vector2::new(t1.dot(v), if dims == 2 { t2.dot(v) } else { 0.0 })
+        };
+        let (slip_velocity, place) = (along(&rel_b), along(&arm_b));
+        let stretch = nalgebra::Vector2::new(fr.stretch[0], fr.stretch[1]);
+        let out = law.evaluate(fr.mode, &stretch, &slip_velocity, cs.force);
+        FrictionAt {
+            law: out,
+            slip_velocity,
+            place,
+            anchor: place - stretch,
+            world: target.attitude * (t1 * out.force.x + t2 * out.force.y),
+            limit: cs.force.max(0.0)
+                * match fr.mode {
+                    deorbit_contact::FrictionMode::Stuck => law.mu_s,
+                    deorbit_contact::FrictionMode::Slipping => law.mu_k,
+                },
+            mode: fr.mode,
         }
     }
 
@@ -362,9 +526,9 @@ impl Plant {
         let model = &sc.chaser;
         let nv = model.nv();
         let mut stage = std::mem::replace(&mut self.stage, self.start.clone_shallow());
-        Self::retract(model, &self.start, xi, &mut stage);
+        Self::retract_in(self.layout, model, &self.start, xi, &mut stage);
         self.dynamics.update_unchecked(model, &stage.q, &stage.u);
-        let cs = self.contact_from_kinematics(&stage.target);
+        let cs = self.contact_from_kinematics(&stage.target, &stage.friction);
         let prepared = actuate(&stage, &cs, &mut self.dynamics, &mut self.force_buf)?;
         // The actuators' external wrench (thrusters at r_C0, wheel torque), for the impulse.
         let (fs, ns) = model.root().base_wrench(&self.force_buf);
@@ -380,7 +544,7 @@ impl Plant {
         self.ext_buf.fill(0.0);
         let f = cs.force_vector();
         self.dynamics
-            .add_ee_wrench(model, &sc.ee, &f, &Vector3::zeros(), &mut self.ext_buf);
+            .add_ee_wrench(model, &sc.ee, &f, &cs.pad_moment(), &mut self.ext_buf);
         for k in 0..nv {
             self.force_buf[k] -= self.ext_buf[k];
         }
@@ -414,6 +578,9 @@ impl Plant {
             moment + acc.control_torque + gravity_wrench[1],
         ];
         self.raw_rate(&stage, &acc, &external, out);
+        if let Some(fa) = &cs.friction {
+            fa.rates(cs.force, &mut out[self.layout.friction()]);
+        }
         self.last_gravity = gravity_wrench;
         self.last_rate.copy_from_slice(out);
         self.tangent_corrections(xi, &stage.target.angular_velocity, out);
@@ -435,7 +602,7 @@ impl Plant {
         external: &[Vector3<f64>; 2],
         out: &mut [f64],
     ) {
-        let l = TangentLayout::new(self.chaser().nv());
+        let l = self.layout;
         out[l.configuration()].copy_from_slice(&stage.u);
         out[l.velocity()].copy_from_slice(&self.udot);
         let put = |out: &mut [f64], r: std::ops::Range<usize>, v: &Vector3<f64>| {
@@ -461,7 +628,7 @@ impl Plant {
             out[4] = r.y;
             out[5] = r.z;
         }
-        let l = TangentLayout::new(self.chaser().nv());
+        let l = self.layout;
         let th = Vector3::from_column_slice(&xi[l.target_attitude()]);
         let r = dexp_inv(&th, target_omega);
         out[l.target_attitude()].copy_from_slice(r.as_slice());
@@ -499,6 +666,7 @@ impl PlantState {
             u: Vec::new(),
             target: self.target,
             impulse: self.impulse,
+            friction: self.friction,
         }
     }
 }

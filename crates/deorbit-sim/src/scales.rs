@@ -41,6 +41,18 @@ pub(crate) fn fill_scale(
     for k in 0..6 {
         scale[o + 12 + k] = f64::INFINITY;
     }
+    friction_scale(scale, o, atol + rtol);
+}
+
+/// With friction (the layout's four more components): the pad's stretch measured like a
+/// position (`stretch`), the slip distance and the work as bookkeeping.
+fn friction_scale(scale: &mut [f64], o: usize, stretch: f64) {
+    if scale.len() >= o + 22 {
+        scale[o + 18] = stretch;
+        scale[o + 19] = stretch;
+        scale[o + 20] = f64::INFINITY;
+        scale[o + 21] = f64::INFINITY;
+    }
 }
 
 /// Tolerances from [`crate::ErrorScales`] (constant over the run).
@@ -70,4 +82,5 @@ pub(crate) fn fill_physical_scale(
     for k in 0..6 {
         scale[o + 12 + k] = f64::INFINITY;
     }
+    friction_scale(scale, o, atol + rtol * x);
 }

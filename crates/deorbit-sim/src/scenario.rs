@@ -173,8 +173,9 @@ pub struct Scenario {
     /// Approach trajectory.
     pub trajectory: TrajectoryOptions,
     /// The end-effector attitude at contact, as a frame fixed to the target, given at the
-    /// target's initial attitude (world at t = 0); its x-axis must be the contact normal there.
-    /// It turns with the target.
+    /// target's initial attitude (world at t = 0); its x-axis is the push direction, the contact
+    /// normal there or at most [`crate::MAX_PUSH_ANGLE_DEG`] from it (an oblique push). It turns
+    /// with the target.
     pub contact_attitude: Matrix3<f64>,
     /// Controller options.
     pub controller: ControllerOptions,
@@ -345,10 +346,14 @@ pub fn paper_initial_configuration(
 
 impl Scenario {
     /// The trace columns of this scenario's runs: its joints, the orbit columns in orbit, the
-    /// configuration columns when `trace.configuration` asks for them.
+    /// friction columns with friction, the configuration columns when `trace.configuration`
+    /// asks for them.
     pub fn trace_schema(&self) -> crate::TraceSchema {
         let orbit = self.orbit.is_some();
-        let schema = crate::TraceSchema::of(self.chaser.num_joints(), orbit);
+        let mut schema = crate::TraceSchema::of(self.chaser.num_joints(), orbit);
+        if self.contact.friction.is_some() {
+            schema = schema.with_friction();
+        }
         if self.trace.configuration {
             schema.with_configuration(self.chaser.nq(), orbit)
         } else {

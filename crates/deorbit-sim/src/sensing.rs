@@ -43,6 +43,7 @@ impl Sample {
             u: std::mem::take(&mut self.u),
             target: self.target,
             impulse: [0.0; 6],
+            friction: Default::default(),
         };
         let before = st.target;
         st.shift_origin(root, p, v);
@@ -170,7 +171,11 @@ impl NoiseModel for WhiteNoise {
         }
         let g = &mut self.source;
         let true_contact = s.contact;
+        // The measured force, friction and all, as one vector along the measured "normal".
         let fvec = s.contact.force_vector() + g.vec3(nz.force);
+        if let Some(f) = s.contact.friction.as_mut() {
+            f.world = Vector3::zeros();
+        }
         let fmag = fvec.norm();
         if fmag > 0.0 {
             s.contact.normal = fvec / fmag;

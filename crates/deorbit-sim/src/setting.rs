@@ -55,6 +55,10 @@ settings! {
     Contact => "contact",
     /// The wrist's contact stiffness k_e.
     ContactStiffness => "contact.stiffness",
+    /// The friction's tangential stiffness k_t.
+    TangentialStiffness => "contact.friction (stiffness)",
+    /// The friction's tangential damping c_t.
+    TangentialDamping => "contact.friction (damping)",
     /// The approach's duration.
     TrajectoryDuration => "trajectory.duration",
     /// The planned impact velocity.

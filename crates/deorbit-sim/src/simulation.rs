@@ -197,6 +197,8 @@ struct RunData {
     onset_loop: Option<SampledLoop>,
     /// Every loss: its time and the face edge the pad slid off (`None`: it separated along n).
     losses: Vec<(f64, Option<deorbit_contact::FaceEdge>)>,
+    /// With friction: its events and times.
+    friction: FrictionLog,
     /// How many times the world origin was moved onto the target (in orbit).
     recentrings: usize,
     /// Without an orbit: where the world origin is now, in the run's own world frame (moved
@@ -224,7 +226,7 @@ impl RunData {
         let scenario = model.scenario();
         let chaser = &scenario.chaser;
         let (nq, nv) = (chaser.nq(), chaser.nv());
-        let nt = Plant::tangent_dim(chaser);
+        let nt = crate::TangentLayout::of(scenario).dim();
         let init = model.initial_state();
         let opts = &scenario.controller;
         let sensors = opts.period.map(|p| Sensors {
@@ -246,6 +248,7 @@ impl RunData {
             onset: None,
             onset_loop: None,
             losses: Vec::new(),
+            friction: FrictionLog::default(),
             recentrings: 0,
             origin: Vector3::zeros(),
             entered: None,
@@ -381,7 +384,7 @@ impl<'s> Simulation<'s> {
         let integrator = model
             .scenario()
             .integrator
-            .build(Plant::tangent_dim(&model.scenario().chaser));
+            .build(crate::TangentLayout::of(model.scenario()).dim());
         let data = RunData::new(&model, &mut plant, started);
         let builtins = builtin_observers(&model, &plant);
         Ok(Self {
@@ -611,6 +614,8 @@ impl<'s> Simulation<'s> {
         let (step_h, rejected) = self.attempt(t0)?;
         let (h, event, end) = self.locate_event(t0, step_h)?;
         let t1 = t0 + h;
+        let switch = event && friction_switches(self.data.contact, &end);
+        let event = event && events::crossed(self.data.contact, end.indicator().0);
         let contact_event = event.then_some(if self.data.contact {
             ContactEvent::Loss { time: t1 }
         } else {
@@ -620,7 +625,7 @@ impl<'s> Simulation<'s> {
             }
         });
         self.observe(t0, h, end, contact_event)?;
-        self.take(h, end, contact_event)?;
+        self.take(h, end, contact_event, switch)?;
         self.recentre_if_due()?;
         Ok(Step::Accepted(StepInfo {
             t0,
@@ -782,7 +787,8 @@ impl<'s> Simulation<'s> {
     ) -> Result<(f64, bool, ContactState), SimError> {
         let contact = self.data.contact;
         let mut end = self.end_contact_of_step();
-        let mut event = events::crossed(contact, end.indicator().0);
+        let mut event =
+            events::crossed(contact, end.indicator().0) || friction_switches(contact, &end);
         let mut bound = step_h;
         let mut dense_ready = false;
         if !event
@@ -801,16 +807,12 @@ impl<'s> Simulation<'s> {
             let tol = 1e-12 * (1.0 + t0);
             let (hi, last) = events::bisect_step(bound, tol, |mid| {
                 integrator.shorten(t0, mid, &mut |tt, xi, out| cl.rate(tt, xi, out))?;
-                Plant::retract(
-                    cl.plant.chaser(),
-                    &cl.plant.start,
-                    integrator.end_offset(),
-                    probe,
-                );
-                Ok::<_, SimError>(events::crossed(
-                    contact,
-                    cl.plant.contact_state(probe).indicator().0,
-                ))
+                cl.plant
+                    .retract_own(&cl.plant.start, integrator.end_offset(), probe);
+                let cs = cl.plant.contact_state(probe);
+                Ok::<_, SimError>(
+                    events::crossed(contact, cs.indicator().0) || friction_switches(contact, &cs),
+                )
             })
             .map_err(|e| SimError::at(t0, e))?;
             if last.unwrap_or(step_h) != hi {
@@ -834,12 +836,7 @@ impl<'s> Simulation<'s> {
     /// The candidate end state of the last step (into `probe`) and its contact.
     fn end_contact_of_step(&mut self) -> ContactState {
         let p = &mut self.plant;
-        Plant::retract(
-            p.chaser(),
-            &p.start,
-            self.integrator.end_offset(),
-            &mut self.data.probe,
-        );
+        p.retract_own(&p.start, self.integrator.end_offset(), &mut self.data.probe);
         p.contact_state(&self.data.probe)
     }
 
@@ -856,7 +853,7 @@ impl<'s> Simulation<'s> {
         let (xi, scratch, plant) = (&mut self.data.xi, &mut self.data.scratch, cl.plant);
         let (tm, em) = golden_minimum(t0, t0 + step_h, |tt| {
             integrator.dense_offset(((tt - t0) / step_h).clamp(0.0, 1.0), xi);
-            Plant::retract(plant.chaser(), &plant.start, xi, scratch);
+            plant.retract_own(&plant.start, xi, scratch);
             Ok::<_, SimError>(sign * plant.contact_state(scratch).indicator().0)
         })?;
         Ok(((sign * em > 0.0) != contact).then_some(tm))
@@ -942,18 +939,103 @@ impl<'s> Simulation<'s> {
         }
     }
 
+    /// With friction, at the end of an accepted step of size `h` (its end state taken): the
+    /// time stuck or slipping, the mode's switch (`switch`) and, at a contact onset, the pad
+    /// stuck afresh where it touched (its stretch reset to zero), or slipping if it touched
+    /// down sliding.
+    /// Returns the contact at the step's end as the next step starts from it.
+    fn friction_step(
+        &mut self,
+        h: f64,
+        was_in_contact: bool,
+        switch: bool,
+        event: Option<ContactEvent>,
+        end: ContactState,
+    ) -> ContactState {
+        if end.friction.is_none() {
+            return end;
+        }
+        self.friction_switch(h, was_in_contact, switch, event);
+        let end = self.plant.contact_state_at_start();
+        self.friction_ratio(&end);
+        end
+    }
+
+    /// [`Simulation::friction_step`]'s times, switch and onset.
+    fn friction_switch(
+        &mut self,
+        h: f64,
+        was_in_contact: bool,
+        switch: bool,
+        event: Option<ContactEvent>,
+    ) {
+        use deorbit_contact::FrictionMode::{Slipping, Stuck};
+        let (log, fr) = (&mut self.data.friction, &mut self.plant.start.friction);
+        if was_in_contact {
+            match fr.mode {
+                Stuck => log.time_stuck += h,
+                Slipping => log.time_slipping += h,
+            }
+        }
+        if switch {
+            fr.mode = match fr.mode {
+                Stuck => {
+                    log.slips += 1;
+                    log.first_slip.get_or_insert(self.data.t);
+                    Slipping
+                }
+                Slipping => {
+                    log.sticks += 1;
+                    Stuck
+                }
+            };
+        }
+        if matches!(event, Some(ContactEvent::Onset { .. })) {
+            // The pad sticks afresh where it touched, unless it touches down sliding: at onset
+            // the normal force is still zero, so any slip velocity starts a slip at once.
+            fr.stretch = [0.0; 2];
+            fr.mode = Stuck;
+            let touch = self.plant.contact_state_at_start();
+            if friction_switches(true, &touch)
+                || touch.friction.is_some_and(|f| f.law.indicator < 0.0)
+            {
+                let log = &mut self.data.friction;
+                log.slips += 1;
+                log.first_slip.get_or_insert(self.data.t);
+                self.plant.start.friction.mode = Slipping;
+            }
+        }
+    }
+
+    /// The peak tangential-to-normal ratio, at a taken step's end in contact `end` (its mode's
+    /// own state: a state past its switch, as just after an onset, is left out).
+    fn friction_ratio(&mut self, end: &ContactState) {
+        if let Some(fa) = &end.friction
+            && self.data.contact
+            && end.force > 0.0
+            && fa.law.indicator >= 0.0
+        {
+            let log = &mut self.data.friction;
+            log.peak_ratio = log.peak_ratio.max(fa.law.force.norm() / end.force);
+        }
+    }
+
     fn take(
         &mut self,
         h: f64,
         end: ContactState,
         event: Option<ContactEvent>,
+        switch: bool,
     ) -> Result<(), SimError> {
         let plant = &mut self.plant;
         std::mem::swap(&mut plant.start, &mut self.data.probe);
         self.data.t += h;
         self.data.steps += 1;
-        self.integrator.accept(h, event.is_some(), &plant.last_rate);
+        let was_in_contact = self.data.contact;
+        self.integrator
+            .accept(h, event.is_some() || switch, &plant.last_rate);
         self.record_event(event, &end);
+        let end = self.friction_step(h, was_in_contact, switch, event, end);
         let plant = &mut self.plant;
         self.data.prev_rate = end.error_rate;
         self.data.prev_error = end.error;
@@ -1017,6 +1099,44 @@ impl<'s> Simulation<'s> {
     }
 }
 
+/// The friction's events and times over a run (with friction).
+#[derive(Clone, Copy, Debug, Default)]
+struct FrictionLog {
+    /// The first stick-to-slip switch's time.
+    first_slip: Option<f64>,
+    /// Stick-to-slip switches.
+    slips: usize,
+    /// Slip-to-stick switches.
+    sticks: usize,
+    /// Time in contact with the pad stuck, and slipping (s).
+    time_stuck: f64,
+    time_slipping: f64,
+    /// The largest `|f_t| / F_n` at a step's end in contact.
+    peak_ratio: f64,
+}
+
+impl FrictionLog {
+    /// The summary's figures, with the state's slip distance and work at the end.
+    fn figures(&self, end: &crate::FrictionState) -> crate::FrictionFigures {
+        crate::FrictionFigures {
+            first_slip_time: self.first_slip,
+            slips: self.slips,
+            sticks: self.sticks,
+            slip_distance: end.slip_distance,
+            time_stuck: self.time_stuck,
+            time_slipping: self.time_slipping,
+            peak_force_ratio: self.peak_ratio,
+            work: end.work,
+        }
+    }
+}
+
+/// Whether the friction's mode switches at a step's end with contact `end` (in contact on
+/// both sides: the mode's indicator has crossed zero while the normal force pushes).
+fn friction_switches(contact: bool, end: &ContactState) -> bool {
+    contact && end.force > 0.0 && end.friction.is_some_and(|f| f.law.indicator < 0.0)
+}
+
 /// The summary of a run so far: the engine's own figures (the design, contact onset and losses,
 /// momentum, step counts, times), then each observer's ([`Observer::summarize`]).
 fn summary_of(sim: &mut Simulation<'_>) -> Summary {
@@ -1074,6 +1194,12 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         wall_time_s: sim.data.started.elapsed().as_secs_f64(),
         loop_changes: sim.model.loop_changes().to_vec(),
         sampled_loop: sim.assessed_loop().copied(),
+        friction: sim
+            .model
+            .scenario()
+            .contact
+            .friction
+            .map(|_| sim.data.friction.figures(&end_state.friction)),
         ..Summary::of_design(design)
     };
     let end = RunEnd {

@@ -77,6 +77,13 @@ pub struct SampledLoop {
     pub free: PhaseStability,
     /// The contact phase (`omega_nc`, `zeta_c`, the contact spring acting within a hold).
     pub contact: PhaseStability,
+    /// With friction: the stuck pad's tangential loop (the law's `k_d` and the pad's `k_t`
+    /// against `m_d`, the pad's spring acting within a hold), along the face's tangent axis
+    /// where the chaser is lightest; `None` without friction.
+    pub tangential: Option<PhaseStability>,
+    /// Its reduced mass: the end-effector's and the target's along that axis (kg; 0 without
+    /// friction).
+    pub tangential_mass: f64,
 }
 
 impl SampledLoop {
@@ -110,6 +117,11 @@ impl SampledLoop {
             return None;
         }
         let delay = scenario.controller.delay_periods;
+        let (tangential, tangential_mass) =
+            match tangential_loop(scenario, design, &mut dy, target, delay) {
+                Some((held, m)) => (Some(PhaseStability::of(held, period)), m),
+                None => (None, 0.0),
+            };
         Some(Self {
             period,
             delay,
@@ -118,6 +130,8 @@ impl SampledLoop {
             target_mass,
             free: PhaseStability::of(HeldLoop::free_space(design, delay), period),
             contact: PhaseStability::of(HeldLoop::contact(design, reduced, delay), period),
+            tangential,
+            tangential_mass,
         })
     }
 
@@ -170,9 +184,90 @@ impl SampledLoop {
         Some(m)
     }
 
+    /// The warning for a stuck pad's tangential loop that is unstable under the sampled law
+    /// (with friction): the pad cannot stay stuck, and slips where the friction's limit bounds
+    /// the growing oscillation.
+    pub fn slip_warning(&self) -> Option<Message> {
+        let t = self.tangential.as_ref().filter(|t| t.unstable())?;
+        let mut m = crate::message![Setting::ControllerPeriod, format!(" = {} s", self.period),];
+        if self.delay > 0 {
+            m.0.push(" with ".into());
+            m.0.push(Setting::DelayPeriods.into());
+            m.0.push(format!(" = {}", self.delay).into());
+        }
+        m.0.push(
+            format!(
+                " makes the stuck pad's tangential loop unstable ({}, against sqrt(k_t / m_r) = \
+                 {:.4} rad/s along the face, m_r = {:.4} kg): the pad cannot stay stuck and \
+                 slips; a softer ",
+                t.describe(),
+                t.held.hold_frequency,
+                self.tangential_mass
+            )
+            .into(),
+        );
+        m.0.push(Setting::TangentialStiffness.into());
+        m.0.push(", a shorter period or less delay keeps it".into());
+        Some(m)
+    }
+
     fn phase_sentence(&self, p: &PhaseStability, phase: &str, why: String) -> String {
         format!("{phase} ({}{why})", p.describe())
     }
+}
+
+/// With friction: the stuck pad's tangential held loop and its reduced mass, along the face's
+/// tangent axis where the chaser's pad (its end-effector's body at the face) is lightest. The tangential impedance is the
+/// law's (`m_d`, `b_d`, `k_d`) with the pad's spring `k_t` and damper `c_t` in contact.
+fn tangential_loop(
+    scenario: &Scenario,
+    design: &ImpedanceDesign,
+    dy: &mut DynamicsWorkspace,
+    target: &deorbit_contact::TargetState,
+    delay: usize,
+) -> Option<(HeldLoop, f64)> {
+    let law = scenario.contact.friction.as_ref()?;
+    let params = deorbit_control::DesignParams {
+        k_e: law.stiffness,
+        ..design.params
+    };
+    let stuck = ImpedanceDesign::new(params).ok()?;
+    let n = scenario.normal_body.normalize();
+    let r0 = scenario.target_state.attitude.to_rotation_matrix();
+    let y = r0.matrix().transpose() * scenario.contact_attitude.column(1);
+    let t1 = (y - n * n.dot(&y)).normalize();
+    let planar = scenario.space == deorbit_kinematics::TaskSpace::Planar
+        || scenario.chaser.root() == deorbit_kinematics::RootJoint::Planar;
+    let axes: &[Vector3<f64>] = if planar { &[t1] } else { &[t1, n.cross(&t1)] };
+    // The pad: the end-effector point's place on the face along n, carried by its body.
+    let nw = target.attitude * n;
+    let (p, _) = dy.kin.ee_position_rotation(&scenario.ee);
+    let tp = scenario.target.contact_point_world(target);
+    let pad = nw * nw.dot(&(tp - p));
+    let reduced = axes
+        .iter()
+        .map(|t| {
+            let tw = target.attitude * t;
+            let m =
+                deorbit_dynamics::effective_mass_at(&scenario.chaser, dy, &scenario.ee, &tw, &pad);
+            let mt = target_effective_mass(scenario, target, &tw);
+            m * mt / (m + mt)
+        })
+        .fold(f64::INFINITY, f64::min);
+    if !(reduced.is_finite() && reduced > 0.0) {
+        return None;
+    }
+    // The law answers the measured spring and damper: `m_d e'' + (b_d + c_t) e' + (k_d + k_t) e
+    // = 0`; within a hold they act on the reduced mass.
+    let omega_n = stuck.omega_nc;
+    let held = HeldLoop {
+        omega_n,
+        zeta: (design.b_d + law.damping) / (2.0 * design.m_d * omega_n),
+        hold_frequency: (law.stiffness / reduced).sqrt(),
+        hold_damping: law.damping / reduced,
+        delay,
+    };
+    Some((held, reduced))
 }
 
 /// The target's effective mass along `n` at its contact point: `1 / (1/m + (r x n)^T I^-1 (r x n))`

@@ -84,6 +84,8 @@ pub struct Summary {
     pub orbit: Option<crate::OrbitOutcome>,
     /// Why the orbit outcome is missing, for a run in orbit.
     pub orbit_error: Option<String>,
+    /// With friction: the pad's sticking and slipping (`None` on a frictionless contact).
+    pub friction: Option<FrictionFigures>,
     /// The settings that made the closed loop differ from the designed one
     /// ([`crate::RunModel::loop_changes`]): what a warning names as a likely cause.
     pub loop_changes: Vec<Setting>,
@@ -91,6 +93,27 @@ pub struct Summary {
     /// contact onset, or at set-up when there was none): its warning leads the summary's when a
     /// phase is unstable.
     pub sampled_loop: Option<crate::SampledLoop>,
+}
+
+/// The friction's figures of a run with friction (`summary.json`'s `friction` object).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrictionFigures {
+    /// When the pad first slipped (s); `None`: it never did.
+    pub first_slip_time: Option<f64>,
+    /// Stick-to-slip switches.
+    pub slips: usize,
+    /// Slip-to-stick switches.
+    pub sticks: usize,
+    /// The distance the pad slipped over the face (m).
+    pub slip_distance: f64,
+    /// Time in contact with the pad stuck (s).
+    pub time_stuck: f64,
+    /// Time in contact with the pad slipping (s).
+    pub time_slipping: f64,
+    /// The largest tangential-to-normal force ratio at a step's end in contact.
+    pub peak_force_ratio: f64,
+    /// The friction's work on chaser and target together (J).
+    pub work: f64,
 }
 
 /// How far the measured impact velocity may be from the planned one before the run warns.
@@ -133,6 +156,7 @@ impl Summary {
             steps: 0,
             rejected_steps: 0,
             rhs_evaluations: 0,
+            friction: None,
             end_time: 0.0,
             wall_time_s: 0.0,
             orbit: None,
@@ -203,6 +227,9 @@ impl Summary {
                 out.push(m);
             }
         }
+        if let Some(w) = self.sampled_loop.as_ref().and_then(|l| l.slip_warning()) {
+            out.push(w);
+        }
         if let Some(e) = &self.orbit_error {
             out.push(format!("no orbit outcome: {e}").into());
         }
@@ -221,6 +248,15 @@ impl Summary {
                 && !v.is_finite()
             {
                 say(f.key, v);
+            }
+        }
+        if let Some(fr) = &self.friction {
+            for f in FRICTION_FIELDS {
+                if let Figure::Number(v) = (f.value)(fr)
+                    && !v.is_finite()
+                {
+                    say(&format!("friction.{}", f.key), v);
+                }
             }
         }
         if let Some(o) = &self.orbit {
@@ -260,6 +296,8 @@ pub enum Figure<'a> {
     Orbit(Option<&'a OrbitOutcome>),
     /// An orbit's figures (`null` when there are none).
     Elements(Option<&'a OrbitFigures>),
+    /// The friction's figures (the key is left out on a frictionless contact).
+    Friction(Option<&'a FrictionFigures>),
 }
 
 /// One field of a figure list: what the docs say of it and how its value is read from a `T`.
@@ -331,6 +369,17 @@ pub fn documented_fields() -> impl Iterator<Item = (&'static str, &'static str, 
         .map(doc)
         .chain(DESIGN_FIELDS.iter().map(doc))
         .chain(RUN_FIELDS.iter().map(doc))
+}
+
+/// The `friction` object's fields with their values ([`FRICTION_FIELDS`]).
+pub fn friction_figures(f: &FrictionFigures) -> impl Iterator<Item = Entry<'_>> {
+    FRICTION_FIELDS.iter().map(move |x| x.entry(f))
+}
+
+/// The key, unit and meaning of the `friction` object's fields, in file order.
+pub fn documented_friction_fields()
+-> impl Iterator<Item = (&'static str, &'static str, &'static str)> {
+    FRICTION_FIELDS.iter().map(doc)
 }
 
 /// The key, unit and meaning of the `orbit` object's fields, in file order.
@@ -684,6 +733,74 @@ pub const RUN_FIELDS: &[Field<Summary>] = &[
         meaning: "runs in orbit only: the push's outcome, an object with the keys below",
         label: None,
         value: |s| Figure::Orbit(s.orbit.as_ref()),
+    },
+    Field {
+        key: "friction",
+        unit: "-",
+        meaning: "runs with friction only: the pad's sticking and slipping, an object with the keys below",
+        label: None,
+        value: |s| Figure::Friction(s.friction.as_ref()),
+    },
+];
+
+/// The `friction` object's fields (runs with friction), in file order; the printed table
+/// writes them in rows of their own.
+pub const FRICTION_FIELDS: &[Field<FrictionFigures>] = &[
+    Field {
+        key: "first_slip_time",
+        unit: "s",
+        meaning: "when the pad first slipped (a stick-to-slip switch, located as an event); `null`: it never did",
+        label: Some("first slip"),
+        value: |f| Figure::Maybe(f.first_slip_time),
+    },
+    Field {
+        key: "slips",
+        unit: "-",
+        meaning: "stick-to-slip switches: the trial force `k_t delta + c_t v_s` reaching `mu_s F_n`",
+        label: Some("slips"),
+        value: |f| Figure::Count(f.slips),
+    },
+    Field {
+        key: "sticks",
+        unit: "-",
+        meaning: "slip-to-stick switches: the trial force falling back to `mu_k F_n` (the slip velocity reversing along its direction)",
+        label: Some("sticks"),
+        value: |f| Figure::Count(f.sticks),
+    },
+    Field {
+        key: "slip_distance",
+        unit: "m",
+        meaning: "the distance the pad slipped over the face, `integral |v_s| dt` while slipping",
+        label: Some("slip distance"),
+        value: |f| Figure::Number(f.slip_distance),
+    },
+    Field {
+        key: "time_stuck",
+        unit: "s",
+        meaning: "time in contact with the pad stuck",
+        label: Some("time stuck"),
+        value: |f| Figure::Number(f.time_stuck),
+    },
+    Field {
+        key: "time_slipping",
+        unit: "s",
+        meaning: "time in contact with the pad slipping",
+        label: Some("time slipping"),
+        value: |f| Figure::Number(f.time_slipping),
+    },
+    Field {
+        key: "peak_force_ratio",
+        unit: "-",
+        meaning: "the largest `|f_t| / F_n` at a step's end in contact: what the push asked of the friction, against `mu_s`",
+        label: Some("peak |f_t| / F_n"),
+        value: |f| Figure::Number(f.peak_force_ratio),
+    },
+    Field {
+        key: "work",
+        unit: "J",
+        meaning: "the friction's work on the chaser and the target together, `-integral f_t . v_s dt` (negative: dissipated, less what the stuck pad's spring holds)",
+        label: Some("friction work"),
+        value: |f| Figure::Number(f.work),
     },
 ];
 

@@ -64,7 +64,7 @@ pub mod column {
     pub const F_EXT: Column = Column {
         name: "f_ext",
         unit: "N",
-        meaning: "contact force magnitude",
+        meaning: "normal contact force magnitude",
     };
     /// `f_des`.
     pub const F_DES: Column = Column {
@@ -216,6 +216,42 @@ pub mod column {
         unit: "m",
         meaning: "target's osculating apogee altitude (runs in orbit only)",
     };
+    /// `friction_t1`.
+    pub const FRICTION_T1: Column = Column {
+        name: "friction_t1",
+        unit: "N",
+        meaning: "friction force on the target along the face's first tangent axis (runs with friction only; `docs/friction.md`)",
+    };
+    /// `friction_t2`.
+    pub const FRICTION_T2: Column = Column {
+        name: "friction_t2",
+        unit: "N",
+        meaning: "the same along the second tangent axis (0 for a planar chaser)",
+    };
+    /// `friction_limit`.
+    pub const FRICTION_LIMIT: Column = Column {
+        name: "friction_limit",
+        unit: "N",
+        meaning: "what the friction can give: `mu_s F_n` while stuck, `mu_k F_n` while slipping",
+    };
+    /// `slip_velocity_t1`.
+    pub const SLIP_VELOCITY_T1: Column = Column {
+        name: "slip_velocity_t1",
+        unit: "m/s",
+        meaning: "the pad's velocity over the face along the first tangent axis",
+    };
+    /// `slip_velocity_t2`.
+    pub const SLIP_VELOCITY_T2: Column = Column {
+        name: "slip_velocity_t2",
+        unit: "m/s",
+        meaning: "the same along the second",
+    };
+    /// `stuck`.
+    pub const STUCK: Column = Column {
+        name: "stuck",
+        unit: "1",
+        meaning: "1 while the pad is in contact and stuck, else 0",
+    };
     /// `target_qw`.
     pub const TARGET_QW: Column = Column {
         name: "target_qw",
@@ -349,6 +385,27 @@ pub(crate) const ORBIT: [Declared; 3] = [
 ];
 
 /// Appended with the configuration (`simulation.trace_configuration`), after `q_1 ... q_nq`.
+pub(crate) const FRICTION: [Declared; 6] = [
+    declared(column::FRICTION_T1, |s| friction_of(s).law.force.x),
+    declared(column::FRICTION_T2, |s| friction_of(s).law.force.y),
+    declared(column::FRICTION_LIMIT, |s| friction_of(s).limit),
+    declared(column::SLIP_VELOCITY_T1, |s| friction_of(s).slip_velocity.x),
+    declared(column::SLIP_VELOCITY_T2, |s| friction_of(s).slip_velocity.y),
+    declared(column::STUCK, |s| {
+        let stuck = friction_of(s).mode == deorbit_contact::FrictionMode::Stuck;
+        if stuck && s.contact.indicator().0 > 0.0 {
+            1.0
+        } else {
+            0.0
+        }
+    }),
+];
+
+/// The friction at a row (a frictionless contact's rows carry no friction columns).
+fn friction_of(s: &RowSample<'_>) -> crate::plant::FrictionAt {
+    s.contact.friction.unwrap_or_default()
+}
+
 pub(crate) const CONFIGURATION: [Declared; 4] = [
     declared(column::TARGET_QW, |s| s.state.target.attitude.w),
     declared(column::TARGET_QX, |s| s.state.target.attitude.i),
@@ -383,6 +440,7 @@ fn columns(declared: &[Declared]) -> impl Iterator<Item = Column> + '_ {
 pub struct TraceSchema {
     names: Vec<String>,
     configuration: bool,
+    friction: bool,
 }
 
 impl TraceSchema {
@@ -394,6 +452,7 @@ impl TraceSchema {
         Self {
             names,
             configuration: false,
+            friction: false,
         }
     }
 
@@ -426,6 +485,19 @@ impl TraceSchema {
         self.configuration
     }
 
+    /// The friction columns added (after the orbit's; before the configuration's, so call it
+    /// before [`TraceSchema::with_configuration`]).
+    pub fn with_friction(mut self) -> Self {
+        self.names.extend(names(&FRICTION));
+        self.friction = true;
+        self
+    }
+
+    /// Whether the rows carry the friction columns.
+    pub fn has_friction(&self) -> bool {
+        self.friction
+    }
+
     /// Column names in order.
     pub fn names(&self) -> &[String] {
         &self.names
@@ -451,6 +523,7 @@ impl TraceSchema {
         });
         c.extend(columns(&TAIL));
         c.extend(columns(&ORBIT));
+        c.extend(columns(&FRICTION));
         c.push(Column {
             name: "q_i",
             unit: "m or 1 or rad",
@@ -545,7 +618,14 @@ mod tests {
         assert_eq!(s.names()[8], "tau_1");
         assert_eq!(s.names()[10], "tau_3");
         assert_eq!(s.names()[11], "base_force_x");
-        assert_eq!(TraceSchema::documented().len(), 8 + 1 + 18 + 3 + 1 + 4 + 4);
+        assert_eq!(
+            TraceSchema::documented().len(),
+            8 + 1 + 18 + 3 + 6 + 1 + 4 + 4
+        );
+        let f = TraceSchema::of(3, true).with_friction();
+        assert_eq!(f.len(), 8 + 3 + 18 + 3 + 6);
+        assert_eq!(f.names()[8 + 3 + 18 + 3], "friction_t1");
+        assert!(f.has_friction() && !s.has_friction());
     }
 
     #[test]

@@ -62,6 +62,7 @@ fn controller(
         natural_length: 0.1,
         contact_frame,
         contact_frame_body: contact_frame,
+        normal_body: contact_frame.column(0).into_owned(),
         plan,
         space,
         orbit: None,

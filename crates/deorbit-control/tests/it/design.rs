@@ -111,6 +111,7 @@ fn planar_controller_setup() -> (
         natural_length: 0.1,
         contact_frame: nalgebra::Matrix3::identity(),
         contact_frame_body: nalgebra::Matrix3::identity(),
+        normal_body: nalgebra::Vector3::x(),
         plan: ApproachPlan::new(
             PolynomialOrder::Quintic,
             10.0,
@@ -168,6 +169,19 @@ fn controller_configuration_errors() {
             name: "body contact frame determinant",
             ..
         })
+    ));
+    // A push 46 degrees off the normal is refused; 45 is the documented limit.
+    let tilted = |deg: f64| ControllerConfig {
+        normal_body: nalgebra::Rotation3::from_axis_angle(
+            &nalgebra::Vector3::z_axis(),
+            deg.to_radians(),
+        ) * nalgebra::Vector3::x(),
+        ..good.clone()
+    };
+    assert!(tilted(45.0).validate(model.num_joints()).is_ok());
+    assert!(matches!(
+        tilted(46.0).validate(model.num_joints()),
+        Err(ControlError::InvalidParameter { value, .. }) if (value - 46.0).abs() < 1e-9
     ));
     let bad_frame = ControllerConfig {
         contact_frame: nalgebra::Matrix3::identity() * 2.0,

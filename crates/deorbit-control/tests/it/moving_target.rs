@@ -41,6 +41,7 @@ fn controller(case: &Case) -> ImpedanceController {
         natural_length: 0.1,
         contact_frame: frame,
         contact_frame_body: case.frame_body,
+        normal_body: case.frame_body.column(0).into_owned(),
         plan,
         space: case.space,
         orbit: None,

@@ -63,6 +63,7 @@ fn radius_without_delay_is_the_2x2_maps() {
             omega_n,
             zeta,
             hold_frequency: w,
+            hold_damping: 0.0,
             delay: 0,
         };
         for k in 1..400 {
@@ -91,6 +92,7 @@ fn free_space_bound_is_the_closed_form() {
                 omega_n,
                 zeta,
                 hold_frequency: 0.0,
+                hold_damping: 0.0,
                 delay: 0,
             };
             let closed = (4.0 * zeta).min(1.0 / zeta) / omega_n;
@@ -109,10 +111,11 @@ fn free_space_bound_is_the_closed_form() {
 /// the command from the sample `delay` periods old. Over many periods the state grows (or
 /// decays) by the spectral radius per period.
 fn growth_per_period(l: &HeldLoop, t: f64, periods: usize) -> f64 {
-    let (w2, a, b) = (
+    let (w2, a, b, g) = (
         l.hold_frequency * l.hold_frequency,
         l.omega_n * l.omega_n,
         2.0 * l.zeta * l.omega_n,
+        l.hold_damping,
     );
     let mut history = vec![[1.0, 0.3]; l.delay + 1];
     let mut x = [1.0, 0.3];
@@ -123,8 +126,8 @@ fn growth_per_period(l: &HeldLoop, t: f64, periods: usize) -> f64 {
         history.rotate_right(1);
         history[0] = x;
         let old = history[l.delay];
-        let u = (w2 - a) * old[0] - b * old[1];
-        let f = |s: [f64; 2]| [s[1], u - w2 * s[0]];
+        let u = (w2 - a) * old[0] + (g - b) * old[1];
+        let f = |s: [f64; 2]| [s[1], u - w2 * s[0] - g * s[1]];
         for _ in 0..sub {
             let k1 = f(x);
             let k2 = f([x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]]);
@@ -148,16 +151,21 @@ fn growth_per_period(l: &HeldLoop, t: f64, periods: usize) -> f64 {
 #[test]
 fn radius_is_the_growth_of_the_loop_stepped_in_time() {
     for delay in [0, 1, 3] {
-        for &(omega_n, zeta, w, t) in &[
-            (6.03, 0.0995, 14.1, 0.05),
-            (6.03, 0.0995, 14.1, 0.3),
-            (0.6, 1.0, 0.0, 2.0),
-            (2.0, 0.3, 50.0, 0.02),
+        for &(omega_n, zeta, w, g, t) in &[
+            (6.03, 0.0995, 14.1, 0.0, 0.05),
+            (6.03, 0.0995, 14.1, 0.0, 0.3),
+            (0.6, 1.0, 0.0, 0.0, 2.0),
+            (2.0, 0.3, 50.0, 0.0, 0.02),
+            // A stuck pad's damper within the hold (the sampled example's, 5 ms delay unstable).
+            (6.03, 0.59, 26.8, 119.0, 0.001),
+            (6.03, 0.59, 26.8, 119.0, 0.01),
+            (6.03, 0.3, 26.8, 20.0, 0.01),
         ] {
             let l = HeldLoop {
                 omega_n,
                 zeta,
                 hold_frequency: w,
+                hold_damping: g,
                 delay,
             };
             let r = l.radius(t).unwrap();
@@ -176,6 +184,7 @@ fn a_delay_lowers_the_bound_and_a_long_one_is_not_assessed() {
         omega_n: 6.03,
         zeta: 0.0995,
         hold_frequency: 14.1,
+        hold_damping: 0.0,
         delay,
     };
     let b0 = at(0).stable_below().unwrap();

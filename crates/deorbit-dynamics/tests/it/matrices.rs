@@ -218,6 +218,41 @@ fn effective_mass_is_the_force_over_the_acceleration_it_gives() {
     }
 }
 
+/// The mass a force feels at a point ahead of the end-effector's (a pad): the same as the
+/// effective mass of an end-effector frame moved there (its placement shifted by the offset in
+/// the body's axes), an independent computation through the kinematics.
+#[test]
+fn effective_mass_at_an_offset_is_that_of_the_end_effector_moved_there() {
+    let mut rng = Rng::new(31);
+    for (label, model, ee) in test_models() {
+        let mut dy = DynamicsWorkspace::new(&model);
+        for _ in 0..5 {
+            let q = random_q(&model, &mut rng);
+            let u = vec![0.0; model.nv()];
+            dy.update(&model, &q, &u).unwrap();
+            dy.compute_mass_matrix(&model);
+            if dy.factorize(&model).is_err() {
+                continue;
+            }
+            let n = Vector3::new(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0.0).normalize();
+            let body_offset = Vector3::new(0.1, rng.uniform(-0.05, 0.05), 0.0);
+            let (_, rotation) = dy.kin.ee_position_rotation(&ee);
+            let offset = rotation * body_offset;
+            let at = deorbit_dynamics::effective_mass_at(&model, &mut dy, &ee, &n, &offset);
+            let mut moved = ee.clone();
+            moved.placement.translation.vector += moved.placement.rotation * body_offset;
+            let there = effective_mass(&model, &mut dy, &moved, &n);
+            assert!(
+                (at / there - 1.0).abs() < 1e-10,
+                "{label}: {at} kg at the offset, {there} kg with the end-effector there"
+            );
+            let zero =
+                deorbit_dynamics::effective_mass_at(&model, &mut dy, &ee, &n, &Vector3::zeros());
+            assert_eq!(zero, effective_mass(&model, &mut dy, &ee, &n));
+        }
+    }
+}
+
 #[test]
 fn singular_posture_is_a_typed_error_with_the_condition() {
     // Table I arm on a fixed base with a 6-D task: rank 3.
