@@ -278,7 +278,56 @@ fn plot_windows(
     {
         files.extend(orbit_figure(dir, &whole, &wt)?);
     }
+    if contact
+        .columns
+        .iter()
+        .any(|c| c == column::FRICTION_T1.name)
+    {
+        files.extend(friction_figure(dir, &contact)?);
+    }
     Ok(files)
+}
+
+/// With friction, over the contact window: the friction force on the target along both tangent
+/// axes against what the friction can give (`+-mu F_n`), the slip velocity, the stick state.
+fn friction_figure(dir: &Path, contact: &Trace) -> Result<Vec<PathBuf>, OutputError> {
+    let t = col(contact, column::T.name)?;
+    let pick = |name: &str| col(contact, name);
+    let limit = pick(column::FRICTION_LIMIT.name)?;
+    let below: Vec<f64> = limit.iter().map(|v| -v).collect();
+    let panels = [
+        Panel {
+            title: "friction force on the target against mu F_n (mu_s stuck, mu_k slipping)".into(),
+            y_label: "force (N)",
+            series: vec![
+                ("f_t along t1".into(), pick(column::FRICTION_T1.name)?),
+                ("f_t along t2".into(), pick(column::FRICTION_T2.name)?),
+                ("+mu F_n".into(), limit),
+                ("-mu F_n".into(), below),
+            ],
+        },
+        Panel {
+            title: "the pad's slip velocity over the face".into(),
+            y_label: "v_s (m/s)",
+            series: vec![
+                ("along t1".into(), pick(column::SLIP_VELOCITY_T1.name)?),
+                ("along t2".into(), pick(column::SLIP_VELOCITY_T2.name)?),
+            ],
+        },
+        Panel {
+            title: "stuck (1) or slipping / out of contact (0)".into(),
+            y_label: "stuck",
+            series: vec![("stuck".into(), pick(column::STUCK.name)?)],
+        },
+    ];
+    figure(
+        dir,
+        "friction",
+        "Friction at the pad (contact window)",
+        &t,
+        &panels,
+        (900, 900),
+    )
 }
 
 /// Fig. 4 (a)-(c) from the contact window's rows.
@@ -727,6 +776,108 @@ pub fn plot_retention(
         &|a| draw_panels(a, title, x, &panels, x_label),
         &|a| draw_panels(a, title, x, &panels, x_label),
     )
+}
+
+/// One panel of a class map: its title and each cell's class (`classes[row][column]`, an index
+/// into the map's legend).
+pub type ClassPanel = (String, Vec<Vec<usize>>);
+
+/// A map of outcome classes over a grid (columns `x`, rows `y`), one panel per third parameter
+/// side by side, each cell coloured by its class; `legend` names the classes in order (at most
+/// four, coloured green, orange, red, grey). The friction campaign's map.
+pub fn plot_class_map(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    (x_label, x): (&str, &[f64]),
+    (y_label, y): (&str, &[f64]),
+    panels: &[ClassPanel],
+    legend: &[&str],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let width = 60 + 380 * panels.len().max(1) as u32;
+    both_dyn(
+        dir,
+        stem,
+        (width, 520),
+        &|a| draw_class_map(a, title, (x_label, x), (y_label, y), panels, legend),
+        &|a| draw_class_map(a, title, (x_label, x), (y_label, y), panels, legend),
+    )
+}
+
+const CLASS_COLOURS: [RGBColor; 4] = [
+    RGBColor(44, 160, 44),
+    RGBColor(255, 160, 40),
+    RGBColor(214, 39, 40),
+    RGBColor(150, 150, 150),
+];
+
+fn draw_class_map<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    (x_label, x): (&str, &[f64]),
+    (y_label, y): (&str, &[f64]),
+    panels: &[ClassPanel],
+    legend: &[&str],
+) -> Result<(), String> {
+    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    let area = area
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| e.to_string())?;
+    let (body, key) = area.split_vertically(area.dim_in_pixel().1.saturating_sub(40));
+    let parts = body.split_evenly((1, panels.len().max(1)));
+    let label = |v: &[f64], i: f64| {
+        let k = i.floor();
+        if (i - k - 0.5).abs() < 1e-9 && k >= 0.0 && (k as usize) < v.len() {
+            format!("{}", v[k as usize])
+        } else {
+            String::new()
+        }
+    };
+    for (part, (name, classes)) in parts.iter().zip(panels) {
+        let mut chart = ChartBuilder::on(part)
+            .caption(name, ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..x.len() as f64, 0.0..y.len() as f64)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(2 * x.len() + 1)
+            .y_labels(2 * y.len() + 1)
+            .x_label_formatter(&|v| label(x, *v))
+            .y_label_formatter(&|v| label(y, *v))
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (r, row) in classes.iter().enumerate() {
+            for (c, &class) in row.iter().enumerate() {
+                let colour = CLASS_COLOURS[class.min(3)];
+                let (x0, y0) = (c as f64, r as f64);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x0 + 0.03, y0 + 0.03), (x0 + 0.97, y0 + 0.97)],
+                        colour.filled(),
+                    )))
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    let cells = key.split_evenly((1, legend.len().max(1)));
+    for ((cell, name), colour) in cells.iter().zip(legend).zip(CLASS_COLOURS) {
+        cell.draw(&Rectangle::new([(20, 12), (36, 28)], colour.filled()))
+            .map_err(|e| e.to_string())?;
+        cell.draw(&Text::new(
+            name.to_string(),
+            (44, 13),
+            ("sans-serif", 14).into_font(),
+        ))
+        .map_err(|e| e.to_string())?;
+    }
+    area.present().map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

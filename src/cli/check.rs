@@ -43,6 +43,49 @@ pub fn run(args: &CheckArgs) -> anyhow::Result<()> {
     if let Some(l) = model.sampled_loop() {
         report_sampled_loop(l)?;
     }
+    if let Some(demand) = model.friction_demand() {
+        report_friction(&model, &demand)?;
+    }
+    Ok(())
+}
+
+/// What the push asks of the friction (`docs/friction.md`) against `contact.mu_s`, and the
+/// warnings: a margin under [`deorbit::control::FRICTION_MARGIN`], a touchdown that slides.
+fn report_friction(
+    model: &deorbit::sim::RunModel,
+    demand: &deorbit::control::FrictionDemand,
+) -> anyhow::Result<()> {
+    let s = model.scenario();
+    let cos = model.controller_config().push_cosine();
+    say!(
+        "friction (docs/friction.md): the push, {:.4} deg off the normal, asks |f_t| / F_n = {:.4} in steady state and {:.4} at the first undershoot, where the normal force dips to {:.3} of F_ss",
+        cos.acos().to_degrees(),
+        demand.steady,
+        demand.peak(),
+        demand.normal_dip
+    );
+    let tangential = model.planned_impact_velocity() * cos.acos().tan();
+    if tangential > 0.0 {
+        say!(
+            "  it touches down sliding at {tangential:.4e} m/s along the face (v_d tan theta): with no normal force yet, the pad slips until that force has grown, whatever mu_s"
+        );
+    }
+    match s.contact.friction {
+        Some(f) => {
+            let margin = deorbit::control::FRICTION_MARGIN;
+            let ratio = f.mu_s / demand.peak();
+            say!("  contact.mu_s = {}: {ratio:.3} times the peak", f.mu_s);
+            if ratio < margin {
+                say!(
+                    "warning: contact.mu_s = {} is under {margin} times the peak the push asks: the pad may slip",
+                    f.mu_s
+                );
+            }
+        }
+        None => say!(
+            "  the contact is frictionless: on it the law's stiffness holds the tangential part, and the pad settles F_d tan(theta) / k_d along the face"
+        ),
+    }
     Ok(())
 }
 

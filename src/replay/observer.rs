@@ -58,6 +58,11 @@ impl<'r> ReplayObserver<'r> {
             tracking_error: r.tracking_error,
             condition: r.condition,
             world_to_view: view,
+            friction: c.friction.map(|fa| super::recorder::FrameFriction {
+                force: fa.world,
+                limit: fa.limit,
+                stuck: fa.mode == deorbit_contact::FrictionMode::Stuck && c.indicator().0 > 0.0,
+            }),
         })
     }
 

@@ -26,6 +26,9 @@ struct Columns {
     q: Vec<usize>,
     attitude: [usize; 4],
     lvlh: Option<[usize; 4]>,
+    /// With friction: the force along the two tangent axes, the limit and the stick state, and
+    /// the axes (target body frame).
+    friction: Option<([usize; 4], [Vector3<f64>; 2])>,
 }
 
 fn find(columns: &[String], name: &str) -> Option<usize> {
@@ -95,6 +98,18 @@ impl Columns {
             } else {
                 None
             },
+            friction: match scene.friction_axes {
+                Some(axes) => Some((
+                    [
+                        get(column::FRICTION_T1.name)?,
+                        get(column::FRICTION_T2.name)?,
+                        get(column::FRICTION_LIMIT.name)?,
+                        get(column::STUCK.name)?,
+                    ],
+                    axes,
+                )),
+                None => None,
+            },
         })
     }
 
@@ -124,6 +139,14 @@ impl Columns {
             world_to_view: self
                 .lvlh
                 .map_or_else(UnitQuaternion::identity, |l| Self::quaternion(row, &l)),
+            friction: self.friction.map(|(i, [t1, t2])| {
+                let attitude = Self::quaternion(row, &self.attitude);
+                super::recorder::FrameFriction {
+                    force: attitude * (t1 * row[i[0]] + t2 * row[i[1]]),
+                    limit: row[i[2]],
+                    stuck: row[i[3]] > 0.5,
+                }
+            }),
         }
     }
 }

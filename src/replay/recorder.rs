@@ -21,6 +21,9 @@ const BASE: [u8; 3] = [214, 170, 70];
 const TARGET: [u8; 3] = [200, 200, 205];
 const FACE: [u8; 3] = [120, 130, 150];
 const FORCE: [u8; 3] = [230, 50, 50];
+const FRICTION: [u8; 3] = [150, 60, 200];
+const PAD_STUCK: [u8; 3] = [44, 160, 44];
+const PAD_SLIPPING: [u8; 3] = [255, 160, 40];
 const THRUST: [u8; 3] = [250, 150, 30];
 const TORQUE: [u8; 3] = [170, 80, 220];
 const SPRING_FREE: [u8; 3] = [90, 200, 90];
@@ -58,6 +61,20 @@ pub struct FrameData {
     pub condition: f64,
     /// The rotation from world axes to the view's (identity, or LVLH in orbit).
     pub world_to_view: UnitQuaternion<f64>,
+    /// With friction: the friction force on the target (world, N), what the friction can give
+    /// (`mu F_n`, N) and whether the pad is stuck.
+    pub friction: Option<FrameFriction>,
+}
+
+/// A frame's friction at the pad.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameFriction {
+    /// The friction force on the target (world, N).
+    pub force: Vector3<f64>,
+    /// `mu_s F_n` stuck, `mu_k F_n` slipping (N).
+    pub limit: f64,
+    /// In contact and stuck.
+    pub stuck: bool,
 }
 
 fn rgb(c: [u8; 3]) -> rerun::Color {
@@ -193,6 +210,12 @@ impl Recorder {
             names("plots/base_torque", xyz("n"))?;
         }
         names("plots/tracking_error", vec!["tracking error (m)".into()])?;
+        if self.scene.friction_axes.is_some() {
+            names(
+                "plots/friction",
+                vec!["|f_t| (N)".into(), "mu F_n (N)".into()],
+            )?;
+        }
         names("plots/w_condition", vec!["cond(W)".into()])
     }
 
@@ -397,6 +420,23 @@ impl Recorder {
             &rerun::Arrows3D::from_vectors([v3(&(n * f.force * s.force_scale))])
                 .with_origins([v3(&tip)])
                 .with_colors([rgb(FORCE)]),
+        )?;
+        let Some(fr) = &f.friction else {
+            return Ok(());
+        };
+        // The friction force on the target at the pad, and the pad green while it sticks,
+        // orange while it slips.
+        self.log(
+            "world/friction_force",
+            &rerun::Arrows3D::from_vectors([v3(&(f.world_to_view * fr.force * s.force_scale))])
+                .with_origins([v3(&tip)])
+                .with_colors([rgb(FRICTION)]),
+        )?;
+        self.log(
+            "world/pad",
+            &rerun::Points3D::new([v3(&tip)])
+                .with_radii([0.01])
+                .with_colors([rgb(if fr.stuck { PAD_STUCK } else { PAD_SLIPPING })]),
         )
     }
 
@@ -437,6 +477,9 @@ impl Recorder {
             series("plots/base_torque", &[bt.x, bt.y, bt.z])?;
         }
         series("plots/tracking_error", &[f.tracking_error])?;
+        if let Some(fr) = &f.friction {
+            series("plots/friction", &[fr.force.norm(), fr.limit])?;
+        }
         series("plots/w_condition", &[f.condition])
     }
 
@@ -510,6 +553,9 @@ fn blueprint(scene: &Scene) -> rerun::blueprint::Blueprint {
         plots.push(plot("base torque (N m)", "plots/base_torque"));
     }
     plots.push(plot("tracking error (m)", "plots/tracking_error"));
+    if scene.friction_axes.is_some() {
+        plots.push(plot("friction |f_t| and mu F_n (N)", "plots/friction"));
+    }
     plots.push(plot("W condition", "plots/w_condition"));
     let view = Spatial3DView::new(scene.name.clone()).with_origin("world");
     let root = rerun::blueprint::Horizontal::new([view.into(), Vertical::new(plots).into()])

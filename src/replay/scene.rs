@@ -67,6 +67,9 @@ pub struct Scene {
     pub num_joints: usize,
     /// Whether the run is in orbit (the view in LVLH axes).
     pub orbit: bool,
+    /// With friction: the face's tangent axes in the target's body frame, along which the
+    /// trace's friction columns are given (`RunModel::friction_axes`); `None` without it.
+    pub friction_axes: Option<[Vector3<f64>; 2]>,
 }
 
 impl Scene {
@@ -117,6 +120,7 @@ impl Scene {
             force_scale: if f_d > 0.0 { ARROW_LENGTH / f_d } else { 1.0 },
             num_joints: scenario.chaser.num_joints(),
             orbit: scenario.orbit.is_some(),
+            friction_axes: scenario.contact.friction.map(|_| model.friction_axes()),
         })
     }
 

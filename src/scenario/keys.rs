@@ -22,6 +22,7 @@ pub fn key(setting: Setting) -> Cow<'static, str> {
         TargetNormal => "target.normal",
         Contact => "contact",
         ContactStiffness => "contact.k_e",
+        StaticFriction => "contact.mu_s",
         TangentialStiffness => "contact.k_t",
         TangentialDamping => "contact.c_t",
         TrajectoryDuration => "trajectory.duration",

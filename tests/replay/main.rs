@@ -508,3 +508,38 @@ fn in_orbit_the_view_is_the_targets_lvlh_frame() {
         }
     }
 }
+
+/// With friction the replay draws the friction force at the pad, the pad's stick state and a
+/// plot of `|f_t|` against `mu F_n`, the trace's friction columns.
+#[test]
+fn a_friction_recording_has_its_force_pad_and_plot() {
+    let dir = scratch("replay_friction");
+    let path = dir.join("stuck.rrd");
+    let (file, s) = short("examples/ur5_friction_stuck.toml", 31.0, 0.05);
+    let trace = run_with_replay(&file, &s, &path, 20.0);
+    let r: Recording = read(&path).unwrap();
+    for e in ["world/friction_force", "world/pad", "plots/friction"] {
+        assert!(r.entities.contains(e), "{e} missing from {:?}", r.entities);
+    }
+    let (t1, t2, limit) = (
+        col(&trace, "friction_t1"),
+        col(&trace, "friction_t2"),
+        col(&trace, "friction_limit"),
+    );
+    let got = &r.scalars["plots/friction"];
+    assert_eq!(got.len(), trace.rows());
+    let mut loaded = 0;
+    for (k, (_, v)) in got.iter().enumerate() {
+        let want = [(t1[k] * t1[k] + t2[k] * t2[k]).sqrt(), limit[k]];
+        for j in 0..2 {
+            assert!(
+                (v[j] - want[j]).abs() <= 1e-12 * (1.0 + want[j].abs()),
+                "plots/friction[{j}] at row {k}: {} vs {}",
+                v[j],
+                want[j]
+            );
+        }
+        loaded += usize::from(v[0] > 0.0);
+    }
+    assert!(loaded > 10, "the friction carries load after the touchdown");
+}

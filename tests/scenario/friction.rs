@@ -480,3 +480,39 @@ fn friction_keys_are_checked_by_name() {
     assert_eq!(key_of("mu_s = 0.2\nc_t = -1.0"), "contact.c_t");
     assert!(key_of("friction = \"sticky\"").contains("friction"));
 }
+
+/// The design's prediction of what the push asks (`ImpedanceDesign::friction_demand`) against
+/// the run: the paper's push 10 degrees off the normal on a pad that grips (mu = 10, so it
+/// stays stuck after touching down): the steady ratio at the end, and the peak where the
+/// normal force dips at the first undershoot (eq. 57), read from the trace around it.
+#[test]
+fn the_predicted_friction_demand_is_what_the_stuck_pad_carries() {
+    let mut s = planar_file("mu_s = 10.0\nmu_k = 10.0", "push_angle_deg = 10.0", 160.0);
+    s.trace.interval = Some(0.002);
+    let model = deorbit::sim::RunModel::compile(s.clone()).unwrap();
+    let demand = model.friction_demand().unwrap();
+    let (_, t_u) = model.design().undershoot().unwrap();
+    let r = deorbit::sim::simulate(&s, |_| {}).unwrap();
+    let onset = r.summary.contact_onset_time.unwrap();
+    let col = |n: &str| r.trace.column(n).unwrap();
+    let (t, f_n, f_t) = (col("t"), col("f_ext"), col("friction_t1"));
+    let ratio = |k: usize| f_t[k].abs() / f_n[k];
+    let peak = (0..t.len())
+        .filter(|&k| t[k] > onset + 0.5 * t_u && t[k] < onset + 1.5 * t_u)
+        .map(ratio)
+        .fold(0.0, f64::max);
+    let end = ratio(t.len() - 1);
+    let f = r.summary.friction.unwrap();
+    println!(
+        "steady: predicted {:.5}, at the end {end:.5}; at the first undershoot: predicted {:.5} \
+         (normal force {:.4} of F_ss), simulated {peak:.5}; {f:?}",
+        demand.steady,
+        demand.peak(),
+        demand.normal_dip
+    );
+    assert_eq!(f.demand_peak, demand.peak());
+    assert!((end / demand.steady - 1.0).abs() < 1e-3);
+    // The tangential force is settled to a few per cent by the undershoot (its mode decays in
+    // 1 / (zeta_t omega_t) = 0.28 s against t_u = 1.03 s), not exactly: 10% covers it.
+    assert!((peak / demand.peak() - 1.0).abs() < 0.1);
+}

@@ -9,7 +9,9 @@
 //! - `noise`: white noise with standard deviation `level * F_d` on the force, `level * e_ss` on
 //!   the end-effector position and `level * v_d` on its velocity (1 ms sampling);
 //! - `saturation`: joint, thruster and wheel limits at a fraction of each run's unlimited peaks;
-//! - `velocity`: impact velocity v0 / v_d from 0.1 to 30, against the analytic envelope.
+//! - `velocity`: impact velocity v0 / v_d from 0.1 to 30, against the analytic envelope;
+//! - `friction`: a map over mu_s, the push's angle and the target's spin of where the pad sticks,
+//!   slips but keeps contact, or loses contact (`friction_map.rs`; the paper example only).
 
 use std::path::Path;
 use std::time::Instant;
@@ -39,17 +41,20 @@ pub enum Campaign {
     Saturation,
     /// Impact velocity.
     Velocity,
+    /// Friction: mu_s x push angle x target spin (a map, `friction_map.rs`).
+    Friction,
 }
 
 impl Campaign {
     /// Every campaign, in order.
-    pub const ALL: [Campaign; 6] = [
+    pub const ALL: [Campaign; 7] = [
         Campaign::Delay,
         Campaign::Mass,
         Campaign::Model,
         Campaign::Noise,
         Campaign::Saturation,
         Campaign::Velocity,
+        Campaign::Friction,
     ];
 
     /// Its name on the command line and in file names.
@@ -61,6 +66,7 @@ impl Campaign {
             Campaign::Noise => "noise",
             Campaign::Saturation => "saturation",
             Campaign::Velocity => "velocity",
+            Campaign::Friction => "friction",
         }
     }
 
@@ -143,6 +149,13 @@ fn series(name: Campaign) -> Vec<Series> {
             levels: vec![0.1, 0.3, 1.0, 3.0, 5.0, 10.0, 14.0, 15.5, 20.0, 30.0],
             nominal: 2,
         }],
+        // Its map's rows; `friction_map` runs it.
+        Campaign::Friction => vec![Series {
+            label: "mu_s".into(),
+            unit: "",
+            levels: crate::friction_map::MU_S.to_vec(),
+            nominal: crate::friction_map::MU_S.len() - 1,
+        }],
     }
 }
 
@@ -197,6 +210,9 @@ fn apply(
             s.controller.law.limits.base_torque = Some(x * n);
         }
         Campaign::Velocity => s.trajectory.impact_velocity = Some(x * d.v_d),
+        Campaign::Friction => {
+            anyhow::bail!("the friction campaign is a map of its own (friction_map.rs)")
+        }
     }
     Ok(())
 }
@@ -235,6 +251,9 @@ type Outcome = (usize, usize, Option<u64>, anyhow::Result<Summary>);
 
 /// Runs campaign `name` with `cases` random designs per level; writes `out/<name>/`.
 pub fn run(name: Campaign, cases: u64, seed: u64, out: &Path) -> anyhow::Result<bool> {
+    if name == Campaign::Friction {
+        return crate::friction_map::run(out);
+    }
     let all = series(name);
     let start = Instant::now();
     let (designs, results) = run_levels(name, &all, cases, seed)?;
@@ -441,7 +460,7 @@ mod tests {
             }
         }
         assert!(Campaign::parse_list("nope").is_err());
-        assert_eq!(Campaign::parse_list("all").unwrap().len(), 6);
+        assert_eq!(Campaign::parse_list("all").unwrap().len(), 7);
         assert_eq!(Campaign::parse_list("mass").unwrap(), vec![Campaign::Mass]);
     }
 

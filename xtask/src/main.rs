@@ -27,6 +27,7 @@
 mod campaign;
 mod ci;
 mod fn_lengths;
+mod friction_map;
 mod fuzz;
 mod fuzz_faults;
 mod golden;

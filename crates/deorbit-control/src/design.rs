@@ -119,6 +119,29 @@ fn check(figure: DesignFigure, value: f64) -> Result<(), ControlError> {
     }
 }
 
+/// The tangential-to-normal force ratio a push at an angle to the face's normal asks of a stuck
+/// pad ([`ImpedanceDesign::friction_demand`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrictionDemand {
+    /// In steady state.
+    pub steady: f64,
+    /// The normal force at the first undershoot over `F_ss`, `e_u / e_ss` (1 without one).
+    pub normal_dip: f64,
+    /// At the first undershoot, where the normal force dips: the peak the push asks.
+    pub at_undershoot: f64,
+}
+
+impl FrictionDemand {
+    /// The peak ratio the push asks: the larger of the two.
+    pub fn peak(&self) -> f64 {
+        self.steady.max(self.at_undershoot)
+    }
+}
+
+/// The margin `mu_s` should have over [`FrictionDemand::peak`]: under it, `check` and the
+/// summary warn that the pad may slip.
+pub const FRICTION_MARGIN: f64 = 1.5;
+
 impl ImpedanceDesign {
     /// Designs the gains; every input must be positive and finite (`k_e > 0`: a contact spring).
     pub fn new(params: DesignParams) -> Result<Self, ControlError> {
@@ -209,6 +232,27 @@ impl ImpedanceDesign {
     /// `A_c,min = F_d / (k_d + k_e)`, eq. (56).
     pub fn amplitude_min(&self) -> f64 {
         self.e_ss
+    }
+
+    /// What a push at `push_angle` (rad) from the face's normal asks of the friction at a pad of
+    /// tangential stiffness `k_t` (N/m), stuck (`docs/friction.md`). The law asks
+    /// `F_d tan(theta)` along the face; the law's `k_d` and the pad's `k_t` share it, so the
+    /// friction holds `F_d tan(theta) k_t / (k_d + k_t)` against the normal force `F_ss`. At the
+    /// first undershoot (eq. 57, `v0 = v_d`) the normal force dips to `k_e e_u` while the
+    /// tangential one, settled by then, stays: the ratio grows by `e_ss / e_u`.
+    pub fn friction_demand(&self, push_angle: f64, k_t: f64) -> FrictionDemand {
+        let (k_d, k_e) = (self.params.k_d, self.params.k_e);
+        let steady = push_angle.tan().abs() * (k_t / (k_d + k_t)) * ((k_d + k_e) / k_e);
+        let normal_dip = self.undershoot().map_or(1.0, |(e_u, _)| e_u / self.e_ss);
+        FrictionDemand {
+            steady,
+            normal_dip,
+            at_undershoot: if normal_dip > 0.0 {
+                steady / normal_dip
+            } else {
+                f64::INFINITY
+            },
+        }
     }
 
     /// The undershoot of eq. (57) at `v0 = v_d` and its time

@@ -25,7 +25,7 @@ mod law;
 mod posture;
 mod sampled;
 
-pub use design::{DesignFigure, DesignParams, ImpedanceDesign};
+pub use design::{DesignFigure, DesignParams, FRICTION_MARGIN, FrictionDemand, ImpedanceDesign};
 pub use law::{
     ActuatorLimits, BLEND_FRACTION, BlendDerivatives, BlendParams, ControlOutput, ControllerConfig,
     ImpedanceController, LawSettings, MAX_PUSH_ANGLE_DEG, Measurement, push_cosine, saturate,

@@ -191,6 +191,22 @@ impl RunModel {
         self.compiled.normal_body
     }
 
+    /// What the push asks of the friction (`deorbit_control::ImpedanceDesign::friction_demand`):
+    /// for a push at an angle to the normal or with friction on; `None` for the paper's
+    /// aligned, frictionless push.
+    pub fn friction_demand(&self) -> Option<deorbit_control::FrictionDemand> {
+        let s = self.scenario();
+        let cos = self.controller_config().push_cosine();
+        if cos == 1.0 && s.contact.friction.is_none() {
+            return None;
+        }
+        let k_t = s
+            .contact
+            .friction
+            .map_or(s.contact.stiffness, |f| f.stiffness);
+        Some(self.design().friction_demand(cos.acos(), k_t))
+    }
+
     /// The face's tangent axes in the target's body frame, along which friction's vectors
     /// (stretch, slip velocity, force) are given: the contact attitude's y-axis made
     /// perpendicular to the normal, then `n x t1`.

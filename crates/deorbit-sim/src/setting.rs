@@ -55,6 +55,8 @@ settings! {
     Contact => "contact",
     /// The wrist's contact stiffness k_e.
     ContactStiffness => "contact.stiffness",
+    /// The static friction coefficient mu_s.
+    StaticFriction => "contact.friction (mu_s)",
     /// The friction's tangential stiffness k_t.
     TangentialStiffness => "contact.friction (stiffness)",
     /// The friction's tangential damping c_t.

@@ -1117,8 +1117,22 @@ struct FrictionLog {
 
 impl FrictionLog {
     /// The summary's figures, with the state's slip distance and work at the end.
-    fn figures(&self, end: &crate::FrictionState) -> crate::FrictionFigures {
+    fn figures(
+        &self,
+        end: &crate::FrictionState,
+        demand: Option<deorbit_control::FrictionDemand>,
+        mu_s: f64,
+    ) -> crate::FrictionFigures {
+        let demand = demand.unwrap_or(deorbit_control::FrictionDemand {
+            steady: 0.0,
+            normal_dip: 1.0,
+            at_undershoot: 0.0,
+        });
         crate::FrictionFigures {
+            demand_steady: demand.steady,
+            demand_peak: demand.peak(),
+            normal_dip: demand.normal_dip,
+            mu_s,
             first_slip_time: self.first_slip,
             slips: self.slips,
             sticks: self.sticks,
@@ -1194,12 +1208,12 @@ fn summary_of(sim: &mut Simulation<'_>) -> Summary {
         wall_time_s: sim.data.started.elapsed().as_secs_f64(),
         loop_changes: sim.model.loop_changes().to_vec(),
         sampled_loop: sim.assessed_loop().copied(),
-        friction: sim
-            .model
-            .scenario()
-            .contact
-            .friction
-            .map(|_| sim.data.friction.figures(&end_state.friction)),
+        friction: sim.model.scenario().contact.friction.map(|f| {
+            let demand = sim.model.friction_demand();
+            sim.data
+                .friction
+                .figures(&end_state.friction, demand, f.mu_s)
+        }),
         ..Summary::of_design(design)
     };
     let end = RunEnd {

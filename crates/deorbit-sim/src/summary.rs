@@ -112,8 +112,36 @@ pub struct FrictionFigures {
     pub time_slipping: f64,
     /// The largest tangential-to-normal force ratio at a step's end in contact.
     pub peak_force_ratio: f64,
+    /// What the design predicts the push asks ([`deorbit_control::FrictionDemand`]): in
+    /// steady state, and at its peak (the first undershoot's dip of the normal force).
+    pub demand_steady: f64,
+    /// The predicted peak.
+    pub demand_peak: f64,
+    /// The normal force at the first undershoot over `F_ss`, predicted.
+    pub normal_dip: f64,
+    /// The scenario's `mu_s` (for the warning; not in `summary.json`).
+    pub mu_s: f64,
     /// The friction's work on chaser and target together (J).
     pub work: f64,
+}
+
+impl FrictionFigures {
+    /// The warning when `mu_s` is under [`deorbit_control::FRICTION_MARGIN`] times the peak
+    /// ratio the push asks.
+    pub fn warning(&self) -> Option<Message> {
+        let margin = deorbit_control::FRICTION_MARGIN;
+        (self.mu_s < margin * self.demand_peak).then(|| {
+            crate::message![
+                Setting::StaticFriction,
+                format!(
+                    " = {} is under {margin} times the tangential-to-normal force ratio the push \
+                     asks ({:.4} in steady state, {:.4} at the first undershoot, where the normal \
+                     force dips to {:.3} of F_ss): the pad may slip",
+                    self.mu_s, self.demand_steady, self.demand_peak, self.normal_dip
+                ),
+            ]
+        })
+    }
 }
 
 /// How far the measured impact velocity may be from the planned one before the run warns.
@@ -228,6 +256,9 @@ impl Summary {
             }
         }
         if let Some(w) = self.sampled_loop.as_ref().and_then(|l| l.slip_warning()) {
+            out.push(w);
+        }
+        if let Some(w) = self.friction.as_ref().and_then(FrictionFigures::warning) {
             out.push(w);
         }
         if let Some(e) = &self.orbit_error {
@@ -791,9 +822,23 @@ pub const FRICTION_FIELDS: &[Field<FrictionFigures>] = &[
     Field {
         key: "peak_force_ratio",
         unit: "-",
-        meaning: "the largest `|f_t| / F_n` at a step's end in contact: what the push asked of the friction, against `mu_s`",
+        meaning: "the largest `|f_t| / F_n` at a step's end in contact: what the push asked of the friction, against `mu_s` (it includes the impact: a pad that touches down sliding slips, at `mu_k`)",
         label: Some("peak |f_t| / F_n"),
         value: |f| Figure::Number(f.peak_force_ratio),
+    },
+    Field {
+        key: "demand_steady",
+        unit: "-",
+        meaning: "the design's prediction of `|f_t| / F_n` in steady state: `tan(theta) (k_t / (k_d + k_t)) ((k_d + k_e) / k_e)` (`docs/friction.md`)",
+        label: Some("demand, steady"),
+        value: |f| Figure::Number(f.demand_steady),
+    },
+    Field {
+        key: "demand_peak",
+        unit: "-",
+        meaning: "its prediction at the first undershoot (eq. 57), where the normal force dips to `e_u / e_ss` of `F_ss`: the peak the push asks; under `1.5 demand_peak` of `mu_s` the summary warns",
+        label: Some("demand, peak"),
+        value: |f| Figure::Number(f.demand_peak),
     },
     Field {
         key: "work",
