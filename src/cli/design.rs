@@ -20,6 +20,16 @@ pub struct DesignArgs {
     /// Desired contact force F_d (N).
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     f_d: f64,
+    /// A push this far off the face's normal (deg): prints what it asks of the friction
+    /// (`docs/friction.md`).
+    #[arg(long, allow_negative_numbers = true)]
+    push_angle_deg: Option<f64>,
+    /// The pad's tangential stiffness k_t (N/m) for the friction's demand (default k_e).
+    #[arg(long, allow_negative_numbers = true)]
+    k_t: Option<f64>,
+    /// A static friction coefficient to set against the demand.
+    #[arg(long, allow_negative_numbers = true)]
+    mu_s: Option<f64>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -36,8 +46,22 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
     })?;
     let undershoot = d.undershoot();
     let v_max = d.envelope_max();
+    // The friction's flags are checked before anything is printed.
+    let demand = friction_demand(args, &d)?;
     if args.json {
-        let out = deorbit::output::design_json(&d);
+        let mut out = deorbit::output::design_json(&d);
+        if let (Some(f), Some(map)) = (demand, out.as_object_mut()) {
+            map.insert(
+                "friction".into(),
+                serde_json::json!({
+                    "push_angle_deg": args.push_angle_deg,
+                    "k_t": f.1,
+                    "demand_steady": f.0.steady,
+                    "demand_peak": f.0.peak(),
+                    "normal_dip": f.0.normal_dip,
+                }),
+            );
+        }
         say!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
@@ -78,5 +102,63 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
             .map(|v| format!(" = {:.2} v_d", v / d.v_d))
             .unwrap_or_default()
     );
+    if let Some((demand, k_t)) = demand {
+        report_friction(args, &demand, k_t)?;
+    }
+    Ok(())
+}
+
+/// With `--push-angle-deg`: what the push asks of a stuck pad (`docs/friction.md`) and the
+/// `k_t` it was taken with; the flags checked.
+fn friction_demand(
+    args: &DesignArgs,
+    d: &ImpedanceDesign,
+) -> anyhow::Result<Option<(deorbit::control::FrictionDemand, f64)>> {
+    let Some(angle) = args.push_angle_deg else {
+        if args.k_t.is_some() || args.mu_s.is_some() {
+            anyhow::bail!(
+                "--k-t and --mu-s need --push-angle-deg (the push's angle from the normal)"
+            );
+        }
+        return Ok(None);
+    };
+    let max = deorbit::control::MAX_PUSH_ANGLE_DEG;
+    if !(angle.is_finite() && angle.abs() <= max) {
+        anyhow::bail!("--push-angle-deg {angle} is outside [-{max}, {max}] deg");
+    }
+    let k_t = args.k_t.unwrap_or(d.params.k_e);
+    if !(k_t.is_finite() && k_t > 0.0) {
+        anyhow::bail!("--k-t {k_t} must be positive and finite (N/m)");
+    }
+    if let Some(mu) = args.mu_s
+        && !(mu.is_finite() && mu >= 0.0)
+    {
+        anyhow::bail!("--mu-s {mu} must be finite and non-negative");
+    }
+    Ok(Some((d.friction_demand(angle.to_radians(), k_t), k_t)))
+}
+
+/// The friction's lines of the table, against `--mu-s` when given.
+fn report_friction(
+    args: &DesignArgs,
+    demand: &deorbit::control::FrictionDemand,
+    k_t: f64,
+) -> anyhow::Result<()> {
+    say!(
+        "  friction  a push {} deg off the normal asks |f_t| / F_n = {:.4} in steady state, {:.4} at the first undershoot (the normal force dips to {:.3} of F_ss; k_t = {k_t} N/m)",
+        args.push_angle_deg.unwrap_or(0.0),
+        demand.steady,
+        demand.peak(),
+        demand.normal_dip
+    );
+    if let Some(mu) = args.mu_s {
+        let margin = deorbit::control::FRICTION_MARGIN;
+        say!("  mu_s = {mu}: {:.3} times the peak", mu / demand.peak());
+        if mu < margin * demand.peak() {
+            say!(
+                "warning: mu_s = {mu} is under {margin} times the peak the push asks: the pad may slip"
+            );
+        }
+    }
     Ok(())
 }

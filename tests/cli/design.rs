@@ -91,3 +91,65 @@ fn a_design_whose_figures_underflow_is_refused_at_once() {
     let out = deorbit(&["design", "--omega-nf", "1e-200"]);
     assert_one_line_error(&out, "m_d");
 }
+
+/// `--push-angle-deg` adds what the push asks of the friction: `tan(theta)` in steady state for
+/// `k_t = k_e`, that over `e_u / e_ss` at the first undershoot; its flags are checked before
+/// anything is printed.
+#[test]
+fn a_push_angle_gives_the_friction_demand_and_bad_flags_are_one_line_errors() {
+    let out = deorbit_ok(&["design", "--push-angle-deg", "10", "--json"]);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let f = &v["friction"];
+    let tan = 10f64.to_radians().tan();
+    let dip = v["undershoot"].as_f64().unwrap() / v["e_ss"].as_f64().unwrap();
+    assert!((f["demand_steady"].as_f64().unwrap() - tan).abs() < 1e-12);
+    assert!((f["demand_peak"].as_f64().unwrap() - tan / dip).abs() < 1e-12);
+    assert!(deorbit_ok(&["design", "--json"]).stdout.len() < out.stdout.len());
+    let table = deorbit_ok(&["design", "--push-angle-deg", "10", "--mu-s", "0.3"]);
+    let text = String::from_utf8_lossy(&table.stdout);
+    assert!(text.contains("0.3801 at the first undershoot"), "{text}");
+    assert!(
+        text.contains("warning: mu_s = 0.3 is under 1.5 times"),
+        "{text}"
+    );
+    for (bad, says) in [
+        (vec!["--mu-s", "0.3"], "need --push-angle-deg"),
+        (vec!["--push-angle-deg", "50"], "outside [-45, 45]"),
+        (vec!["--push-angle-deg", "10", "--k-t", "0"], "--k-t 0"),
+        (vec!["--push-angle-deg", "10", "--mu-s", "-1"], "--mu-s -1"),
+    ] {
+        let mut args = vec!["design"];
+        args.extend(bad);
+        let o = deorbit(&args);
+        assert!(o.stdout.is_empty(), "nothing printed before the error");
+        assert_one_line_error(&o, says);
+    }
+}
+
+/// `check` says what the planned push asks of the friction against `contact.mu_s`, before any
+/// run: the slippery example is warned about, the stuck one is not; an aligned, frictionless
+/// scenario says nothing of friction.
+#[test]
+fn check_gives_the_friction_demand_against_mu_s() {
+    let check = |file: &str| {
+        let o = deorbit_ok(&["check", file]);
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let slides = check("examples/ur5_friction_slides.toml");
+    assert!(
+        slides.contains("asks |f_t| / F_n = 0.1763 in steady state and 0.3801"),
+        "{slides}"
+    );
+    assert!(slides.contains("touches down sliding"), "{slides}");
+    assert!(
+        slides.contains("warning: contact.mu_s = 0.1 is under 1.5 times"),
+        "{slides}"
+    );
+    let stuck = check("examples/ur5_friction_stuck.toml");
+    assert!(
+        stuck.contains("contact.mu_s = 0.6: 1.578 times the peak"),
+        "{stuck}"
+    );
+    assert!(!stuck.contains("warning"), "{stuck}");
+    assert!(!check("examples/paper_planar.toml").contains("friction"));
+}
