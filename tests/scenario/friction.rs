@@ -479,6 +479,11 @@ fn friction_keys_are_checked_by_name() {
     assert_eq!(key_of("mu_s = 0.2\nk_t = 0.0"), "contact.k_t");
     assert_eq!(key_of("mu_s = 0.2\nc_t = -1.0"), "contact.c_t");
     assert!(key_of("friction = \"sticky\"").contains("friction"));
+    // Absurd but finite: the stuck pad's spring or damper would need more steps than the
+    // budget, refused before the run (the message names contact.k_t and contact.c_t).
+    for extreme in ["mu_s = 0.2\nk_t = 1e300", "mu_s = 0.2\nc_t = 1e300"] {
+        assert_eq!(key_of(extreme), "simulation.max_steps");
+    }
 }
 
 /// The design's prediction of what the push asks (`ImpedanceDesign::friction_demand`) against

@@ -75,25 +75,38 @@ impl RunBudget {
             .unwrap_or(DEFAULT_MAX_TRACE_ROWS);
         let needed = Self::min_steps_in_contact(scenario);
         if needed > max_steps as f64 {
+            let mut change = message![
+                Duration,
+                ", ",
+                MaxStep,
+                " (or ",
+                Dt,
+                "), ",
+                ControllerPeriod,
+                ", and for the contact phase ",
+                ContactStiffness,
+                " and ",
+                TargetMass,
+                " (the wrist spring oscillates at sqrt(k_e / m_target) or faster)",
+            ];
+            if scenario.contact.friction.is_some() {
+                change.0.extend(
+                    message![
+                        ", and the friction's ",
+                        TangentialStiffness,
+                        " and ",
+                        TangentialDamping,
+                        " (sqrt(k_t / m_target), c_t / m_target)",
+                    ]
+                    .0,
+                );
+            }
+            change.0.extend(message!["; the cap is ", MaxSteps].0);
             return Err(SimError::TooLarge {
                 what: Count::Steps,
                 needed,
                 cap: max_steps,
-                change: message![
-                    Duration,
-                    ", ",
-                    MaxStep,
-                    " (or ",
-                    Dt,
-                    "), ",
-                    ControllerPeriod,
-                    ", and for the contact phase ",
-                    ContactStiffness,
-                    " and ",
-                    TargetMass,
-                    " (the wrist spring oscillates at sqrt(k_e / m_target) or faster); the cap is ",
-                    MaxSteps,
-                ],
+                change,
             });
         }
         let rows = Self::trace_rows(scenario);
@@ -125,7 +138,14 @@ fn contact_time(scenario: &Scenario) -> f64 {
 /// The wrist spring's lowest oscillation frequency in contact (rad/s): `sqrt(k_e / m_target)`
 /// (the chaser's side only makes it faster).
 fn contact_frequency(scenario: &Scenario) -> f64 {
-    (scenario.contact.stiffness / scenario.target.mass).sqrt()
+    let m = scenario.target.mass;
+    let normal = (scenario.contact.stiffness / m).sqrt();
+    // With friction the stuck pad's spring oscillates at sqrt(k_t / m) or faster, and its
+    // damper decays at c_t / m or faster: the steps resolve the fastest.
+    match &scenario.contact.friction {
+        Some(f) => normal.max((f.stiffness / m).sqrt()).max(f.damping / m),
+        None => normal,
+    }
 }
 
 /// RK4's step must keep the contact oscillation inside its stability region (`h omega < 2 sqrt 2`
