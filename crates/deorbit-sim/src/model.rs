@@ -412,7 +412,10 @@ impl IntoRunModel for &RunModel {
 }
 
 /// The face's tangent axes (body frame) and their number ([`RunModel::friction_axes`]).
-fn friction_axes(s: &Scenario, n: &nalgebra::Vector3<f64>) -> ([nalgebra::Vector3<f64>; 2], usize) {
+pub(crate) fn friction_axes(
+    s: &Scenario,
+    n: &nalgebra::Vector3<f64>,
+) -> ([nalgebra::Vector3<f64>; 2], usize) {
     let r0 = s.target_state.attitude.to_rotation_matrix();
     let y = r0.matrix().transpose() * s.contact_attitude.column(1);
     let t1 = (y - n * n.dot(&y)).normalize();

@@ -233,12 +233,8 @@ fn tangential_loop(
     };
     let stuck = ImpedanceDesign::new(params).ok()?;
     let n = scenario.normal_body.normalize();
-    let r0 = scenario.target_state.attitude.to_rotation_matrix();
-    let y = r0.matrix().transpose() * scenario.contact_attitude.column(1);
-    let t1 = (y - n * n.dot(&y)).normalize();
-    let planar = scenario.space == deorbit_kinematics::TaskSpace::Planar
-        || scenario.chaser.root() == deorbit_kinematics::RootJoint::Planar;
-    let axes: &[Vector3<f64>] = if planar { &[t1] } else { &[t1, n.cross(&t1)] };
+    let (axes, dims) = crate::model::friction_axes(scenario, &n);
+    let axes = &axes[..dims];
     // The pad: the end-effector point's place on the face along n, carried by its body.
     let nw = target.attitude * n;
     let (p, _) = dy.kin.ee_position_rotation(&scenario.ee);
