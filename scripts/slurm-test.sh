@@ -3,7 +3,8 @@
 # `cargo xtask sweep --slurm`: the merged result equals a single-process run, a shard killed
 # while running and requeued replaces its own output and the merge still equals it, a missing
 # shard is refused by the merge (and --partial says so), and too many shards for the cluster's
-# MaxArraySize are refused.
+# MaxArraySize are refused; and a robust design's certificates (`deorbit design --robust
+# --slurm`): two shards and their merge equal one process.
 #
 # Installs Debian's slurm-wlm and munge when they are missing (needs root and apt), starts munged,
 # slurmctld and slurmd with every key, socket, pid, log and state file under a temporary folder,
@@ -15,6 +16,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 # The xtask to test (default the one `cargo xtask` builds, in the dev profile).
 XTASK="${DEORBIT_XTASK:-$ROOT/target/debug/xtask}"
+# The CLI to test (default the dev profile's).
+CLI="${DEORBIT_CLI:-$ROOT/target/debug/deorbit}"
 PORT="${DEORBIT_SLURM_PORT:-16817}"
 TIMEOUT="${DEORBIT_SLURM_TIMEOUT:-300}"
 started=$(date +%s)
@@ -29,6 +32,7 @@ if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >/dev/null || die "apt-get install slurm-wlm munge"
 fi
 [ -x "$XTASK" ] || (cd "$ROOT" && cargo build -p xtask) || die "building xtask"
+[ -x "$CLI" ] || (cd "$ROOT" && cargo build --bin deorbit) || die "building deorbit"
 
 T="$(mktemp -d /tmp/deorbit-slurm.XXXXXX)"
 chmod 700 "$T"
@@ -186,5 +190,33 @@ say "a missing shard: refused by number (also as a Slurm merge job); --partial m
 if msg="$("$XTASK" sweep --slurm --shards 2000 --cases 4000 --out "$W/big" 2>&1)"; then die "2000 shards were accepted"; fi
 echo "$msg" | grep -q "MaxArraySize = 1001" || die "unexpected refusal: $msg"
 say "2000 shards refused: MaxArraySize = 1001"
+
+# 5. A robust design's certificates on two shards: the merge equals one process.
+cat > "$W/set.toml" <<SET
+scenario = "$ROOT/examples/paper_planar.toml"
+[uncertain]
+"contact.k_e" = { scale = [0.8, 1.2] }
+impact_velocity = { ratio = [0.8, 1.2], error = 1e-6, gap = 1e-5 }
+[design]
+impact_velocity = [1e-6, 2e-5]
+SET
+"$CLI" design --robust "$W/set.toml" --samples 6 --out "$W/robust_single" >/dev/null || die "single-process robust design"
+out="$("$CLI" design --robust "$W/set.toml" --samples 6 --slurm --shards 2 --out "$W/robust")" || die "design --robust --slurm: $out"
+echo "$out"
+RMERGE="$(echo "$out" | sed -n 's/^submitted job array [0-9]* .* merge job \([0-9]*\) .*/\1/p')"
+[ -n "$RMERGE" ] || die "no merge job id printed"
+wait_state "$RMERGE" COMPLETED "$TIMEOUT"
+python3 - "$W/robust_single/robust.json" "$W/robust/merged/robust.json" <<'PY' || die "the merged robust design differs from the single-process one"
+import json, sys
+def timeless(v):
+    if isinstance(v, dict):
+        return {k: timeless(x) for k, x in v.items() if k not in ("wall_time_s", "version")}
+    if isinstance(v, list):
+        return [timeless(x) for x in v]
+    return v
+a, b = (timeless(json.load(open(p))) for p in sys.argv[1:3])
+sys.exit(0 if a == b and b["robust"]["runs"] == 4 + 6 else 1)
+PY
+say "a robust design's certificates on 2 shards merged by Slurm: equal to the single-process run"
 
 say "passed in $(( $(date +%s) - started )) s"

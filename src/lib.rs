@@ -22,7 +22,9 @@ pub mod output;
 pub mod plot;
 #[cfg(feature = "replay")]
 pub mod replay;
+pub mod robust;
 pub mod scenario;
+pub mod slurm;
 pub mod state;
 pub mod tracefile;
 pub mod visuals;

@@ -880,6 +880,119 @@ fn draw_class_map<DB: DrawingBackend>(
     area.present().map_err(|e| e.to_string())
 }
 
+/// One panel of a scatter figure: its x-axis label and its series (a name and `(x, y)` points).
+pub type ScatterPanel = (String, Vec<(String, Vec<(f64, f64)>)>);
+
+/// Points against a zero line, one panel per entry side by side (wrapped three to a row), each
+/// series in its own colour: the robust design's margins against each uncertain quantity.
+pub fn plot_scatter(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    y_label: &str,
+    panels: &[ScatterPanel],
+) -> Result<Vec<PathBuf>, OutputError> {
+    let columns = panels.len().clamp(1, 3);
+    let rows = panels.len().div_ceil(3).max(1);
+    let size = (60 + 420 * columns as u32, 80 + 360 * rows as u32);
+    both_dyn(
+        dir,
+        stem,
+        size,
+        &|a| draw_scatter(a, title, y_label, panels, (rows, columns)),
+        &|a| draw_scatter(a, title, y_label, panels, (rows, columns)),
+    )
+}
+
+/// The x-range of a scatter panel's finite points, padded 3% (a single value: half its size
+/// either way).
+fn x_range(series: &[(String, Vec<(f64, f64)>)]) -> (f64, f64) {
+    let (x0, x1) = series
+        .iter()
+        .flat_map(|s| s.1.iter())
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.0), hi.max(p.0))
+        });
+    if x0 < x1 {
+        let w = 0.03 * (x1 - x0);
+        (x0 - w, x1 + w)
+    } else if x0.is_finite() {
+        let w = 0.5 * x0.abs().max(1e-12);
+        (x0 - w, x0 + w)
+    } else {
+        (0.0, 1.0)
+    }
+}
+
+fn draw_scatter<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    y_label: &str,
+    panels: &[ScatterPanel],
+    grid: (usize, usize),
+) -> Result<(), String> {
+    area.fill(&WHITE).map_err(|e| e.to_string())?;
+    let area = area
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| e.to_string())?;
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let all = || {
+        panels
+            .iter()
+            .flat_map(|p| p.1.iter().flat_map(|s| s.1.iter()))
+    };
+    let (y0, y1) = all()
+        .filter(finite)
+        .fold((0.0_f64, 0.0_f64), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
+    let pad = 0.05 * (y1 - y0).max(1e-3);
+    for (part, (x_label, series)) in area.split_evenly(grid).iter().zip(panels) {
+        let (x0, x1) = x_range(series);
+        let mut chart = ChartBuilder::on(part)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label.as_str())
+            .y_desc(y_label)
+            .x_labels(5)
+            .x_label_formatter(&|v| format!("{v:.3e}"))
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(LineSeries::new(
+                [(x0, 0.0), (x1, 0.0)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(|e| e.to_string())?;
+        for (i, (name, points)) in series.iter().enumerate() {
+            let colour = COLORS[i % COLORS.len()];
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .filter(finite)
+                        .map(|&(x, y)| Circle::new((x, y), 2, colour.mix(0.6).filled())),
+                )
+                .map_err(|e| e.to_string())?
+                .label(name.as_str())
+                .legend(move |(x, y)| Circle::new((x + 8, y), 4, colour.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    area.present().map_err(|e| e.to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -30,6 +30,7 @@ from ._deorbit import (  # noqa: F401  (re-exported)
     Trace,
     __version__,
     design,
+    design_robust,
 )
 from ._deorbit import simulate as _simulate
 
@@ -44,6 +45,7 @@ __all__ = [
     "SimulationError",
     "Trace",
     "design",
+    "design_robust",
     "simulate",
 ]
 

@@ -12,6 +12,7 @@ from ._deorbit import (
     Trace as Trace,
     __version__ as __version__,
     design as design,
+    design_robust as design_robust,
 )
 
 def simulate(scenario: Scenario, trace: bool = True, progress: bool = False) -> RunResult: ...

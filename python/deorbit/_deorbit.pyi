@@ -32,6 +32,18 @@ def design(
     """The fields of ``deorbit design --json``: m_d, b_d, k_d, zeta_c, omega_nc, v_d, e_ss,
     a_c_min, undershoot, v_max (None when zeta_c >= 1)."""
 
+def design_robust(
+    path: str,
+    out: Optional[str] = None,
+    samples: Optional[int] = None,
+) -> Dict[str, Any]:
+    """The robust design of the uncertainty set file ``path`` (``docs/robust.md``): searches
+    its design variables, certifies the result and the scenario's own design over the set's
+    corners and ``samples`` space-filling points (the set's ``certificate.samples`` unless
+    given), writes ``robust.json``, ``margins.svg/png`` and ``robust_scenario.toml`` into
+    ``out`` when given, and returns the dict ``robust.json`` holds. Raises ``ScenarioError``
+    for a set it refuses (by file and key) or one no design meets (naming the requirement)."""
+
 class Scenario:
     """A scenario file and the folder its relative paths resolve against."""
 

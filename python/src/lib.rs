@@ -5,7 +5,7 @@
 //! results to dicts and numpy arrays. No physics is written here.
 //!
 //! Modules: `errors` (the exception classes), `convert` (values in and out), `scenario`
-//! (`Scenario`, `design`), `run` (`simulate`, `RunResult`, `Trace`), `simulation`
+//! (`Scenario`, `design`), `robust` (`design_robust`), `run` (`simulate`, `RunResult`, `Trace`), `simulation`
 //! (`Simulation`, the Python controller), `chaser` (`Chaser`); `fixtures` only with the
 //! `test-fixtures` feature.
 
@@ -14,6 +14,7 @@ mod convert;
 mod errors;
 #[cfg(feature = "test-fixtures")]
 mod fixtures;
+mod robust;
 mod run;
 mod scenario;
 mod simulation;
@@ -35,6 +36,7 @@ fn _deorbit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add_function(wrap_pyfunction!(scenario::design, m)?)?;
     m.add_function(wrap_pyfunction!(run::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(robust::design_robust, m)?)?;
     #[cfg(feature = "test-fixtures")]
     m.add_function(wrap_pyfunction!(fixtures::joint_pd_simulation, m)?)?;
     m.add_class::<Scenario>()?;

@@ -27,6 +27,33 @@ def test_design_equals_the_cli_json(cli):
     assert py == json.loads(out.stdout)
 
 
+def test_design_robust_equals_the_cli(cli, root, tmp_path):
+    """The robust design of a small set (the paper's example, k_e and the impact velocity
+    uncertain): the dict equals the CLI's robust.json but for the wall times."""
+    scenario = root / "examples" / "paper_planar.toml"
+    set_file = tmp_path / "set.toml"
+    set_file.write_text(
+        f'scenario = "{scenario}"\n'
+        '[uncertain]\n"contact.k_e" = { scale = [0.8, 1.2] }\n'
+        'impact_velocity = { ratio = [0.8, 1.2] }\n'
+        '[design]\nimpact_velocity = [1e-6, 2e-5]\n'
+    )
+    py = deorbit.design_robust(str(set_file), out=str(tmp_path / "py"), samples=3)
+    run_cli(cli, "design", "--robust", str(set_file), "--out", str(tmp_path / "cli"), "--samples", "3")
+    cli_json = json.loads((tmp_path / "cli" / "robust.json").read_text())
+
+    def timeless(v):
+        if isinstance(v, dict):
+            return {k: timeless(x) for k, x in v.items() if k != "wall_time_s"}
+        return v
+    assert timeless(py) == timeless(cli_json)
+    assert py["robust"]["runs"] == 4 + 3 and not py["robust"]["certified"]
+    assert (tmp_path / "py" / "margins.svg").exists()
+    with pytest.raises(deorbit.ScenarioError, match="set.toml: requirements.contact_by"):
+        set_file.write_text(f'scenario = "{scenario}"\n[requirements]\ncontact_by = 10.0\n')
+        deorbit.design_robust(str(set_file))
+
+
 def test_scenario_round_trip_set_get_and_relative_paths(root):
     s = deorbit.Scenario.load(str(root / "examples" / "ur5_spatial.toml"))
     assert s.name == "ur5_spatial"

@@ -71,6 +71,9 @@ def test_constructors_and_module_functions_take_any_arguments_without_panicking(
         for key in ["zeta_f", "omega_nf", "k_d", "k_e", "f_d"]:
             assert_clean(call(deorbit.design, **{key: a}), f"design({key}={a!r:.40})")
         assert_clean(call(deorbit.simulate, a), f"simulate({a!r:.40})")
+        assert_clean(call(deorbit.design_robust, a), f"design_robust({a!r:.40})")
+        assert_clean(call(deorbit.design_robust, "no_such_set.toml", out=a, samples=a),
+                     f"design_robust(out = samples = {a!r:.40})")
         assert_clean(call(deorbit.Simulation, a), f"Simulation({a!r:.40})")
         assert_clean(call(deorbit.Scenario.from_toml, "name = 'x'", base_dir=a), f"from_toml(base_dir={a!r:.40})")
 

@@ -33,10 +33,55 @@ pub struct DesignArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Robust design over an uncertainty set (`docs/robust.md`): search the set's design
+    /// variables, then certify the result and the scenario's own design; needs --out.
+    #[arg(long, value_name = "SET.toml")]
+    robust: Option<std::path::PathBuf>,
+    /// The robust design's output folder (robust.json, margins.svg/png, robust_scenario.toml).
+    #[arg(long, value_name = "DIR", requires = "robust")]
+    out: Option<std::path::PathBuf>,
+    /// Space-filling points of the certificate (the set's `certificate.samples`, 1000 unless
+    /// it says).
+    #[arg(long, requires = "robust")]
+    samples: Option<usize>,
+    /// Run only shard K of N of the certificates (the same search on every shard) and write its
+    /// `shard.json` into --out; `--merge` puts the shards together.
+    #[arg(
+        long,
+        value_name = "K/N",
+        requires = "robust",
+        conflicts_with = "merge"
+    )]
+    shard: Option<String>,
+    /// Merge the shards' folders into the whole result in --out.
+    #[arg(long, value_name = "DIR", num_args = 1.., requires = "robust")]
+    merge: Vec<std::path::PathBuf>,
+    /// Submit the certificates to Slurm as a job array of --shards shards and a merge job
+    /// (`docs/robust.md`); the running binary is copied into --out.
+    #[arg(long, requires = "robust", conflicts_with_all = ["shard", "merge"])]
+    slurm: bool,
+    /// Shards of --slurm.
+    #[arg(long, requires = "slurm")]
+    shards: Option<usize>,
+    /// --slurm's partition.
+    #[arg(long, requires = "slurm")]
+    partition: Option<String>,
+    /// --slurm's time limit per shard (Slurm's formats, e.g. 01:00:00).
+    #[arg(long, requires = "slurm")]
+    time: Option<String>,
+    /// CPUs per shard of --slurm (1).
+    #[arg(long, requires = "slurm", default_value_t = 1)]
+    cpus_per_task: usize,
+    /// With --slurm: write and print the scripts, submit nothing.
+    #[arg(long, requires = "slurm")]
+    dry_run: bool,
 }
 
 /// Runs the verb.
 pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
+    if let Some(set) = &args.robust {
+        return robust(args, set);
+    }
     let d = ImpedanceDesign::new(DesignParams {
         zeta_f: args.zeta_f,
         omega_nf: args.omega_nf,
@@ -106,6 +151,27 @@ pub fn run(args: &DesignArgs) -> anyhow::Result<()> {
         report_friction(args, &demand, k_t)?;
     }
     Ok(())
+}
+
+/// `--robust`: the options handed to `cli/robust.rs`.
+fn robust(args: &DesignArgs, set: &std::path::Path) -> anyhow::Result<()> {
+    super::robust::run(
+        set,
+        &super::robust::Options {
+            out: args.out.as_deref(),
+            samples: args.samples,
+            json: args.json,
+            shard: args.shard.as_deref(),
+            merge: &args.merge,
+            slurm: args.slurm.then_some(super::robust::Slurm {
+                shards: args.shards,
+                partition: args.partition.as_deref(),
+                time: args.time.as_deref(),
+                cpus_per_task: args.cpus_per_task,
+                dry_run: args.dry_run,
+            }),
+        },
+    )
 }
 
 /// With `--push-angle-deg`: what the push asks of a stuck pad (`docs/friction.md`) and the

@@ -77,6 +77,7 @@ mod mission;
 mod plan;
 mod plot;
 mod replay;
+mod robust;
 mod simulate;
 
 /// Contact-based de-orbiting of satellites by a free-floating space robot.

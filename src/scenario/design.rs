@@ -17,6 +17,11 @@ pub struct DesignFile {
     pub k_d: f64,
     /// F_d (N).
     pub f_d: f64,
+    /// The contact stiffness the design assumes (N/m); default `contact.k_e`, the true one. Set
+    /// apart from it, the gains are designed for a wrist the contact does not have (a robust
+    /// design's runs over an uncertain stiffness, `docs/robust.md`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub k_e: Option<f64>,
     /// `a` of eq. (45) (N); default 1e-6 of the steady contact force.
     #[serde(default)]
     pub a: Option<f64>,

@@ -283,7 +283,7 @@ impl ScenarioFile {
             }
             None => None,
         };
-        let design = self.design.build(self.contact.k_e);
+        let design = self.design.build(self.design_stiffness(&k)?);
         let omega_nc = {
             let d = &design.design;
             d.omega_nf * ((d.k_d + d.k_e) / d.k_d).sqrt()
@@ -331,6 +331,20 @@ impl ScenarioFile {
             orbit,
         };
         Ok(scenario)
+    }
+}
+
+impl ScenarioFile {
+    /// The contact stiffness the design assumes: `design.k_e`, positive, or `contact.k_e`.
+    fn design_stiffness(&self, k: &Keys<'_>) -> Result<f64, ScenarioError> {
+        match self.design.k_e {
+            Some(k_e) if k_e <= 0.0 => Err(k.invalid(
+                "design.k_e",
+                format!("{k_e} N/m: the stiffness the design assumes must be positive"),
+            )),
+            Some(k_e) => Ok(k_e),
+            None => Ok(self.contact.k_e),
+        }
     }
 }
 
@@ -424,7 +438,7 @@ pub fn read_text_bounded(path: &Path, limit: u64, what: &str) -> std::io::Result
 }
 
 /// Reads and parses a scenario file: the file, its name and its folder.
-fn read_file(path: &Path) -> Result<(ScenarioFile, String, &Path), ScenarioError> {
+pub(crate) fn read_file(path: &Path) -> Result<(ScenarioFile, String, &Path), ScenarioError> {
     let name = path.display().to_string();
     let text = read_text_bounded(path, SCENARIO_LIMIT, "a scenario file").map_err(|e| {
         ScenarioError::Io {

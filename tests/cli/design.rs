@@ -153,3 +153,87 @@ fn check_gives_the_friction_demand_against_mu_s() {
     assert!(!stuck.contains("warning"), "{stuck}");
     assert!(!check("examples/paper_planar.toml").contains("friction"));
 }
+
+/// `design --robust`: a small set over the paper's example writes its files all at once and
+/// prints the two designs and their certificates; without `--out`, or with a set the library
+/// refuses, it prints one line naming what is wrong and writes nothing.
+#[test]
+fn design_robust_writes_its_outputs_and_refuses_by_key() {
+    let dir = crate::scratch("design_robust");
+    let scenario =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/paper_planar.toml");
+    let set = dir.join("set.toml");
+    let body = format!(
+        "scenario = {:?}\n[uncertain]\n\"contact.k_e\" = {{ scale = [0.8, 1.2] }}\n\
+         impact_velocity = {{ ratio = [0.8, 1.2] }}\n[design]\nimpact_velocity = [1e-6, 2e-5]\n",
+        scenario.display().to_string()
+    );
+    std::fs::write(&set, &body).unwrap();
+    let out = dir.join("out");
+    let o = deorbit_ok(&[
+        "design",
+        "--robust",
+        set.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--samples",
+        "2",
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("robust design over 2 uncertain quantities"),
+        "{text}"
+    );
+    assert!(text.contains("too few for a certificate"), "{text}");
+    for f in [
+        "robust.json",
+        "margins.svg",
+        "margins.png",
+        "robust_scenario.toml",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("robust.json")).unwrap()).unwrap();
+    assert_eq!(json["robust"]["runs"], 4 + 2);
+    assert!(json["version"].as_str().unwrap().starts_with("deorbit "));
+    // The robust scenario runs as it is.
+    deorbit_ok(&["check", out.join("robust_scenario.toml").to_str().unwrap()]);
+    let refused = |args: &[&str], says: &str| {
+        let o = deorbit(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    };
+    refused(
+        &["design", "--robust", set.to_str().unwrap()],
+        "--robust needs --out",
+    );
+    let o = out.to_str().unwrap();
+    let set_path = set.to_str().unwrap();
+    refused(
+        &["design", "--robust", set_path, "--out", o, "--shard", "0/2"],
+        "--shard 0/2: give K/N with 1 <= K <= N",
+    );
+    refused(
+        &["design", "--robust", set_path, "--out", o, "--slurm"],
+        "--slurm needs --shards N",
+    );
+    refused(
+        &["design", "--robust", set_path, "--out", o, "--merge", o],
+        "shard.json",
+    );
+    std::fs::write(&set, format!("{body}[requirements]\ncontact_by = 5.0\n")).unwrap();
+    let none = dir.join("none");
+    refused(
+        &[
+            "design",
+            "--robust",
+            set.to_str().unwrap(),
+            "--out",
+            none.to_str().unwrap(),
+        ],
+        "requirements.contact_by: 5 s",
+    );
+    assert!(!none.exists());
+}

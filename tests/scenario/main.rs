@@ -11,6 +11,7 @@ mod friction;
 mod oblique;
 mod orbit;
 mod posture;
+mod robust;
 mod visuals;
 // The counting allocator is the one test-only use of unsafe code (a `GlobalAlloc`).
 #[allow(unsafe_code)]

@@ -12,6 +12,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use deorbit::slurm::{max_array_size, quote};
+
 use anyhow::{Context, bail};
 use serde_json::{Value, json};
 use sha2::{Digest, Sha256};
@@ -335,26 +337,6 @@ pub struct SlurmOptions {
     pub dry_run: bool,
 }
 
-/// The cluster's `MaxArraySize` (`scontrol show config`), if it can be asked.
-fn max_array_size() -> Option<u64> {
-    let out = Command::new("scontrol")
-        .args(["show", "config"])
-        .output()
-        .ok()?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    text.lines()
-        .find(|l| l.trim_start().starts_with("MaxArraySize"))?
-        .split('=')
-        .nth(1)?
-        .trim()
-        .parse()
-        .ok()
-}
-
-fn quote(s: &str) -> String {
-    format!("'{}'", s.replace('\'', "'\\''"))
-}
-
 /// The job-array and merge scripts for a sweep of `cases` cases with `seed` and tolerance `tol`
 /// in `dir` (absolute), with the code version `(commit, dirty)`.
 pub fn scripts(
@@ -467,21 +449,7 @@ pub fn submit(o: &SlurmOptions, out: &Path, cases: u64, seed: u64, tol: f64) -> 
         );
         return Ok(());
     }
-    let sbatch = |args: &[&str]| -> anyhow::Result<String> {
-        let out = Command::new("sbatch")
-            .args(args)
-            .output()
-            .context("running sbatch (is Slurm installed and SLURM_CONF set?)")?;
-        if !out.status.success() {
-            bail!(
-                "sbatch {}: {}",
-                args.join(" "),
-                String::from_utf8_lossy(&out.stderr).trim()
-            );
-        }
-        let id = String::from_utf8_lossy(&out.stdout).trim().to_string();
-        Ok(id.split(';').next().unwrap_or(&id).to_string())
-    };
+    let sbatch = |args: &[&str]| deorbit::slurm::sbatch(args).map_err(anyhow::Error::msg);
     let array = sbatch(&["--parsable", &sweep_path.display().to_string()])?;
     let merge_id = sbatch(&[
         "--parsable",

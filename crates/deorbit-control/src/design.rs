@@ -305,6 +305,74 @@ impl ImpedanceDesign {
         Some((self.contact_error(t, v0), t))
     }
 
+    /// The first local maximum of the contact error after onset for impact velocity `v0 > 0`: its
+    /// value and time (the peak contact force is `k_e` times it). `None` when there is none
+    /// (`zeta_c >= 1`).
+    pub fn first_maximum(&self, v0: f64) -> Option<(f64, f64)> {
+        let wd = self.damped_frequency()?;
+        let theta0 = self.phase(v0, wd);
+        let k = ((theta0 - PI / 2.0) / PI).floor() + 1.0;
+        let t = (PI / 2.0 + k * PI - theta0) / wd;
+        Some((self.contact_error(t, v0), t))
+    }
+
+    /// `wd t + psi + phi` at `t = 0`: the phase of `e_dot` in the underdamped response.
+    fn phase(&self, v0: f64, wd: f64) -> f64 {
+        let s = self.zeta_c * self.omega_nc;
+        let b = (v0 - s * self.e_ss) / wd;
+        (-self.e_ss).atan2(b) + self.zeta_c.asin()
+    }
+
+    /// The settling time of the contact error of (41) for impact velocity `v0`: the last time
+    /// after onset at which `|e - e_ss|` exceeds `band * e_ss` (s). Underdamped: the extrema
+    /// decay by `exp(-zeta_c omega_nc pi / omega_d)` each, so the last one outside the band is
+    /// found in closed form and the crossing after it by bisection; otherwise by a scan and
+    /// bisection of the monotone tail.
+    pub fn settling_time(&self, v0: f64, band: f64) -> f64 {
+        let b = band * self.e_ss;
+        let dev = |t: f64| (self.contact_error(t, v0) - self.e_ss).abs() - b;
+        if dev(0.0) <= 0.0 {
+            return 0.0;
+        }
+        let cross = |mut lo: f64, mut hi: f64| {
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                if dev(mid) > 0.0 { lo = mid } else { hi = mid }
+            }
+            hi
+        };
+        let s = self.zeta_c * self.omega_nc;
+        match (self.damped_frequency(), self.first_maximum(v0)) {
+            (Some(wd), Some((_, t0))) => {
+                let half = PI / wd;
+                let d0 = dev(t0) + b;
+                // |e - e_ss| at the k-th extremum is d0 exp(-s k half).
+                let k = if d0 <= b {
+                    0.0
+                } else {
+                    ((d0 / b).ln() / (s * half)).floor() + 1.0
+                };
+                let lo = if k == 0.0 { 0.0 } else { t0 + (k - 1.0) * half };
+                cross(lo, t0 + k * half)
+            }
+            _ => {
+                // The slowest rate of the overdamped or critical response.
+                let z = self.zeta_c;
+                let slow = self.omega_nc * (z - (z * z - 1.0).max(0.0).sqrt());
+                let (n, end) = (4000, 60.0 / slow);
+                let h = end / n as f64;
+                let last = (0..=n)
+                    .rev()
+                    .find(|&i| dev(i as f64 * h) > 0.0)
+                    .unwrap_or(0);
+                cross(last as f64 * h, (last + 1) as f64 * h)
+            }
+        }
+    }
+
     /// The upper end `v_max` of the contact-retention envelope `(0, v_max]`: impact velocities up to
     /// it keep `e > 0` over the whole response, faster ones make the first minimum reach zero.
     /// `None` (no bound) when `zeta_c >= 1`. Found by bisection to full precision.

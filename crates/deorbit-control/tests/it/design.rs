@@ -254,3 +254,58 @@ fn designs_whose_figures_overflow_or_underflow_are_refused() {
     // The paper's design is untouched.
     assert!(ImpedanceDesign::new(DesignParams::default()).is_ok());
 }
+
+/// The first maximum of (51) and the settling time against the response sampled densely: the
+/// maximum is the largest sampled value, and the settling time the last sample outside the
+/// band, for under-, critically and overdamped designs and impact velocities around v_d.
+#[test]
+fn first_maximum_and_settling_time_match_the_sampled_response() {
+    for (zeta_f, omega_nf, k_d) in [(1.0, 0.6, 100.0), (0.5, 2.0, 50.0), (40.0, 0.6, 100.0)] {
+        let d = ImpedanceDesign::new(DesignParams {
+            zeta_f,
+            omega_nf,
+            k_d,
+            ..DesignParams::default()
+        })
+        .unwrap();
+        for v0 in [0.2 * d.v_d, d.v_d, 3.0 * d.v_d] {
+            let end = 40.0 / (d.zeta_c * d.omega_nc).min(d.omega_nc);
+            let n = 400_000;
+            let h = end / n as f64;
+            let e: Vec<f64> = (0..=n).map(|i| d.contact_error(i as f64 * h, v0)).collect();
+            if let Some((e_max, t_max)) = d.first_maximum(v0) {
+                // The first sampled turn from rising to falling.
+                let i = (1..n)
+                    .find(|&i| e[i] >= e[i - 1] && e[i] > e[i + 1])
+                    .unwrap();
+                assert!(
+                    (t_max - i as f64 * h).abs() <= 2.0 * h,
+                    "t_max {t_max} vs {}",
+                    i as f64 * h
+                );
+                // The samples fall short of the peak by at most h^2 |e''| / 2.
+                let short = e_max - e[i];
+                assert!(
+                    (-1e-12..=1e-6).contains(&(short / d.e_ss)),
+                    "{e_max} vs {}",
+                    e[i]
+                );
+            } else {
+                assert!(d.zeta_c >= 1.0);
+            }
+            for band in [0.02, 0.05, 0.3] {
+                let t_s = d.settling_time(v0, band);
+                let last = (0..=n)
+                    .rev()
+                    .find(|&i| (e[i] - d.e_ss).abs() > band * d.e_ss)
+                    .unwrap();
+                assert!(
+                    (t_s - (last as f64 + 0.5) * h).abs() <= h,
+                    "zeta_c {}, v0 {v0:e}, band {band}: {t_s} vs {}",
+                    d.zeta_c,
+                    last as f64 * h
+                );
+            }
+        }
+    }
+}
