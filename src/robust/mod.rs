@@ -153,12 +153,35 @@ impl RobustSet {
             .map_or(f64::NAN, |x| x.v_d)
     }
 
-    /// Whether the closed forms cover every uncertain quantity: only `contact.k_e` and the
-    /// impact velocity are uncertain, and no requirement needs the actuators' peaks.
+    /// Whether the closed forms cover the set: only `contact.k_e` and the impact velocity are
+    /// uncertain, no requirement needs the actuators' peaks, and the nominal scenario is the
+    /// loop (41) describes: the law evaluated continuously, without delay or noise, on the
+    /// controller's true model, unlimited, against a spring wrist without friction, out of
+    /// orbit.
     pub fn closed_forms_suffice(&self) -> bool {
-        self.uncertain
-            .iter()
-            .all(|p| p.key == "contact.k_e" || matches!(p.spread, Spread::ImpactVelocity { .. }))
+        let c = &self.scenario.controller;
+        let one = |x: Option<f64>| x.is_none_or(|v| v == 1.0);
+        let exact_loop = c.period.is_none()
+            && c.delay_periods == 0
+            && !c.noise.any()
+            && c.target_mass_estimate.is_none()
+            && one(c.target_inertia_scale)
+            && one(c.mass_scale)
+            && one(c.inertia_scale)
+            && c.joint_torque_limit.is_none()
+            && c.base_force_limit.is_none()
+            && c.base_torque_limit.is_none()
+            && self.scenario.contact.hunt_crossley == 0.0
+            && !matches!(
+                self.scenario.contact.friction,
+                Some(crate::scenario::FrictionKind::Coulomb)
+            )
+            && self.scenario.contact.mu_s.is_none()
+            && self.scenario.orbit.is_none();
+        exact_loop
+            && self.uncertain.iter().all(|p| {
+                p.key == "contact.k_e" || matches!(p.spread, Spread::ImpactVelocity { .. })
+            })
             && self.requirements.peak_base_force.is_none()
             && self.requirements.peak_joint_torque.is_none()
     }

@@ -4,8 +4,9 @@
 //! (exact where they hold: eqs. 46, 51-57 of the designed impedance against the true wrist), by
 //! cyclic line searches in the logarithm of each free variable (a scan of 17 points, then a
 //! golden section to full precision). Where the closed forms do not cover the set (any other
-//! uncertain quantity, or the actuators' peaks required), each candidate is also run at the
-//! set's corners and its margins are the worse of the two; the design variables then move by a
+//! uncertain quantity, the actuators' peaks required, or a scenario whose loop is not (41):
+//! sampled, delayed, noisy, limited, on a wrong model, with friction, in orbit), each candidate
+//! is run at the set's corners and its margins are the runs'; the design variables then move by a
 //! compass search (factors 2, 1.41, ... down to 1.01 in each, the planned impact velocity
 //! re-chosen on the closed forms after each other move), within the budget.
 
@@ -393,7 +394,7 @@ fn compass(
 pub struct SearchReport {
     /// The design chosen.
     pub design: DesignPoint,
-    /// Its worst case (the closed forms', with the corners' runs where they were made).
+    /// Its worst case (the closed forms', or the corners' runs where they were made).
     pub evaluation: Evaluation,
     /// The scenario's own design, evaluated alike.
     pub nominal: Evaluation,
@@ -433,6 +434,9 @@ pub fn search(set: &RobustSet, progress: &dyn Fn(&str)) -> Result<SearchReport, 
     let evaluate = |d: &DesignPoint, runs: &mut usize| -> Result<Evaluation, RobustError> {
         let mut e = evaluate_closed_form(set, d);
         if simulated {
+            // The closed forms do not describe this loop: its margins are the runs' alone (the
+            // closed forms still choose the planned impact velocity, and give the amplitude).
+            e.worst.clear();
             let points: Vec<(usize, &Point)> = corner_points.iter().enumerate().collect();
             for rp in run_points(set, d, &points, true)? {
                 for (req, m, value) in rp.margins {

@@ -35,7 +35,7 @@ pub use controller::{ControllerFile, PostureFile, TargetAttitudeModelFile};
 pub use design::{DesignFile, TrajectoryFile};
 pub use orbit::{ConstantsFile, OrbitFile};
 pub use simulation::{IntegratorFile, SimulationFile};
-pub use target::{AttitudeFile, CONTACT_AXIS_TOLERANCE_RAD, ContactFile, TargetFile};
+pub use target::{AttitudeFile, CONTACT_AXIS_TOLERANCE_RAD, ContactFile, FrictionKind, TargetFile};
 
 /// The paper's planar example as a scenario file (`examples/paper_planar.toml`).
 pub const PAPER_PLANAR_TOML: &str = include_str!("../../examples/paper_planar.toml");

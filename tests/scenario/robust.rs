@@ -217,3 +217,23 @@ fn merged_shards_are_the_whole_certificate() {
     let twice = Certificate::merge(vec![part(1), part(1), part(3)]).unwrap_err();
     assert!(twice.contains("shard 1/3"), "{twice}");
 }
+
+/// The closed forms stand for the runs only where the loop is (41): not for a sampled, delayed
+/// and noisy controller, nor for an uncertain target mass.
+#[test]
+fn the_closed_forms_stand_only_for_the_loop_of_eq_41() {
+    let k_e = "[uncertain]\n\"contact.k_e\" = { scale = [0.8, 1.2] }\n";
+    assert!(set(k_e).unwrap().closed_forms_suffice());
+    let sampled = RobustSet::parse(
+        &format!("scenario = \"sampled_control.toml\"\n{k_e}"),
+        "set.toml",
+        Path::new("examples"),
+    )
+    .unwrap();
+    assert!(!sampled.closed_forms_suffice());
+    let mass = set(&format!(
+        "{k_e}\"target.mass\" = {{ scale = [0.8, 1.2] }}\n"
+    ))
+    .unwrap();
+    assert!(!mass.closed_forms_suffice());
+}
