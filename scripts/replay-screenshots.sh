@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The pictures of docs/replay.md and the README, from the real Rerun viewer under Xvfb:
-# ur5_spatial's approach (t = 16 s) and contact (t = 45 s), and moving_target's tumbling target.
+# ur5_spatial's approach (t = 16 s) and contact (t = 45 s), and moving_target's tumbling target;
+# with the example-robot-data meshes (MESH_PATH, default ../shared/models/example-robot-data)
+# also the UR5 and the Kinova drawn from their COLLADA meshes.
 #   bash scripts/replay-screenshots.sh [OUT_DIR]     (default docs/)
-# Needs: a deorbit built with --features replay (target/release/deorbit), Xvfb, xdotool and
+# Needs: a deorbit built with --features replay (DEORBIT, default target/release/deorbit), Xvfb, xdotool and
 # ImageMagick (apt-get install xvfb xdotool imagemagick mesa-vulkan-drivers), and the viewer
 # (pip install rerun-sdk==0.36.3) on PATH or in RERUN_VENV. It renders with Mesa's software
 # Vulkan (llvmpipe): no GPU is needed.
@@ -12,7 +14,8 @@ out=${1:-docs}
 venv=${RERUN_VENV:-}
 rerun=${venv:+$venv/bin/}rerun
 python=${venv:+$venv/bin/}python3
-deorbit=target/release/deorbit
+deorbit=${DEORBIT:-target/release/deorbit}
+meshes=${MESH_PATH:-../shared/models/example-robot-data}
 work=$(mktemp -d)
 trap 'kill $xvfb 2>/dev/null || true; rm -rf "$work"' EXIT
 export DISPLAY=:77 XDG_RUNTIME_DIR=$work/xdg RERUN_ANALYTICS=false HOME=$work
@@ -45,3 +48,13 @@ sed -e "s|urdf = \"../models/|urdf = \"$PWD/models/|" -e 's|^duration = 45.0|dur
 shot "$work/approach/replay.rrd" "$work/ur5.rbl" "$out/ur5_approach.png"
 shot "$work/contact/replay.rrd" "$work/ur5.rbl" "$out/ur5_contact.png"
 shot "$work/moving/replay.rrd" "$work/moving.rbl" "$out/moving_target.png"
+if [ -d "$meshes" ]; then
+    for arm in ur5 kinova; do
+        "$deorbit" simulate "examples/${arm}_spatial.toml" --out "$work/${arm}_meshes" --mesh-path "$meshes" >/dev/null
+        "$python" scripts/replay_view.py "$work/$arm.rbl" --eye -0.35 -0.85 0.55 --look -0.8 -0.25 0.15 --name "${arm}_spatial"
+        shot "$work/${arm}_meshes/replay.rrd" "$work/$arm.rbl" "$out/${arm}_meshes.png"
+    done
+else
+    echo "no meshes at $meshes (MESH_PATH): the arms' COLLADA pictures are not made" >&2
+    exit 1
+fi

@@ -1,20 +1,23 @@
 //! The shapes a 3-D view draws for a run's bodies: each chaser link's URDF `<visual>` elements
 //! (boxes, cylinders and spheres as given; meshes when the file is found and in a format a
-//! viewer reads: glTF, GLB, OBJ, STL), or else a simple shape along the link; the spacecraft
-//! base and the target as boxes.
+//! viewer reads: glTF, GLB, OBJ, STL, and COLLADA, which the replay reads with `mesh-loader` into
+//! triangle meshes with their materials' colours), or else a simple shape along the link; the
+//! spacecraft base and the target as boxes.
 //!
 //! **Fallbacks (documented, never an error):** a mesh that is not found, not readable, whose
-//! bytes fail [`check_mesh`] (a corrupt file, a Git LFS pointer) or in another format (the example-robot-data models ship without meshes, and their visual meshes
-//! are COLLADA `.dae`) becomes a capsule from the link's body origin to its first child's joint
+//! bytes fail [`check_mesh`] (a corrupt file, a Git LFS pointer) or in another format (the
+//! repository ships the example-robot-data URDFs without their meshes: give `chaser.mesh_path`
+//! or `--mesh-path` where they are) becomes a capsule from the link's body origin to its first child's joint
 //! (radius from the body's mass, 2 to 8 cm), or a sphere for a body without children; the
 //! [`Visual::note`] says why. A link without visuals gets the same. A body of known mass and
 //! principal inertia is drawn as the uniform box with those figures
 //! (`a^2 = 6 (I_y + I_z - I_x) / m`, ...), or a cube of its mass at 1,000 kg/m^3 when the moments
 //! cannot belong to a box.
 //!
-//! Mesh paths: `file://` is stripped; `package://NAME/REST` is looked for as `REST` below the
-//! URDF's folder and every folder above it, and as `NAME/REST` below each of them; a relative
-//! path is relative to the URDF's folder.
+//! Mesh paths: `file://` is stripped; `package://NAME/REST` is looked for as `REST` and as
+//! `NAME/REST` below each folder of the mesh search path (`chaser.mesh_path`, then `--mesh-path`),
+//! then below the URDF's folder and every folder above it; a relative path is relative to the
+//! URDF's folder, then to each folder of the search path.
 
 use std::path::{Path, PathBuf};
 
@@ -74,8 +77,8 @@ pub struct Visual {
     pub note: Option<String>,
 }
 
-/// Mesh formats a viewer reads.
-pub const MESH_FORMATS: [&str; 4] = ["glb", "gltf", "obj", "stl"];
+/// Mesh formats a viewer reads (COLLADA through `mesh-loader`).
+pub const MESH_FORMATS: [&str; 5] = ["dae", "glb", "gltf", "obj", "stl"];
 
 /// The largest mesh file read (bytes): 256 MiB.
 pub const MESH_LIMIT: u64 = 256 << 20;
@@ -113,34 +116,40 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
 
 /// Where a URDF mesh file name points (module docs), if it exists.
 pub fn resolve_mesh(filename: &str, urdf_dir: &Path) -> Option<PathBuf> {
+    resolve_mesh_in(filename, urdf_dir, &[])
+}
+
+/// The same with a mesh search path, looked in first (module docs).
+pub fn resolve_mesh_in(filename: &str, urdf_dir: &Path, search: &[PathBuf]) -> Option<PathBuf> {
     let name = filename.strip_prefix("file://").unwrap_or(filename);
     if let Some(rest) = name.strip_prefix("package://") {
         let (pkg, tail) = rest.split_once('/')?;
-        let mut dir = Some(urdf_dir);
-        while let Some(d) = dir {
+        let ancestors = std::iter::successors(Some(urdf_dir), |d| d.parent());
+        let dirs = search.iter().map(PathBuf::as_path).chain(ancestors);
+        for d in dirs {
             for candidate in [d.join(tail), d.join(pkg).join(tail)] {
                 if candidate.is_file() {
                     return Some(candidate);
                 }
             }
-            dir = d.parent();
         }
         return None;
     }
     let p = Path::new(name);
-    let p = if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        urdf_dir.join(p)
-    };
-    p.is_file().then_some(p)
+    if p.is_absolute() {
+        return p.is_file().then(|| p.to_path_buf());
+    }
+    std::iter::once(urdf_dir)
+        .chain(search.iter().map(PathBuf::as_path))
+        .map(|d| d.join(p))
+        .find(|c| c.is_file())
 }
 
 /// A URDF mesh as a [`Shape::Mesh`], or why it cannot be one.
 fn mesh_shape(
     filename: &str,
     scale: Option<&urdf_rs::Vec3>,
-    urdf_dir: &Path,
+    (urdf_dir, search): (&Path, &[PathBuf]),
 ) -> Result<Shape, String> {
     let ext = Path::new(filename)
         .extension()
@@ -152,8 +161,9 @@ fn mesh_shape(
             MESH_FORMATS.join(", ")
         ));
     }
-    let path =
-        resolve_mesh(filename, urdf_dir).ok_or_else(|| format!("mesh {filename}: not found"))?;
+    let path = resolve_mesh_in(filename, urdf_dir, search).ok_or_else(|| {
+        format!("mesh {filename}: not found (give chaser.mesh_path or --mesh-path)")
+    })?;
     let bytes = deorbit_kinematics::read_bounded(&path, MESH_LIMIT, "a mesh")
         .map_err(|e| format!("mesh {}: unreadable: {e}", path.display()))?;
     check_mesh(&ext, &bytes)
@@ -172,10 +182,19 @@ fn mesh_shape(
 ///   `84 + 50 n`, with `n > 0`) or ASCII (`solid` then at least one `facet`);
 /// - OBJ: UTF-8 text with at least one vertex (`v`) and one face (`f`) line;
 /// - GLB: the `glTF` magic, version 2 and the header's length equal to the file's;
-/// - glTF: a JSON object with an `asset` member.
+/// - glTF: a JSON object with an `asset` member;
+/// - COLLADA: read whole by `mesh-loader`, with at least one triangle.
 pub fn check_mesh(ext: &str, bytes: &[u8]) -> Result<(), String> {
     let text = || std::str::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string());
     match ext {
+        "dae" => {
+            let meshes = collada_meshes(bytes)?;
+            if meshes.iter().any(|m| !m.triangles.is_empty()) {
+                Ok(())
+            } else {
+                Err("a COLLADA file without a triangle".to_string())
+            }
+        }
         "stl" => {
             if bytes.len() >= 84 {
                 let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
@@ -233,6 +252,50 @@ pub fn check_mesh(ext: &str, bytes: &[u8]) -> Result<(), String> {
     }
 }
 
+/// One triangle mesh of a COLLADA file, in the file's frame (its nodes' transforms and up axis
+/// applied), with its material's diffuse colour if it gives one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TriangleMesh {
+    /// Vertex positions.
+    pub positions: Vec<[f32; 3]>,
+    /// Vertex normals (empty if the file gives none).
+    pub normals: Vec<[f32; 3]>,
+    /// Triangles, as indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+    /// The material's diffuse colour, RGBA in [0, 1].
+    pub colour: Option<[f32; 4]>,
+}
+
+/// The triangle meshes of a COLLADA file's bytes (read by `mesh-loader`), each index checked
+/// against its vertices and every coordinate finite.
+pub fn collada_meshes(bytes: &[u8]) -> Result<Vec<TriangleMesh>, String> {
+    let scene = mesh_loader::collada::from_slice(bytes).map_err(|e| format!("not COLLADA: {e}"))?;
+    let mut out = Vec::with_capacity(scene.meshes.len());
+    for (i, m) in scene.meshes.into_iter().enumerate() {
+        let n = m.vertices.len();
+        if m.faces.iter().flatten().any(|&k| k as usize >= n) {
+            return Err(format!(
+                "mesh {i}: a triangle names a vertex it does not have"
+            ));
+        }
+        if m.vertices.iter().flatten().any(|x| !x.is_finite()) {
+            return Err(format!("mesh {i}: a vertex is not finite"));
+        }
+        let colour = scene.materials.get(i).and_then(|mat| mat.color.diffuse);
+        out.push(TriangleMesh {
+            normals: if m.normals.len() == n {
+                m.normals
+            } else {
+                Vec::new()
+            },
+            positions: m.vertices,
+            triangles: m.faces,
+            colour,
+        });
+    }
+    Ok(out)
+}
+
 /// The fallback shape of `body`: a capsule to its first child's joint, or a sphere.
 fn stand_in(model: &ChaserModel, body: usize) -> (Isometry3<f64>, Shape) {
     let mass = model.bodies()[body].inertia.mass.max(0.0);
@@ -278,6 +341,13 @@ pub fn inertia_box(mass: f64, inertia: &[f64; 3]) -> [f64; 3] {
 pub fn chaser_visuals(file: &ScenarioFile, base_dir: &Path, model: &ChaserModel) -> Vec<Visual> {
     let mut out = Vec::new();
     let mut drawn = vec![false; model.bodies().len()];
+    let search: Vec<PathBuf> = file
+        .chaser
+        .mesh_path
+        .iter()
+        .flatten()
+        .map(|d| base_dir.join(d))
+        .collect();
     for (text, dir) in urdf_sources(file, base_dir) {
         let Ok(robot) = urdf_rs::read_from_string(&text) else {
             continue;
@@ -289,7 +359,7 @@ pub fn chaser_visuals(file: &ScenarioFile, base_dir: &Path, model: &ChaserModel)
             for v in &link.visual {
                 let placement = frame.placement * pose(&v.origin);
                 let (placement, shape, note) =
-                    geometry_shape(&v.geometry, placement, (model, frame.body), &dir);
+                    geometry_shape(&v.geometry, placement, (model, frame.body), (&dir, &search));
                 drawn[frame.body] = true;
                 out.push(Visual {
                     link: link.name.clone(),
@@ -314,12 +384,13 @@ pub fn chaser_visuals(file: &ScenarioFile, base_dir: &Path, model: &ChaserModel)
 }
 
 /// The shape of one URDF visual geometry at `placement` on `body`, with a note when a mesh that
-/// cannot be drawn falls back to a stand-in (meshes resolve against `dir`).
+/// cannot be drawn falls back to a stand-in (meshes resolve against the URDF's folder and the
+/// mesh search path).
 fn geometry_shape(
     geometry: &urdf_rs::Geometry,
     placement: Isometry3<f64>,
     (model, body): (&ChaserModel, usize),
-    dir: &Path,
+    dirs: (&Path, &[PathBuf]),
 ) -> (Isometry3<f64>, Shape, Option<String>) {
     let shape = match geometry {
         urdf_rs::Geometry::Box { size } => Shape::Box {
@@ -335,7 +406,7 @@ fn geometry_shape(
         },
         urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: *radius },
         urdf_rs::Geometry::Mesh { filename, scale } => {
-            match mesh_shape(filename, scale.as_ref(), dir) {
+            match mesh_shape(filename, scale.as_ref(), dirs) {
                 Ok(m) => m,
                 Err(why) => {
                     let (p, s) = stand_in(model, body);

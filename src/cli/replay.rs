@@ -8,7 +8,7 @@ const NO_FEATURE: &str = "this deorbit was built without replays: build it with 
 `cargo build --release --features replay` (or `cargo install --path . --features replay`); \
 README, \"See the run\"";
 
-/// The frame-rate options of a replay.
+/// The options of a replay: its frame rate and where the meshes are.
 #[derive(clap::Args, Clone, Debug)]
 pub struct RateArgs {
     /// Replay frames per second of simulated time (positive, at most 10000).
@@ -17,6 +17,10 @@ pub struct RateArgs {
     /// The most frames a replay holds (the interval grows for long runs; 2 to 10,000,000).
     #[arg(long, value_name = "N", default_value_t = 3000, value_parser = max_frames)]
     pub replay_max_frames: usize,
+    /// A folder to look for the URDFs' meshes in, before the scenario's `chaser.mesh_path`
+    /// (repeatable; `docs/replay.md`).
+    #[arg(long, value_name = "DIR")]
+    pub mesh_path: Vec<PathBuf>,
 }
 
 /// `--replay-rate`, checked like a scenario key whether or not this build writes replays.
@@ -114,6 +118,7 @@ pub fn run(args: &ReplayArgs) -> anyhow::Result<()> {
         path: path.clone(),
         frame_rate: args.rate.replay_rate,
         max_frames: args.rate.replay_max_frames,
+        mesh_path: args.rate.mesh_path.clone(),
     };
     let (path, frames) = replay::rebuild(&args.run_dir, &options)?;
     if args.out.is_none() {

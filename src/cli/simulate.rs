@@ -197,9 +197,11 @@ fn replay_recorder(
         path: path.to_path_buf(),
         frame_rate: rate.replay_rate,
         max_frames: rate.replay_max_frames,
+        mesh_path: rate.mesh_path.clone(),
     };
     let interval = options.interval(model.scenario().duration)?;
     // The resolved file: its paths are absolute (built-in models are named).
-    let scene = Scene::new(file, std::path::Path::new("."), model)?;
+    let file = options.with_mesh_path(file);
+    let scene = Scene::new(&file, std::path::Path::new("."), model)?;
     Ok((Recorder::create(path, scene)?, interval))
 }

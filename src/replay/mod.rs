@@ -41,6 +41,8 @@ pub use scene::Scene;
 
 use std::path::PathBuf;
 
+use crate::scenario::ScenarioFile;
+
 /// Arrow length per design force (m / F_d).
 pub const ARROW_LENGTH: f64 = 0.3;
 
@@ -102,12 +104,29 @@ pub struct ReplayOptions {
     pub frame_rate: f64,
     /// The most frames a recording holds.
     pub max_frames: usize,
+    /// Folders to look for meshes in before the scenario's `chaser.mesh_path` (relative to the
+    /// working directory).
+    pub mesh_path: Vec<PathBuf>,
 }
 
 impl ReplayOptions {
+    /// `file` with this mesh search path before its own (made absolute, so that the file
+    /// resolves from anywhere).
+    pub fn with_mesh_path(&self, file: &ScenarioFile) -> ScenarioFile {
+        let mut file = file.clone();
+        if !self.mesh_path.is_empty() {
+            let cwd = std::env::current_dir().unwrap_or_default();
+            let mut dirs: Vec<PathBuf> = self.mesh_path.iter().map(|d| cwd.join(d)).collect();
+            dirs.extend(file.chaser.mesh_path.take().unwrap_or_default());
+            file.chaser.mesh_path = Some(dirs);
+        }
+        file
+    }
+
     /// The defaults at `path`.
     pub fn new(path: PathBuf) -> Self {
         Self {
+            mesh_path: Vec::new(),
             path,
             frame_rate: DEFAULT_FRAME_RATE,
             max_frames: DEFAULT_MAX_FRAMES,

@@ -178,6 +178,7 @@ pub fn rebuild(run_dir: &Path, options: &ReplayOptions) -> Result<(PathBuf, usiz
     let model = file
         .build(run_dir, &name)
         .map_err(|e| run_err(&scenario_path, e))?;
+    let file = options.with_mesh_path(&file);
     let scene = Scene::new(&file, run_dir, &model)?;
     let interval = options.interval(model.scenario().duration)?;
     let trace_path = run_dir.join("traces.csv");

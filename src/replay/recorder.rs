@@ -276,16 +276,54 @@ impl Recorder {
                 )
             }
             Shape::Mesh { path, scale } => {
-                let asset = rerun::Asset3D::from_file_path(path)
-                    .map_err(|e| self.err(format!("mesh {}: {e}", path.display())))?;
                 let scale = scale.map(|x| x as f32);
                 let at = rerun::Transform3D::from_translation(t)
                     .with_quaternion(q)
                     .with_scale(scale);
                 self.log_static(entity, &at)?;
+                if path
+                    .extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case("dae"))
+                {
+                    return self.log_collada(entity, path, color);
+                }
+                let asset = rerun::Asset3D::from_file_path(path)
+                    .map_err(|e| self.err(format!("mesh {}: {e}", path.display())))?;
                 self.log_static(entity, &asset)
             }
         }
+    }
+
+    /// A COLLADA file's triangle meshes (read by `mesh-loader`, `visuals::collada_meshes`), one
+    /// `Mesh3D` each below `entity`, in its material's colour or else `color`.
+    fn log_collada(
+        &self,
+        entity: &str,
+        path: &std::path::Path,
+        color: rerun::Color,
+    ) -> Result<(), ReplayError> {
+        let fail = |e: String| self.err(format!("mesh {}: {e}", path.display()));
+        let bytes = deorbit_kinematics::read_bounded(path, crate::visuals::MESH_LIMIT, "a mesh")
+            .map_err(|e| fail(e.to_string()))?;
+        let meshes = crate::visuals::collada_meshes(&bytes).map_err(fail)?;
+        for (i, m) in meshes
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| !m.triangles.is_empty())
+        {
+            let colour = m.colour.map_or(color, |[r, g, b, a]| {
+                let byte = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+                rerun::Color::from_unmultiplied_rgba(byte(r), byte(g), byte(b), byte(a))
+            });
+            let mut mesh = rerun::Mesh3D::new(m.positions.iter().copied())
+                .with_triangle_indices(m.triangles.iter().copied())
+                .with_albedo_factor(colour.0);
+            if !m.normals.is_empty() {
+                mesh = mesh.with_vertex_normals(m.normals.iter().copied());
+            }
+            self.log_static(&format!("{entity}/mesh_{i}"), &mesh)?;
+        }
+        Ok(())
     }
 
     fn log_target_shapes(&self) -> Result<(), ReplayError> {

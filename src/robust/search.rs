@@ -389,6 +389,18 @@ fn compass(
     Ok(None)
 }
 
+/// The design variables of `design` at an end of their bounds.
+fn at_bounds(set: &RobustSet, design: &DesignPoint) -> Vec<String> {
+    Var::ALL
+        .into_iter()
+        .filter(|v| {
+            v.bounds(set)
+                .is_some_and(|(lo, hi)| [lo, hi].contains(&v.get(design)))
+        })
+        .map(|v| v.name().to_string())
+        .collect()
+}
+
 /// What the search found and what it cost.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SearchReport {
@@ -478,16 +490,8 @@ pub fn search(set: &RobustSet, progress: &dyn Fn(&str)) -> Result<SearchReport, 
             design: design.describe(),
         });
     }
-    let at_bounds = Var::ALL
-        .into_iter()
-        .filter(|v| {
-            v.bounds(set)
-                .is_some_and(|(lo, hi)| [lo, hi].contains(&v.get(&design)))
-        })
-        .map(|v| v.name().to_string())
-        .collect();
     Ok(SearchReport {
-        at_bounds,
+        at_bounds: at_bounds(set, &design),
         design,
         evaluation: best,
         nominal,

@@ -144,6 +144,10 @@ pub struct ChaserFile {
     pub ee_offset: PoseFile,
     /// Initial state.
     pub initial: InitialFile,
+    /// Folders a 3-D view looks for the URDFs' meshes in (relative to the scenario file), before
+    /// the URDF's own folder and those above it (`docs/replay.md`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh_path: Option<Vec<PathBuf>>,
 }
 
 /// The chaser a scenario builds.

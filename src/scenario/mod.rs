@@ -236,6 +236,11 @@ impl ScenarioFile {
         if let Some(arm) = f.chaser.arm.as_mut() {
             arm.urdf = absolute(&arm.urdf);
         }
+        if let Some(dirs) = f.chaser.mesh_path.as_mut() {
+            for d in dirs.iter_mut() {
+                *d = absolute(d);
+            }
+        }
         f
     }
 

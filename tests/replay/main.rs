@@ -49,6 +49,7 @@ fn run_with_replay(file: &ScenarioFile, s: &Scenario, path: &Path, rate: f64) ->
     let scene = Scene::new(file, Path::new("examples"), &model).unwrap();
     let mut rec = Recorder::create(path, scene).unwrap();
     let options = ReplayOptions {
+        mesh_path: Vec::new(),
         frame_rate: rate,
         ..ReplayOptions::new(path.to_path_buf())
     };
@@ -542,4 +543,62 @@ fn a_friction_recording_has_its_force_pad_and_plot() {
         loaded += usize::from(v[0] > 0.0);
     }
     assert!(loaded > 10, "the friction carries load after the touchdown");
+}
+
+/// With `--mesh-path` at the example-robot-data meshes (beside the clone), the UR5's links are
+/// recorded as its COLLADA triangle meshes, each below its visual's entity; the Kinova's too; a
+/// scenario's own `chaser.mesh_path` does the same.
+/// Without it they are the stand-ins.
+#[test]
+fn the_arms_are_recorded_with_their_collada_meshes() {
+    let meshes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models/example-robot-data");
+    let meshes = meshes.to_str().unwrap().to_string();
+    let dir = scratch("replay_collada");
+    let mesh_entities = |rrd: &Path| {
+        let r = read(rrd).unwrap();
+        r.entities.iter().filter(|e| e.contains("/mesh_")).count()
+    };
+    for (example, links) in [("ur5_spatial", 6), ("kinova_spatial", 6)] {
+        let out = dir.join(example);
+        let scenario = format!("examples/{example}.toml");
+        let args = [
+            "simulate",
+            &scenario,
+            "--out",
+            out.to_str().unwrap(),
+            "--mesh-path",
+            &meshes,
+        ];
+        let o = deorbit(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let n = mesh_entities(&out.join("replay.rrd"));
+        assert!(n >= links, "{example}: {n} mesh entities");
+        let plain = dir.join(format!("{example}_plain"));
+        let o = deorbit(&["simulate", &scenario, "--out", plain.to_str().unwrap()]);
+        assert!(o.status.success());
+        assert_eq!(mesh_entities(&plain.join("replay.rrd")), 0);
+    }
+    // The scenario's own key, relative to the scenario file.
+    let text = std::fs::read_to_string("examples/ur5_spatial.toml")
+        .unwrap()
+        .replace("duration = 45.0", "duration = 1.0")
+        .replace(
+            "ee_link = \"tool0\"",
+            &format!("ee_link = \"tool0\"\nmesh_path = [{meshes:?}]"),
+        )
+        .replace(
+            "urdf = \"../models/",
+            &format!("urdf = \"{}/models/", env!("CARGO_MANIFEST_DIR")),
+        );
+    let scenario = dir.join("keyed.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = dir.join("keyed");
+    let o = deorbit(&[
+        "simulate",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(mesh_entities(&out.join("replay.rrd")) >= 6);
 }

@@ -39,7 +39,8 @@ fn the_examples_draw_every_body_and_say_why_they_fall_back() {
                 "{example}: body {b} is not drawn"
             );
         }
-        // No meshes ship with the project: every URDF mesh falls back, saying why.
+        // No meshes ship with the project: without a mesh path every URDF mesh falls back,
+        // saying why.
         for x in v.iter().filter(|x| x.note.is_some()) {
             assert!(!matches!(x.shape, Shape::Mesh { .. }), "{x:?}");
         }
@@ -49,7 +50,7 @@ fn the_examples_draw_every_body_and_say_why_they_fall_back() {
                 .filter_map(|x| x.note.as_deref())
                 .find(|n| n.contains(".dae"))
                 .expect("a .dae note");
-            assert!(n.contains("not a format the viewer reads"), "{n}");
+            assert!(n.contains("not found (give chaser.mesh_path"), "{n}");
             // The base: its inertia box. The bus alone (500 kg, 187.5 kg m^2 about each axis) is
             // a 1.5 m cube; body 0 also carries the arm's 4 kg base link, off centre.
             let base = v
@@ -237,4 +238,63 @@ fn the_target_is_its_size_or_its_inertia_box() {
         .build(Path::new("examples"), "t")
         .unwrap_err();
     assert!(err.to_string().contains("target.size"), "{err}");
+}
+
+/// With the example-robot-data meshes on the mesh search path (`../shared/models`, beside the
+/// clone), every UR5 and Kinova link is drawn from its COLLADA visual mesh: each file read whole
+/// into triangles with its materials' colours, and the UR5's upper arm and forearm as long as
+/// the arm's own link lengths (0.425 m and 0.392 m between their joints, plus the joint housings).
+#[test]
+fn with_the_mesh_path_the_arms_are_drawn_from_their_collada_meshes() {
+    let meshes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/models/example-robot-data");
+    assert!(meshes.is_dir(), "{} is missing", meshes.display());
+    for example in ["examples/ur5_spatial.toml", "examples/kinova_spatial.toml"] {
+        let text = std::fs::read_to_string(example).unwrap();
+        let mut file = ScenarioFile::parse(&text, example).unwrap();
+        file.chaser.mesh_path = Some(vec![meshes.clone()]);
+        let s = file
+            .build(Path::new("examples"), example)
+            .unwrap()
+            .into_scenario();
+        let v = chaser_visuals(&file, Path::new("examples"), &s.chaser);
+        let dae: Vec<_> = v
+            .iter()
+            .filter_map(|x| match &x.shape {
+                Shape::Mesh { path, .. } if path.extension().is_some_and(|e| e == "dae") => {
+                    Some((x, path))
+                }
+                _ => None,
+            })
+            .collect();
+        assert!(dae.len() >= 6, "{example}: {} COLLADA visuals", dae.len());
+        for (x, path) in &dae {
+            assert!(x.note.is_none(), "{example}: {:?}", x.note);
+            let bytes = std::fs::read(path).unwrap();
+            let m = deorbit::visuals::collada_meshes(&bytes).unwrap();
+            let triangles: usize = m.iter().map(|m| m.triangles.len()).sum();
+            assert!(triangles > 100, "{}: {triangles} triangles", path.display());
+        }
+    }
+    let extent = |name: &str| {
+        let p = meshes.join(format!(
+            "robots/ur_description/meshes/ur5/visual/{name}.dae"
+        ));
+        let m = deorbit::visuals::collada_meshes(&std::fs::read(p).unwrap()).unwrap();
+        let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+        for v in m.iter().flat_map(|m| &m.positions) {
+            for k in 0..3 {
+                (lo[k], hi[k]) = (lo[k].min(v[k]), hi[k].max(v[k]));
+            }
+        }
+        let e: Vec<f32> = (0..3).map(|k| hi[k] - lo[k]).collect();
+        println!(
+            "{name}: extents {e:?} m, colours {:?}",
+            m.iter().map(|m| m.colour).collect::<Vec<_>>()
+        );
+        e.into_iter().fold(0.0, f32::max)
+    };
+    let upper = extent("upperarm");
+    let fore = extent("forearm");
+    assert!((0.425..0.6).contains(&upper), "upper arm {upper} m");
+    assert!((0.392..0.55).contains(&fore), "forearm {fore} m");
 }
