@@ -13,10 +13,10 @@ fields of ``deorbit design --json``, a run's ``summary`` the fields of ``summary
     False
 """
 
-from __future__ import annotations
-
-import sys
-from typing import Any, Callable, Optional
+import sys as _sys
+from typing import Any as _Any
+from typing import Callable as _Callable
+from typing import Optional as _Optional
 
 from ._deorbit import (  # noqa: F401  (re-exported)
     Chaser,
@@ -50,7 +50,7 @@ __all__ = [
 ]
 
 
-def _progress_callback(end_time: float) -> Callable[[float], None]:
+def _progress_callback(end_time: float) -> _Callable[[float], None]:
     """A callback showing simulated time: a tqdm bar when tqdm is installed, else one line."""
     try:
         from tqdm import tqdm  # type: ignore[import-not-found]
@@ -67,14 +67,14 @@ def _progress_callback(end_time: float) -> Callable[[float], None]:
         return update
 
     def line(t: float) -> None:
-        sys.stderr.write(f"\rsimulating: t = {t:.1f} / {end_time:g} s")
-        sys.stderr.flush()
+        _sys.stderr.write(f"\rsimulating: t = {t:.1f} / {end_time:g} s")
+        _sys.stderr.flush()
 
-    line.close = lambda: sys.stderr.write("\n")  # type: ignore[attr-defined]
+    line.close = lambda: _sys.stderr.write("\n")  # type: ignore[attr-defined]
     return line
 
 
-def simulate(scenario: Scenario, trace: bool = True, progress: bool = False) -> RunResult:
+def simulate(scenario: "Scenario", trace: bool = True, progress: bool = False) -> "RunResult":
     """Run ``scenario`` to its end (the GIL is released while it runs).
 
     Returns a result whose ``summary`` is a dict of the ``summary.json`` fields and whose
@@ -83,7 +83,7 @@ def simulate(scenario: Scenario, trace: bool = True, progress: bool = False) -> 
     trace. ``progress=True`` shows the simulated time (tqdm if installed). Raises
     ``ScenarioError`` for a refused scenario and ``SimulationError`` for a failed run.
     """
-    callback: Optional[Any] = None
+    callback: _Optional[_Any] = None
     if progress:
         callback = _progress_callback(float(scenario.get("simulation.duration")))
     try:

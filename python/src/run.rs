@@ -69,8 +69,10 @@ impl Trace {
 /// What `simulate` returns: the summary (the `summary.json` fields) and the trace.
 #[pyclass(module = "deorbit._deorbit")]
 pub(crate) struct RunResult {
+    /// The run's summary: a dict of the `summary.json` fields (`docs/outputs.md`).
     #[pyo3(get)]
     pub(crate) summary: Py<PyAny>,
+    /// The run's trace: each `traces.csv` column as a numpy array (`trace["contact_error"]`).
     #[pyo3(get)]
     pub(crate) trace: Py<Trace>,
 }

@@ -27,6 +27,18 @@ def test_design_equals_the_cli_json(cli):
     assert py == json.loads(out.stdout)
 
 
+def test_the_module_holds_only_its_api():
+    """The package's public names are its API (``__all__``): no stray ``typing`` or ``sys``."""
+    public = {a for a in dir(deorbit) if not a.startswith("_")}
+    assert public == set(deorbit.__all__), public ^ set(deorbit.__all__)
+    for name in deorbit.__all__:
+        thing = getattr(deorbit, name)
+        assert thing.__doc__, f"{name} has no docstring"
+        if isinstance(thing, type) and not issubclass(thing, BaseException):
+            for m in (m for m in dir(thing) if not m.startswith("_")):
+                assert (getattr(thing, m).__doc__ or "").strip(), f"{name}.{m} has no docstring"
+
+
 def test_design_robust_equals_the_cli(cli, root, tmp_path):
     """The robust design of a small set (the paper's example, k_e and the impact velocity
     uncertain): the dict equals the CLI's robust.json but for the wall times."""

@@ -15,6 +15,15 @@
 //!
 //! Sign convention: `F_ext` is the force the end-effector exerts **on the target**, along `+n`
 //! while in contact; the chaser feels `-F_ext` (eq. 3, `Q_ext = J_v^T F_ext`).
+//!
+//! ```
+//! use deorbit_contact::ContactLaw;
+//! // The paper's wrist: a 10 kN/m spring of 0.1 m; compressed 9.9 um it pushes 0.099 N, and it
+//! // never pulls.
+//! let wrist = ContactLaw::spring(1e4, 0.1).unwrap();
+//! assert!((wrist.force(9.9e-6, 0.0) - 0.099).abs() < 1e-12);
+//! assert_eq!(wrist.force(-1e-3, 0.0), 0.0);
+//! ```
 
 mod friction;
 mod gravity;

@@ -19,6 +19,17 @@
 //! | envelope `(0, v_max]` | [`ImpedanceDesign::envelope_max`] |
 //! | (24), (44), (45), (25) | [`ImpedanceController::compute`], [`BlendParams`] |
 //! | the law sampled and held | [`HeldLoop`] (`docs/sampled-control.md`) |
+//!
+//! ```
+//! use deorbit_control::{DesignParams, ImpedanceDesign};
+//! // The paper's example: zeta_f = 1, omega_nf = 0.6 rad/s, k_d = 100 N/m, k_e = 10 kN/m, F_d = 0.1 N.
+//! let d = ImpedanceDesign::new(DesignParams::default()).unwrap();
+//! assert!((d.m_d - 277.78).abs() < 0.01); // eq. (29)
+//! assert!((d.v_d - 5.9406e-6).abs() < 1e-10); // eq. (55)
+//! // Impact velocities up to v_max = 14.72 v_d keep contact.
+//! let ratio = d.envelope_max().unwrap() / d.v_d;
+//! assert!((ratio - 14.72).abs() < 0.01);
+//! ```
 
 mod design;
 mod law;

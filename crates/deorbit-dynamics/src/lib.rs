@@ -17,6 +17,20 @@
 //! | (5)-(6) `H = E~^T H~ E~` | [`euler_form_mass_matrix`] |
 //! | (15)-(16) forward dynamics | [`DynamicsWorkspace::forward_dynamics`] |
 //! | (19)-(20) W | [`OperationalSpace`] |
+//!
+//! ```
+//! use deorbit_dynamics::DynamicsWorkspace;
+//! use deorbit_kinematics::{RootJoint, catalog};
+//! // The paper's Table I chaser, free-floating in the plane, at rest: with no force on it, it
+//! // stays at rest.
+//! let model = catalog::planar_table1_model(RootJoint::Planar).unwrap();
+//! let mut ws = DynamicsWorkspace::new(&model);
+//! let (q, u) = (model.neutral_configuration(), vec![0.0; model.nv()]);
+//! ws.update(&model, &q, &u).unwrap();
+//! let mut u_dot = vec![1.0; model.nv()];
+//! ws.forward_dynamics(&model, &vec![0.0; model.nv()], &mut u_dot).unwrap();
+//! assert!(u_dot.iter().all(|a| a.abs() < 1e-12));
+//! ```
 
 mod error;
 mod momentum;

@@ -21,6 +21,14 @@
 //! | (8) `J_s`, `J_v` | [`task::base_jacobian`], [`KinematicsWorkspace::ee_jacobian`] |
 //! | (11) `J_q` | [`task::actuator_map`] |
 //! | (17)-(18) `J_r`, `J_r_dot z_dot` | [`task::euler_task`] |
+//!
+//! ```
+//! use deorbit_kinematics::{RootJoint, catalog};
+//! // A UR5 on a 500 kg bus, floating freely: 6 degrees of freedom of the bus and 6 of the arm.
+//! let ur5 = catalog::ur5_on_base(RootJoint::Free).unwrap();
+//! assert_eq!(ur5.nv(), 12);
+//! assert_eq!(ur5.neutral_configuration().len(), ur5.nq());
+//! ```
 
 mod bounded;
 pub mod catalog;

@@ -14,6 +14,15 @@
 //! **LVLH** (the Hill or RSW frame): `x` radial, away from Earth; `z` along the orbit's angular
 //! momentum `r x v`; `y = z x x`, along-track, in the direction of motion (along the velocity
 //! for a circular orbit). A push "retrograde in LVLH" is along `-y`.
+//!
+//! ```
+//! use deorbit_orbit::{Earth, Elements};
+//! // A circular 800 km orbit goes round in about 100.9 minutes.
+//! let earth = Earth::WGS84;
+//! let orbit = Elements { a: earth.radius + 800e3, e: 0.0, i: 98.6f64.to_radians(), raan: 0.0, argp: 0.0, nu: 0.0 };
+//! let minutes = orbit.period(earth.mu) / 60.0;
+//! assert!((minutes - 100.9).abs() < 0.1);
+//! ```
 
 mod atmosphere;
 mod elements;

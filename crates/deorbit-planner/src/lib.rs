@@ -17,6 +17,15 @@
 //! `s(t) = (p(t) - p(0)) / (p(T) - p(0))` ([`ComponentPlan::arc_length`]).
 //!
 //! This crate depends on nothing else in deorbit and never allocates after planning.
+//!
+//! ```
+//! use deorbit_planner::{ComponentPlan, PolynomialOrder};
+//! // Along the normal: from 0.2 m short of contact, at rest, to contact at T = 100 s moving at v_d.
+//! let v_d = 5.9406e-6;
+//! let s = ComponentPlan::new(PolynomialOrder::Quintic, 100.0, (-0.2, 0.0), (0.0, v_d));
+//! let (x, v, _) = s.sample(100.0);
+//! assert!(x.abs() < 1e-12 && (v - v_d).abs() < 1e-15);
+//! ```
 
 /// Errors of the planner.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

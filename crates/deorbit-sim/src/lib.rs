@@ -21,6 +21,15 @@
 //! space), `random` (the one seeded generator).
 //!
 //! It uses every layer below and never reads or writes files (the root package does).
+//!
+//! ```
+//! use deorbit_sim::{PlanarCase, simulate};
+//! // The paper's planar example, run to its end: contact is made at the planned velocity and kept.
+//! let mut scenario = PlanarCase::paper().scenario().unwrap();
+//! scenario.trace.interval = None;
+//! let run = simulate(scenario, |_| {}).unwrap();
+//! assert!(run.summary.contact_made && !run.summary.contact_lost);
+//! ```
 
 use std::borrow::Cow;
 
