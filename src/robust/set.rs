@@ -345,7 +345,7 @@ impl RobustSet {
     /// Every uncertain key at both ends builds (alone, the rest nominal), so a wrong range is
     /// refused now, by its key, not in the middle of a campaign.
     fn check_corners(&self) -> Result<(), RobustError> {
-        for (i, p) in self.uncertain.iter().enumerate() {
+        for p in &self.uncertain {
             if matches!(p.spread, Spread::ImpactVelocity { .. }) {
                 continue;
             }
@@ -356,7 +356,6 @@ impl RobustSet {
                     .map_err(|e| self.invalid(&at, e.to_string()))?;
                 file.build(&self.scenario_dir, &self.path)
                     .map_err(|e| self.invalid(&at, format!("at its {} end: {e}", end(u))))?;
-                let _ = i;
             }
         }
         Ok(())
