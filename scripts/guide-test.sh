@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Runs every shell block (```sh) of the guide's pages that have them: docs/getting-started.md and
-# docs/tutorials/*.md, in order, each page in a fresh folder holding the repository's examples/
-# and models/, with `deorbit` (and `cargo xtask`, as the built xtask) on PATH. A block that fails
-# fails the run, naming its page and block. The Python blocks are python/tests/test_guide.py's.
+# Runs every shell block (```sh) of the guide's pages that have them: the README's tour,
+# docs/getting-started.md and docs/tutorials/*.md, in order, each page in a fresh folder holding
+# the repository's examples/ and models/, with `deorbit` (and `cargo xtask`, as the built xtask)
+# on PATH. A block that fails fails the run, naming its page and block. The Python blocks are
+# python/tests/test_guide.py's.
 #   bash scripts/guide-test.sh [PAGE.md ...]
 # DEORBIT_BIN (default target/debug/deorbit), XTASK_BIN (target/debug/xtask); the replay page
 # needs DEORBIT_REPLAY_BIN (a build with --features replay) and MESHES (the example-robot-data
@@ -14,7 +15,7 @@ deorbit=${DEORBIT_BIN:-$ROOT/target/debug/deorbit}
 xtask=${XTASK_BIN:-$ROOT/target/debug/xtask}
 meshes=${MESHES:-$ROOT/../shared/models/example-robot-data}
 if [ $# -eq 0 ]; then
-    set -- "$ROOT/docs/getting-started.md" "$ROOT"/docs/tutorials/*.md
+    set -- "$ROOT/README.md" "$ROOT/docs/getting-started.md" "$ROOT"/docs/tutorials/*.md
 fi
 die() { echo "guide-test: FAILED: $*" >&2; exit 1; }
 work=$(mktemp -d)

@@ -28,3 +28,9 @@ pub mod slurm;
 pub mod state;
 pub mod tracefile;
 pub mod visuals;
+
+/// The Rust blocks of the guide's library page (`docs/rust.md`), run as doctests so the page
+/// cannot drift from the API.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/rust.md")]
+pub struct RustGuidePage;

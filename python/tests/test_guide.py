@@ -1,15 +1,16 @@
-"""The guide's Python blocks (docs/tutorials/python.md): run in order, in one namespace, from a
-folder holding the repository's examples/ and models/, so the guide cannot drift from the
-package. Its shell blocks are scripts/guide-test.sh's."""
+"""The guide's Python blocks (docs/tutorials/python.md, and the README's tour): each page's run
+in order, in one namespace, from a folder holding the repository's examples/ and models/, so the
+guide cannot drift from the package. Its shell blocks are scripts/guide-test.sh's."""
 
 import os
 import re
 
 
-def test_the_python_tutorial_runs(root, tmp_path, capsys):
-    page = (root / "docs" / "tutorials" / "python.md").read_text()
+def run_python_blocks(root, tmp_path, relative, at_least):
+    """Runs the page's Python blocks in order in one namespace; returns how many ran."""
+    page = (root / relative).read_text()
     blocks = re.findall(r"^```python\n(.*?)^```", page, flags=re.S | re.M)
-    assert len(blocks) >= 4, "the tutorial lost its Python blocks"
+    assert len(blocks) >= at_least, f"{relative} lost its Python blocks"
     for name in ("examples", "models"):
         (tmp_path / name).symlink_to(root / name)
     here = os.getcwd()
@@ -18,10 +19,22 @@ def test_the_python_tutorial_runs(root, tmp_path, capsys):
         namespace = {"__name__": "guide"}
         for k, code in enumerate(blocks, start=1):
             try:
-                exec(compile(code, f"python.md block {k}", "exec"), namespace)
+                exec(compile(code, f"{relative} block {k}", "exec"), namespace)
             except Exception as e:  # noqa: BLE001 - say which block
-                raise AssertionError(f"docs/tutorials/python.md, block {k}: {e!r}\n{code}") from e
+                raise AssertionError(f"{relative}, block {k}: {e!r}\n{code}") from e
     finally:
         os.chdir(here)
+    return len(blocks)
+
+
+def test_the_python_tutorial_runs(root, tmp_path, capsys):
+    run_python_blocks(root, tmp_path, "docs/tutorials/python.md", 4)
     out = capsys.readouterr().out
     assert "largest joint error" in out
+
+
+def test_the_readme_tour_runs(root, tmp_path, capsys):
+    run_python_blocks(root, tmp_path, "README.md", 1)
+    undershoot, largest = (float(x) for x in capsys.readouterr().out.split())
+    # k_d = 200 against the paper's 100: a stiffer push, still an undershoot above zero.
+    assert 0.0 < undershoot < largest

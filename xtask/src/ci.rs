@@ -19,7 +19,7 @@ struct Stage {
     args: &'static [&'static str],
 }
 
-const QUICK: [Stage; 5] = [
+const QUICK: [Stage; 6] = [
     Stage {
         name: "fmt",
         program: "cargo",
@@ -51,6 +51,11 @@ const QUICK: [Stage; 5] = [
         name: "fn-lengths",
         program: "cargo",
         args: &["xtask", "fn-lengths"],
+    },
+    Stage {
+        name: "links",
+        program: "cargo",
+        args: &["xtask", "links"],
     },
 ];
 

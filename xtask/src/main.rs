@@ -21,6 +21,8 @@
 //!   development loop), or the whole of `.ci/run` (see `ci.rs`).
 //! - `locks`: `python/Cargo.lock` and `fuzz/Cargo.lock` hold the workspace's versions of the
 //!   packages they share with it, so the one target directory builds each once (see `ci.rs`).
+//! - `links`: every relative link of the README, ARCHITECTURE, CHANGELOG and `docs/` names a
+//!   file that exists and a heading of it, and no book page links out of `docs/` (see `links.rs`).
 //! - `fn-lengths`: no function over 80 lines in the library crates and the root package (tests
 //!   included), none over 100 in `xtask/` and `python/src/` (see `fn_lengths.rs`).
 
@@ -31,6 +33,7 @@ mod friction_map;
 mod fuzz;
 mod fuzz_faults;
 mod golden;
+mod links;
 mod slurm;
 mod sweep;
 
@@ -354,12 +357,13 @@ fn main() -> ExitCode {
         Some("ci") => ci::run(&args[1..]),
         Some("locks") => ci::locks(),
         Some("fn-lengths") => fn_lengths::run(&args[1..]),
+        Some("links") => links::run(&root()),
         Some("fuzz") => fuzz::fuzz(&args[1..]),
         Some("sweep") => {
             sweep::parse(&args[1..], target_dir().join("sweep")).and_then(|a| sweep::run(&a))
         }
         Some(other) => Err(anyhow::anyhow!(
-            "unknown task '{other}'; tasks: validate, sweep, golden, fuzz, ci, locks, fn-lengths"
+            "unknown task '{other}'; tasks: validate, sweep, golden, fuzz, ci, locks, fn-lengths, links"
         )),
         None => Err(anyhow::anyhow!(
             "usage: cargo xtask validate [planar|spatial|moving|all] | cargo xtask sweep [--cases N ...] | cargo xtask golden [--write] [--no-sweep] | cargo xtask fuzz [--seconds N] [--seed S] | cargo xtask ci [--quick]"
