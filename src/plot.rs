@@ -721,9 +721,11 @@ pub fn plot_histogram(
     )
 }
 
-type SvgDraw<'x> = dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String> + 'x;
-type PngDraw<'x> = dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String> + 'x;
+type SvgDraw<'x> = dyn Fn(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String> + Sync + 'x;
+type PngDraw<'x> = dyn Fn(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String> + Sync + 'x;
 
+/// Draws one figure as `stem.svg` and `stem.png` in `dir`, the two at once (each on a core of
+/// its own where there are two), each through a temporary name renamed into place.
 fn both_dyn(
     dir: &Path,
     stem: &str,
@@ -732,8 +734,7 @@ fn both_dyn(
     png: &PngDraw<'_>,
 ) -> Result<Vec<PathBuf>, OutputError> {
     register_font();
-    let mut out = Vec::new();
-    for ext in ["svg", "png"] {
+    let draw = |ext: &str| {
         let path = dir.join(format!("{stem}.{ext}"));
         let tmp = temp_path(&path).with_extension(format!("tmp.{ext}"));
         let res = if ext == "svg" {
@@ -750,9 +751,10 @@ fn both_dyn(
             return Err(fail(e));
         }
         std::fs::rename(&tmp, &path).map_err(|e| fail(e.to_string()))?;
-        out.push(path);
-    }
-    Ok(out)
+        Ok(path)
+    };
+    let (svg_path, png_path) = rayon::join(|| draw("svg"), || draw("png"));
+    Ok(vec![svg_path?, png_path?])
 }
 
 /// Contact-retention rate against a disturbance (`<stem>.svg/png`): one line per series.

@@ -120,19 +120,114 @@ pub fn trace_csv(trace: &Trace) -> Result<Vec<u8>, OutputError> {
     Ok(text)
 }
 
+/// Rows handed to the writer thread at a time.
+const BLOCK_ROWS: usize = 256;
+/// Blocks of rows in flight: one being filled, the others queued or being written. A full
+/// queue makes the run wait for the writer, so memory stays bounded however long the run.
+const BLOCKS: usize = 3;
+
+/// Rows of values, row-major, as the run hands them to the writer thread.
+struct Block {
+    values: Vec<f64>,
+    rows: usize,
+}
+
+/// What the run and the writer thread share: the blocks each side holds for the other, and how
+/// the writing ended. Its queues never grow past [`BLOCKS`], so nothing allocates per row.
+struct Queue {
+    full: std::collections::VecDeque<Block>,
+    empty: Vec<Block>,
+    closed: bool,
+    failed: Option<String>,
+}
+
+struct Shared {
+    queue: std::sync::Mutex<Queue>,
+    changed: std::sync::Condvar,
+}
+
+impl Shared {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Queue> {
+        // A writer that panicked leaves the queue as it was: its state is still consistent.
+        self.queue
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+}
+
+/// The file as the writer thread leaves it: the writer and the plots' windows.
+type Written = (std::io::BufWriter<std::fs::File>, Option<PlotStream>);
+
+/// The writer thread: formats each block's rows as [`trace_csv`] does, writes them, feeds the
+/// plots' windows, and gives the block back. After a write error it keeps taking blocks (so the
+/// run never waits on it) and writes nothing more; the error is in `failed`.
+fn write_blocks(
+    shared: &Shared,
+    mut out: std::io::BufWriter<std::fs::File>,
+    mut plots: Option<PlotStream>,
+    columns: usize,
+    tmp: &Path,
+) -> Written {
+    use std::io::Write;
+    let mut line = Vec::with_capacity(32 * columns);
+    let mut ryu = ryu::Buffer::new();
+    loop {
+        let mut block = {
+            let mut q = shared.lock();
+            loop {
+                if let Some(b) = q.full.pop_front() {
+                    break b;
+                }
+                if q.closed {
+                    return (out, plots);
+                }
+                q = shared
+                    .changed
+                    .wait(q)
+                    .unwrap_or_else(std::sync::PoisonError::into_inner);
+            }
+        };
+        let mut failed = shared.lock().failed.is_some();
+        for row in block.values.chunks_exact(columns).take(block.rows) {
+            if failed {
+                break;
+            }
+            line.clear();
+            push_row(&mut line, row, &mut ryu);
+            if let Err(e) = out.write_all(&line) {
+                shared.lock().failed = Some(format!("{}: {e}", tmp.display()));
+                failed = true;
+            }
+            if let Some(p) = &mut plots {
+                p.push(row);
+            }
+        }
+        block.rows = 0;
+        shared.lock().empty.push(block);
+        shared.changed.notify_all();
+    }
+}
+
 /// A `traces.csv` written row by row as a run goes (a [`TraceSink`]): into a temporary name in
 /// the output folder, renamed into place by [`TraceFile::finish`]. Dropped without `finish` (a
 /// failed run), it removes its temporary file. Rows are formatted as [`trace_csv`] formats them,
 /// so the file is byte-identical to the in-memory route. The rows also feed the plots' decimated
 /// windows ([`PlotStream`]), so the plots need not read the file back.
+///
+/// The formatting, the writing and the plots' windows run on a thread of their own, beside the
+/// run: rows go to it in blocks of 256, at most three blocks in flight, all allocated when the
+/// schema is known. A write error stops the run at its next block (or at `finish`).
 pub struct TraceFile {
     path: PathBuf,
     tmp: PathBuf,
+    /// The file until the schema is known (then the writer thread holds it).
     out: Option<std::io::BufWriter<std::fs::File>>,
-    field: Vec<u8>,
-    ryu: ryu::Buffer,
+    columns: usize,
+    current: Option<Block>,
+    shared: std::sync::Arc<Shared>,
+    writer: Option<std::thread::JoinHandle<Option<Written>>>,
+    finished: bool,
     rows: usize,
-    plots: Option<PlotStream>,
 }
 
 impl TraceFile {
@@ -140,14 +235,25 @@ impl TraceFile {
     pub fn create(path: &Path) -> Result<Self, OutputError> {
         let tmp = temp_path(path);
         let file = std::fs::File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
+        let queue = Queue {
+            full: std::collections::VecDeque::with_capacity(BLOCKS),
+            empty: Vec::with_capacity(BLOCKS),
+            closed: false,
+            failed: None,
+        };
         Ok(Self {
             path: path.to_path_buf(),
             tmp,
             out: Some(std::io::BufWriter::with_capacity(1 << 16, file)),
-            field: Vec::with_capacity(512),
-            ryu: ryu::Buffer::new(),
+            columns: 0,
+            current: None,
+            shared: std::sync::Arc::new(Shared {
+                queue: std::sync::Mutex::new(queue),
+                changed: std::sync::Condvar::new(),
+            }),
+            writer: None,
+            finished: false,
             rows: 0,
-            plots: None,
         })
     }
 
@@ -156,30 +262,72 @@ impl TraceFile {
         self.rows
     }
 
-    fn put(&mut self, line: &[u8]) -> Result<(), TraceSinkError> {
-        use std::io::Write;
-        let out = self.out.as_mut().expect("open until finish");
-        out.write_all(line)
-            .map_err(|e| TraceSinkError(format!("{}: {e}", self.tmp.display())))
+    /// Queues the block being filled for the writer and takes an empty one, waiting for the
+    /// writer if none is free.
+    fn hand_over(&mut self) -> Result<(), TraceSinkError> {
+        let block = self.current.take().expect("a block between rows");
+        let mut q = self.shared.lock();
+        q.full.push_back(block);
+        self.shared.changed.notify_all();
+        loop {
+            if let Some(e) = &q.failed {
+                return Err(TraceSinkError(e.clone()));
+            }
+            if let Some(b) = q.empty.pop() {
+                self.current = Some(b);
+                return Ok(());
+            }
+            q = self
+                .shared
+                .changed
+                .wait(q)
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+        }
+    }
+
+    /// Closes the queue and waits for the writer thread; the file and the plots' windows back.
+    fn stop_writer(&mut self) -> Option<Result<Written, String>> {
+        let writer = self.writer.take()?;
+        self.shared.lock().closed = true;
+        self.shared.changed.notify_all();
+        let failed = || format!("{}: the trace writer failed", self.tmp.display());
+        Some(writer.join().ok().flatten().ok_or_else(failed))
     }
 
     /// Flushes the file and renames it into place; returns its path and the plots' windows of
     /// its rows.
     pub fn finish(mut self) -> Result<(PathBuf, Option<PlotStream>), OutputError> {
         use std::io::Write;
-        let mut out = self.out.take().expect("open until finish");
-        out.flush().map_err(|e| io_err(&self.tmp, e))?;
-        let file = out.into_inner().map_err(|e| io_err(&self.tmp, e.error()))?;
-        file.sync_all().map_err(|e| io_err(&self.tmp, e))?;
-        drop(file);
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| io_err(&self.path, e))?;
-        Ok((self.path.clone(), self.plots.take()))
+        if let Some(block) = self.current.take() {
+            self.shared.lock().full.push_back(block);
+        }
+        let (mut out, plots) = match self.stop_writer() {
+            Some(written) => written.map_err(|e| io_err(&self.tmp, e))?,
+            None => (self.out.take().expect("open until finish"), None),
+        };
+        if let Some(e) = self.shared.lock().failed.take() {
+            return Err(io_err(&self.tmp, e));
+        }
+        self.finished = true;
+        let kept = self.tmp.clone();
+        let done = (|| {
+            out.flush().map_err(|e| io_err(&kept, e))?;
+            let file = out.into_inner().map_err(|e| io_err(&kept, e.error()))?;
+            file.sync_all().map_err(|e| io_err(&kept, e))?;
+            drop(file);
+            std::fs::rename(&kept, &self.path).map_err(|e| io_err(&self.path, e))
+        })();
+        if done.is_err() {
+            let _ = std::fs::remove_file(&kept);
+        }
+        done.map(|()| (self.path.clone(), plots))
     }
 }
 
 impl Drop for TraceFile {
     fn drop(&mut self) {
-        if self.out.take().is_some() {
+        let _ = self.stop_writer();
+        if !self.finished {
             let _ = std::fs::remove_file(&self.tmp);
         }
     }
@@ -187,23 +335,67 @@ impl Drop for TraceFile {
 
 impl TraceSink for TraceFile {
     fn begin(&mut self, schema: &TraceSchema) -> Result<(), TraceSinkError> {
+        use std::io::Write;
         let names = schema.names();
-        self.plots = Some(PlotStream::new(names, crate::plot::DECIMATION_BUCKETS));
+        let mut out = self
+            .out
+            .take()
+            .ok_or_else(|| TraceSinkError(format!("{}: begun twice", self.tmp.display())))?;
         let header = names.join(",") + "\n";
-        self.put(header.as_bytes())
+        out.write_all(header.as_bytes())
+            .map_err(|e| TraceSinkError(format!("{}: {e}", self.tmp.display())))?;
+        let plots = Some(PlotStream::new(names, crate::plot::DECIMATION_BUCKETS));
+        let columns = names.len().max(1);
+        let block = || Block {
+            values: vec![0.0; BLOCK_ROWS * columns],
+            rows: 0,
+        };
+        self.current = Some(block());
+        self.shared
+            .lock()
+            .empty
+            .extend((1..BLOCKS).map(|_| block()));
+        let (shared, tmp) = (self.shared.clone(), self.tmp.clone());
+        let writer = std::thread::Builder::new()
+            .name("trace-writer".into())
+            .spawn(move || {
+                let written = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    write_blocks(&shared, out, plots, columns, &tmp)
+                }));
+                if written.is_err() {
+                    // The run must not wait for a writer that is gone.
+                    let mut q = shared.lock();
+                    q.failed = Some(format!("{}: the trace writer failed", tmp.display()));
+                    q.closed = true;
+                    drop(q);
+                    shared.changed.notify_all();
+                }
+                written.ok()
+            })
+            .map_err(|e| {
+                TraceSinkError(format!("{}: no writer thread: {e}", self.tmp.display()))
+            })?;
+        self.columns = columns;
+        self.writer = Some(writer);
+        Ok(())
     }
 
     fn write_row(&mut self, values: &[f64]) -> Result<(), TraceSinkError> {
-        let mut line = std::mem::take(&mut self.field);
-        line.clear();
-        push_row(&mut line, values, &mut self.ryu);
-        let r = self.put(&line);
-        self.field = line;
+        let n = self.columns;
+        let Some(block) = self.current.as_mut().filter(|_| values.len() == n) else {
+            return Err(TraceSinkError(format!(
+                "{}: a row of {} values where the header has {n}, or a row before the header",
+                self.tmp.display(),
+                values.len()
+            )));
+        };
+        block.values[block.rows * n..(block.rows + 1) * n].copy_from_slice(values);
+        block.rows += 1;
         self.rows += 1;
-        if let Some(p) = &mut self.plots {
-            p.push(values);
+        if block.rows == BLOCK_ROWS {
+            self.hand_over()?;
         }
-        r
+        Ok(())
     }
 }
 
@@ -277,6 +469,56 @@ pub fn read_trace_csv(path: &Path) -> Result<Trace, OutputError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_writer_thread_gives_the_in_memory_bytes_and_plots_over_many_blocks() {
+        let dir = std::env::temp_dir().join(format!("deorbit-tracefile-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let schema = TraceSchema::new(1);
+        let n = schema.names().len();
+        // Five full blocks and a partial one; values that exercise the exponent form.
+        let rows = 5 * BLOCK_ROWS + 17;
+        let mut trace = Trace {
+            columns: schema.names().iter().map(|c| c.to_string()).collect(),
+            data: Vec::new(),
+        };
+        let mut file = TraceFile::create(&dir.join("t.csv")).unwrap();
+        file.begin(&schema).unwrap();
+        for r in 0..rows {
+            let row: Vec<f64> = (0..n)
+                .map(|c| (r as f64 * 0.1 + c as f64).sin() * 10f64.powi(c as i32 - 5))
+                .collect();
+            file.write_row(&row).unwrap();
+            trace.data.extend_from_slice(&row);
+        }
+        assert_eq!(file.rows(), rows);
+        // A row of the wrong length is an error, not a panic.
+        assert!(file.write_row(&[1.0]).is_err());
+        let (path, plots) = file.finish().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), trace_csv(&trace).unwrap());
+        let mut direct = PlotStream::new(schema.names(), crate::plot::DECIMATION_BUCKETS);
+        for r in 0..rows {
+            direct.push(trace.row(r));
+        }
+        assert_eq!(format!("{:?}", plots.unwrap()), format!("{direct:?}"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_trace_file_dropped_unfinished_leaves_no_file() {
+        let dir = std::env::temp_dir().join(format!("deorbit-tracedrop-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let schema = TraceSchema::new(1);
+        let mut file = TraceFile::create(&dir.join("t.csv")).unwrap();
+        file.begin(&schema).unwrap();
+        let row = vec![1.0; schema.names().len()];
+        for _ in 0..2 * BLOCK_ROWS {
+            file.write_row(&row).unwrap();
+        }
+        drop(file);
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     fn exp(v: f64) -> String {
         let mut s = Vec::new();

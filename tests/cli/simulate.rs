@@ -187,6 +187,32 @@ fn an_impact_outside_the_envelope_is_a_warning_in_the_summary_and_the_output() {
 }
 
 /// A short run of the paper's example (to 101 s), with or without a trace, as a scenario file.
+/// A disk that fills while the trace is written (a file-size limit: `write` fails with EFBIG,
+/// SIGXFSZ ignored): the trace writer's thread reports it, the run stops with one line naming
+/// traces.csv, and nothing of the run is left in the folder.
+#[test]
+fn a_trace_write_that_fails_mid_run_stops_the_run_and_leaves_nothing() {
+    let dir = scratch("trace_efbig");
+    let out = dir.join("out");
+    let scenario = short_paper(&dir, true);
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 64; exec '{}' simulate '{scenario}' --out '{}'",
+        env!("CARGO_BIN_EXE_deorbit"),
+        out.display()
+    );
+    let fail = std::process::Command::new("bash")
+        .args(["-c", &script])
+        .output()
+        .expect("run bash");
+    super::assert_one_line_error(&fail, "traces.csv");
+    assert!(!out.exists() || names(&out).is_empty(), "{:?}", names(&out));
+    let left: Vec<String> = names(&dir)
+        .into_iter()
+        .filter(|n| n != "traced.toml")
+        .collect();
+    assert!(left.iter().all(|n| n == "out"), "left behind: {left:?}");
+}
+
 fn short_paper(dir: &std::path::Path, trace: bool) -> String {
     let mut text =
         deorbit::scenario::PAPER_PLANAR_TOML.replace("duration = 130.0", "duration = 101.0");
