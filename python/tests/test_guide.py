@@ -7,7 +7,7 @@ import re
 
 
 def run_python_blocks(root, tmp_path, relative, at_least):
-    """Runs the page's Python blocks in order in one namespace; returns how many ran."""
+    """Runs the page's Python blocks in order in one namespace."""
     page = (root / relative).read_text()
     blocks = re.findall(r"^```python\n(.*?)^```", page, flags=re.S | re.M)
     assert len(blocks) >= at_least, f"{relative} lost its Python blocks"
@@ -24,7 +24,6 @@ def run_python_blocks(root, tmp_path, relative, at_least):
                 raise AssertionError(f"{relative}, block {k}: {e!r}\n{code}") from e
     finally:
         os.chdir(here)
-    return len(blocks)
 
 
 def test_the_python_tutorial_runs(root, tmp_path, capsys):
@@ -35,6 +34,11 @@ def test_the_python_tutorial_runs(root, tmp_path, capsys):
 
 def test_the_readme_tour_runs(root, tmp_path, capsys):
     run_python_blocks(root, tmp_path, "README.md", 1)
+    import deorbit
+
     undershoot, largest = (float(x) for x in capsys.readouterr().out.split())
-    # k_d = 200 against the paper's 100: a stiffer push, still an undershoot above zero.
-    assert 0.0 < undershoot < largest
+    # The tour's k_d = 200 against the paper's 100: its first undershoot is eq. (57)'s for that
+    # design, within the 4e-4 e_ss the default tolerance holds it to (measured: 4e-5 e_ss).
+    d = deorbit.design(zeta_f=1.0, omega_nf=0.6, k_d=200.0, k_e=1e4, f_d=0.1)
+    assert abs(undershoot - d["undershoot"]) < 4e-4 * d["e_ss"]
+    assert undershoot < largest

@@ -94,13 +94,15 @@ fn normalise(path: &Path) -> PathBuf {
     out
 }
 
-/// The broken links of one page (`page` relative to `root`).
-pub fn check_page(root: &Path, page: &Path) -> anyhow::Result<Vec<Broken>> {
+/// How many links one page (`page` relative to `root`) has, and the broken ones.
+pub fn check_page(root: &Path, page: &Path) -> anyhow::Result<(usize, Vec<Broken>)> {
     let text = std::fs::read_to_string(root.join(page))
         .with_context(|| format!("reading {}", page.display()))?;
     let in_book = page.starts_with("docs");
+    let all = links(&text);
+    let count = all.len();
     let mut broken = Vec::new();
-    for (line, link) in links(&text) {
+    for (line, link) in all {
         if link.is_empty()
             || ["http:", "https:", "mailto:"]
                 .iter()
@@ -136,7 +138,7 @@ pub fn check_page(root: &Path, page: &Path) -> anyhow::Result<Vec<Broken>> {
             });
         }
     }
-    Ok(broken)
+    Ok((count, broken))
 }
 
 /// The pages checked: the root's Markdown and every page under `docs/`.
@@ -170,8 +172,9 @@ pub fn run(root: &Path) -> anyhow::Result<bool> {
     let mut broken = Vec::new();
     let mut count = 0;
     for page in &pages {
-        count += links(&std::fs::read_to_string(root.join(page))?).len();
-        broken.extend(check_page(root, page)?);
+        let (n, b) = check_page(root, page)?;
+        count += n;
+        broken.extend(b);
     }
     for b in &broken {
         println!("{}:{}: ({}) {}", b.page.display(), b.line, b.link, b.why);
@@ -219,7 +222,8 @@ mod tests {
              [web](https://x.org/y.md)\n",
         )
         .unwrap();
-        let broken = check_page(&root, Path::new("docs/b.md")).unwrap();
+        let (count, broken) = check_page(&root, Path::new("docs/b.md")).unwrap();
+        assert_eq!(count, 5);
         let whys: Vec<_> = broken.iter().map(|b| b.link.as_str()).collect();
         assert_eq!(whys, ["c.md", "a.md#nope", "../ARCHITECTURE.md"]);
         assert!(broken[1].why.contains("no heading #nope"));
