@@ -14,6 +14,16 @@
 //! by at most [`REFERENCE_TOLERANCE`], except cases within 1% of their envelope edge and the
 //! cases `tests/golden/sweep_reference_exceptions.txt` lists with the measured reason; each is
 //! printed. `--reference-from DIR` records the reference from a sweep's `DIR/cases.csv`.
+//!
+//! The reference's figures carry its own integration error: against the converged sweep in
+//! `tests/golden/sweep_converged.csv` (the same cases with Dormand-Prince 8(5,3) at a tenth of
+//! the default step tolerance, `cargo xtask sweep --method dop853 --step-tolerance 1.5e-5`;
+//! within 7e-6 e_ss of DOP853 at 1.5e-6 on the first 500 cases) they are off by up to 2.7e-3
+//! e_ss, and 311 of the 5,000 cases by more than 1e-4. A method more accurate than the
+//! reference's moves those cases by their error. So a case that moves by more than
+//! [`REFERENCE_TOLERANCE`] also passes when every figure is no farther from the converged
+//! sweep's than the reference's was, plus [`REFERENCE_TOLERANCE`]. `--converged-from DIR`
+//! records the converged sweep from a DOP853 sweep's folder.
 
 use std::path::{Path, PathBuf};
 
@@ -170,8 +180,25 @@ const HELD: [&str; 3] = [
     "steady_state_deviation",
 ];
 
-/// Writes the reference columns of the sweep in `dir/cases.csv` to `out`.
-fn write_reference(dir: &Path, out: &Path) -> anyhow::Result<()> {
+/// Writes the reference columns of the sweep in `dir/cases.csv` to `out`; with `method`, the
+/// sweep must have run with it (its `summary.json` says).
+fn write_reference(dir: &Path, out: &Path, method: Option<&str>) -> anyhow::Result<()> {
+    if let Some(m) = method {
+        let path = dir.join("summary.json");
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let v: Value =
+            serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
+        if v["method"].as_str() != Some(m) {
+            bail!(
+                "{}: the sweep ran with {}, not {m} (cargo xtask sweep --method {m} --step-tolerance 1.5e-5)",
+                path.display(),
+                v["method"]
+                    .as_str()
+                    .unwrap_or("dopri5 (no method recorded)")
+            );
+        }
+    }
     let rows = sweep::read_rows(&dir.join("cases.csv"))?;
     let mut text = REFERENCE_COLUMNS.join(",") + "\n";
     for r in &rows {
@@ -239,11 +266,13 @@ fn read_exceptions(path: &Path) -> anyhow::Result<std::collections::BTreeMap<u64
 /// move of each figure and every case beyond the tolerance.
 fn check_reference(dir: &Path, golden: &Path) -> anyhow::Result<bool> {
     let reference = read_reference(&golden.join("sweep_reference.csv"))?;
+    let converged = read_reference(&golden.join("sweep_converged.csv"))?;
     let exceptions = read_exceptions(&golden.join("sweep_reference_exceptions.txt"))?;
     let rows = sweep::read_rows(&dir.join("cases.csv"))?;
     let mut ok = rows.len() == reference.len();
     let mut largest = [0.0f64; HELD.len()];
     let mut beyond = Vec::new();
+    let mut errors = Errors::default();
     for r in &rows {
         let Some(was) = reference.get(&r.id) else {
             println!("  case {}: not in the reference", r.id);
@@ -272,8 +301,10 @@ fn check_reference(dir: &Path, golden: &Path) -> anyhow::Result<bool> {
             largest[j] = largest[j].max(moved);
             worst = worst.max(moved);
         }
+        errors.add(r, was, converged.get(&r.id));
         if worst > REFERENCE_TOLERANCE {
-            beyond.push((r.id, worst, (was[3] / was[4] - 1.0).abs()));
+            let own = converged.get(&r.id).and_then(|c| own_error(r, was, c));
+            beyond.push((r.id, worst, (was[3] / was[4] - 1.0).abs(), own));
         }
     }
     println!(
@@ -285,9 +316,14 @@ fn check_reference(dir: &Path, golden: &Path) -> anyhow::Result<bool> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    for (id, moved, edge) in beyond {
+    errors.print(converged.len());
+    for (id, moved, edge, own) in beyond {
         let why = if edge <= 0.01 {
             format!("within 1% of its envelope edge ({:.2}%)", 100.0 * edge)
+        } else if let Some((then, now)) = own {
+            format!(
+                "within the reference's own integration error ({then:.2e} e_ss from the converged sweep; now {now:.2e})"
+            )
         } else if let Some(reason) = exceptions.get(&id) {
             reason.clone()
         } else {
@@ -299,7 +335,80 @@ fn check_reference(dir: &Path, golden: &Path) -> anyhow::Result<bool> {
     Ok(ok)
 }
 
-/// `cargo xtask golden [--write] [--no-sweep] [--reference-from DIR]`.
+/// A case's largest distance from the converged sweep `c`, the reference's (`was`) and now
+/// (`r`), over the held figures, if now is within the reference's plus [`REFERENCE_TOLERANCE`]
+/// for every figure.
+fn own_error(r: &sweep::CaseRow, was: &[f64], c: &[f64]) -> Option<(f64, f64)> {
+    let (mut then, mut now) = (0.0f64, 0.0f64);
+    for (j, k) in HELD.iter().enumerate() {
+        let (a, b, x) = (was[5 + j], r.values[k], c[5 + j]);
+        if a.is_nan() && b.is_nan() && x.is_nan() {
+            continue;
+        }
+        let (e_then, e_now) = ((a - x).abs(), (b - x).abs());
+        // A NaN now (where the figure was a number) never passes.
+        let within = e_now <= e_then + REFERENCE_TOLERANCE;
+        if !within {
+            return None;
+        }
+        then = then.max(e_then);
+        now = now.max(e_now);
+    }
+    Some((then, now))
+}
+
+/// The largest distance of each held figure from the converged sweep, the reference's and now.
+#[derive(Default)]
+struct Errors {
+    then: [f64; HELD.len()],
+    now: [f64; HELD.len()],
+    /// Cases with a figure more than [`REFERENCE_TOLERANCE`] from the converged sweep's.
+    beyond: [usize; 2],
+}
+
+impl Errors {
+    fn add(&mut self, r: &sweep::CaseRow, was: &[f64], c: Option<&Vec<f64>>) {
+        let Some(c) = c else { return };
+        let mut far = [false; 2];
+        for (j, k) in HELD.iter().enumerate() {
+            for (slot, v) in [(0, was[5 + j]), (1, r.values[k])] {
+                let e = (v - c[5 + j]).abs();
+                if e.is_nan() {
+                    continue;
+                }
+                let worst = if slot == 0 {
+                    &mut self.then
+                } else {
+                    &mut self.now
+                };
+                worst[j] = worst[j].max(e);
+                far[slot] |= e > REFERENCE_TOLERANCE;
+            }
+        }
+        for slot in 0..2 {
+            self.beyond[slot] += far[slot] as usize;
+        }
+    }
+
+    fn print(&self, cases: usize) {
+        let list = |w: &[f64; HELD.len()]| {
+            HELD.iter()
+                .zip(w)
+                .map(|(k, m)| format!("{k} {m:.2e}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        println!(
+            "against the converged sweep ({cases} cases, DOP853 at 1.5e-5): largest errors now {} e_ss ({} cases beyond {REFERENCE_TOLERANCE:e}); the reference's {} ({} cases)",
+            list(&self.now),
+            self.beyond[1],
+            list(&self.then),
+            self.beyond[0]
+        );
+    }
+}
+
+/// `cargo xtask golden [--write] [--no-sweep] [--reference-from DIR] [--converged-from DIR]`.
 pub fn run(args: &[String]) -> anyhow::Result<bool> {
     let mut write = false;
     let mut with_sweep = true;
@@ -311,12 +420,18 @@ pub fn run(args: &[String]) -> anyhow::Result<bool> {
             "--no-sweep" => with_sweep = false,
             "--reference-from" => {
                 let from = it.next().context("--reference-from takes a sweep folder")?;
-                write_reference(Path::new(from), &dir.join("sweep_reference.csv"))?;
+                write_reference(Path::new(from), &dir.join("sweep_reference.csv"), None)?;
                 return Ok(true);
             }
-            other => {
-                bail!("unknown golden option '{other}' (--write, --no-sweep, --reference-from DIR)")
+            "--converged-from" => {
+                let from = it.next().context("--converged-from takes a sweep folder")?;
+                let out = dir.join("sweep_converged.csv");
+                write_reference(Path::new(from), &out, Some("dop853"))?;
+                return Ok(true);
             }
+            other => bail!(
+                "unknown golden option '{other}' (--write, --no-sweep, --reference-from DIR, --converged-from DIR)"
+            ),
         }
     }
     deorbit::output::ensure_dir(&dir)?;
@@ -326,4 +441,53 @@ pub fn run(args: &[String]) -> anyhow::Result<bool> {
         ok &= check_reference(&crate::target_dir().join("golden").join("sweep"), &dir)?;
     }
     Ok(ok)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reference row: id, verdicts, ratios, then the held figures.
+    fn row(figures: [f64; 3]) -> Vec<f64> {
+        let mut v = vec![7.0, 1.0, 0.0, 1.0, 20.0];
+        v.extend(figures);
+        v
+    }
+
+    fn case(figures: [f64; 3]) -> sweep::CaseRow {
+        let mut r = sweep::CaseRow {
+            id: 7,
+            on_design: true,
+            ..Default::default()
+        };
+        for (k, v) in HELD.iter().zip(figures) {
+            r.values.insert(k, v);
+        }
+        r
+    }
+
+    #[test]
+    fn a_move_within_the_references_own_error_passes_and_one_beyond_it_does_not() {
+        // The reference is 5e-4 off the converged first minimum and undershoot.
+        let converged = row([0.100, 1e-5, 2e-4]);
+        let reference = row([0.1005, 5.1e-4, 2e-4]);
+        // Moved 4e-4 towards the converged figures: passes, 1e-4 from them.
+        let closer = case([0.1001, 1.1e-4, 2.5e-4]);
+        let (then, now) = own_error(&closer, &reference, &converged).expect("closer passes");
+        assert!(
+            (then - 5e-4).abs() < 1e-12 && (now - 1e-4).abs() < 1e-12,
+            "{then} {now}"
+        );
+        // Moved 3e-4 away from them (8e-4 off): beyond the reference's error plus 1e-4.
+        let farther = case([0.1008, 8.1e-4, 2e-4]);
+        assert_eq!(own_error(&farther, &reference, &converged), None);
+        // A figure that is NaN now but not in the converged sweep does not pass.
+        let lost = case([f64::NAN, 1e-5, 2e-4]);
+        assert_eq!(own_error(&lost, &reference, &converged), None);
+        // The printed errors count a case once, however many figures are off.
+        let mut e = Errors::default();
+        e.add(&farther, &reference, Some(&converged));
+        assert_eq!(e.beyond, [1, 1]);
+        assert!((e.now[0] - 8e-4).abs() < 1e-12 && (e.then[1] - 5e-4).abs() < 1e-12);
+    }
 }

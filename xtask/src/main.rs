@@ -6,7 +6,8 @@
 //!   `target/validate/<case>/` (summary.json, traces.csv, plots) and exits non-zero if a check
 //!   fails. Without a case, all three.
 //! - `sweep [--cases N] [--seed S] [--shard K/N] [--out DIR] [--merge DIR... [--partial]]
-//!   [--replay ID] [--step-tolerance T]`: the full-simulation property sweep (see `sweep.rs`);
+//!   [--replay ID] [--step-tolerance T] [--method dopri5|dop853]`: the full-simulation property
+//!   sweep (see `sweep.rs`);
 //!   `--slurm --shards N [--partition P] [--time T] [--cpus-per-task C] [--array-throttle K]
 //!   [--sbatch-line LINE]... [--dry-run]` submits it to Slurm as a job array and a merge job
 //!   (see `slurm.rs`).

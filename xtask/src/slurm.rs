@@ -12,6 +12,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use deorbit::sim::CaseMethod;
 use deorbit::slurm::{max_array_size, quote};
 
 use anyhow::{Context, bail};
@@ -104,6 +105,8 @@ pub struct ShardRecord {
     pub cases: u64,
     /// Step tolerance.
     pub step_tolerance: f64,
+    /// The cases' integrator.
+    pub method: CaseMethod,
     /// `(K, N)`.
     pub shard: (u64, u64),
     /// Cases this shard ran.
@@ -122,6 +125,7 @@ impl ShardRecord {
             "seed": self.seed,
             "cases": self.cases,
             "step_tolerance": self.step_tolerance,
+            "method": self.method.name(),
             "shard": [self.shard.0, self.shard.1],
             "shard_cases": self.shard_cases,
         })
@@ -149,6 +153,11 @@ impl ShardRecord {
             seed: v["seed"].as_u64().ok_or_else(bad)?,
             cases: v["cases"].as_u64().ok_or_else(bad)?,
             step_tolerance: v["step_tolerance"].as_f64().ok_or_else(bad)?,
+            // A shard written before the method was recorded ran DOPRI5.
+            method: match v.get("method") {
+                None => CaseMethod::Dopri5,
+                Some(m) => m.as_str().and_then(CaseMethod::from_name).ok_or_else(bad)?,
+            },
             shard: (
                 v["shard"][0].as_u64().ok_or_else(bad)?,
                 v["shard"][1].as_u64().ok_or_else(bad)?,
@@ -194,6 +203,7 @@ fn same_sweep(
             f.step_tolerance.to_string(),
             r.step_tolerance.to_string(),
         ),
+        ("method", f.method.name().into(), r.method.name().into()),
         ("shard count", f.shard.1.to_string(), r.shard.1.to_string()),
     ];
     match fields.into_iter().find(|(_, a, b)| a != b) {
@@ -337,14 +347,13 @@ pub struct SlurmOptions {
     pub dry_run: bool,
 }
 
-/// The job-array and merge scripts for a sweep of `cases` cases with `seed` and tolerance `tol`
-/// in `dir` (absolute), with the code version `(commit, dirty)`.
+/// The job-array and merge scripts for a sweep of `cases` cases with `seed`, tolerance `tol` and
+/// `method` in `dir` (absolute), with the code version `(commit, dirty)`.
 pub fn scripts(
     o: &SlurmOptions,
     dir: &Path,
-    cases: u64,
-    seed: u64,
-    tol: f64,
+    (cases, seed): (u64, u64),
+    (tol, method): (f64, CaseMethod),
     (commit, dirty): (&str, bool),
 ) -> (String, String) {
     let d = dir.display().to_string();
@@ -377,8 +386,9 @@ pub fn scripts(
         head += "\n";
     }
     let sweep = format!(
-        "{head}{env}export RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\"\nexec {}/bin/xtask sweep --cases {cases} --seed {seed} --step-tolerance {tol:e} --shard \"${{SLURM_ARRAY_TASK_ID}}/{n}\" --out {}/shard_\"${{SLURM_ARRAY_TASK_ID}}\"\n",
+        "{head}{env}export RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\"\nexec {}/bin/xtask sweep --cases {cases} --seed {seed} --step-tolerance {tol:e} --method {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{n}\" --out {}/shard_\"${{SLURM_ARRAY_TASK_ID}}\"\n",
         quote(&d),
+        method.name(),
         quote(&d)
     );
     let mut merge = format!(
@@ -398,7 +408,12 @@ pub fn scripts(
 }
 
 /// Copies the running binary into `DIR/bin`, writes the scripts and submits them (module docs).
-pub fn submit(o: &SlurmOptions, out: &Path, cases: u64, seed: u64, tol: f64) -> anyhow::Result<()> {
+pub fn submit(
+    o: &SlurmOptions,
+    out: &Path,
+    (cases, seed): (u64, u64),
+    accuracy: (f64, CaseMethod),
+) -> anyhow::Result<()> {
     if o.shards == 0 {
         bail!("--slurm needs --shards N (N >= 1)");
     }
@@ -428,7 +443,7 @@ pub fn submit(o: &SlurmOptions, out: &Path, cases: u64, seed: u64, tol: f64) -> 
         .with_context(|| format!("copying {} into {}", exe.display(), bin.display()))?;
     std::fs::rename(&tmp, &bin)?;
     let (commit, dirty) = git_state();
-    let (sweep, merge) = scripts(o, &dir, cases, seed, tol, (&commit, dirty));
+    let (sweep, merge) = scripts(o, &dir, (cases, seed), accuracy, (&commit, dirty));
     let sweep_path = dir.join("sweep.sbatch");
     let merge_path = dir.join("merge.sbatch");
     std::fs::write(&sweep_path, &sweep)?;

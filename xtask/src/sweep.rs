@@ -29,7 +29,7 @@ use deorbit::control::{DesignParams, ImpedanceDesign};
 use deorbit::output::{ensure_dir, write_atomic, write_run};
 use deorbit::plot::{MapPoint, plot_envelope_map, plot_histogram};
 use deorbit::sim::{
-    DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, Summary, TraceOptions, simulate,
+    CaseMethod, DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, Summary, TraceOptions, simulate,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -270,7 +270,7 @@ fn write_outputs(
     out: &Path,
     rows: &[CaseRow],
     seed: u64,
-    step_tolerance: f64,
+    (step_tolerance, method): (f64, CaseMethod),
     wall: f64,
     label: &str,
 ) -> anyhow::Result<bool> {
@@ -289,6 +289,7 @@ fn write_outputs(
         "off_design_cases": f.off,
         "seed": seed,
         "step_tolerance": step_tolerance,
+        "method": method.name(),
         "lost_contact_cases": rows.iter().filter(|r| r.lost).map(params).collect::<Vec<_>>(),
         "lost_contact_on_design": f.lost_on.len(),
         "worst_undershoot_ratio": f.worst_ratio,
@@ -302,7 +303,12 @@ fn write_outputs(
         &out.join("summary.json"),
         serde_json::to_string_pretty(&json)?.as_bytes(),
     )?;
-    let md = report_md(rows.len(), &f, (seed, step_tolerance, wall), label);
+    let md = report_md(
+        rows.len(),
+        &f,
+        (seed, (step_tolerance, method), wall),
+        label,
+    );
     write_atomic(&out.join("report.md"), md.as_bytes())?;
     plot_sweep(out, rows, &f.on)?;
     Ok(f.lost_on.is_empty())
@@ -312,16 +318,18 @@ fn write_outputs(
 fn report_md(
     cases: usize,
     f: &Figures<'_>,
-    (seed, step_tolerance, wall): (u64, f64, f64),
+    (seed, accuracy, wall): (u64, (f64, CaseMethod), f64),
     label: &str,
 ) -> String {
-    let tol = tolerance_flag(step_tolerance);
+    let tol = tolerance_flag(accuracy);
     let (worst_ratio, worst_dev, worst_ss) = (f.worst_ratio, f.worst_dev, f.worst_ss);
     let mut md = format!("# Sweep report ({label})\n\n| figure | value |\n|---|---|\n");
     md += &format!(
-        "| cases | {cases} ({} on design, {} off design) |\n| seed | {seed} |\n",
+        "| cases | {cases} ({} on design, {} off design) |\n| seed | {seed} |\n| method, step tolerance | {}, {:e} e_ss |\n",
         f.on.len(),
-        f.off
+        f.off,
+        accuracy.1.name(),
+        accuracy.0
     );
     md += &format!(
         "| on-design cases that lost contact | {} |\n",
@@ -409,19 +417,30 @@ pub struct SweepArgs {
     pub campaign: Option<String>,
     /// Integration error per step as a fraction of e_ss (`PlanarCase::step_tolerance`).
     pub step_tolerance: f64,
+    /// `--method dopri5|dop853`: the cases' integrator (`PlanarCase::method`).
+    pub method: CaseMethod,
     /// `--partial`: merge the shards that are there.
     pub partial: bool,
     /// `--slurm`: submit the sweep as a job array (`slurm.rs`).
     pub slurm: Option<crate::slurm::SlurmOptions>,
 }
 
-/// ` --step-tolerance T` for replay commands, empty at the default.
-fn tolerance_flag(t: f64) -> String {
-    if t == DEFAULT_STEP_TOLERANCE {
-        String::new()
-    } else {
-        format!(" --step-tolerance {t:e}")
+/// ` --step-tolerance T --method M` for replay commands, each empty at its default.
+fn tolerance_flag((t, method): (f64, CaseMethod)) -> String {
+    let mut flags = String::new();
+    if t != DEFAULT_STEP_TOLERANCE {
+        flags += &format!(" --step-tolerance {t:e}");
     }
+    if method != CaseMethod::default() {
+        flags += &format!(" --method {}", method.name());
+    }
+    flags
+}
+
+/// `--method M`.
+fn method(v: &str) -> anyhow::Result<CaseMethod> {
+    CaseMethod::from_name(v)
+        .with_context(|| format!("--method {v}: the methods are dopri5 (the default) and dop853"))
 }
 
 /// `--step-tolerance T`: a fraction of e_ss per step, `0 < T < 1`.
@@ -477,6 +496,7 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
         replay: None,
         campaign: None,
         step_tolerance: DEFAULT_STEP_TOLERANCE,
+        method: CaseMethod::default(),
         partial: false,
         slurm: None,
     };
@@ -501,6 +521,7 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
             "--campaign" => a.campaign = Some(value(i)?),
             "--seed" => a.seed = value(i)?.parse().context("--seed takes a whole number")?,
             "--step-tolerance" => a.step_tolerance = step_tolerance(&value(i)?)?,
+            "--method" => a.method = method(&value(i)?)?,
             "--out" => a.out = PathBuf::from(value(i)?),
             "--replay" => a.replay = Some(value(i)?.parse().context("--replay takes a case id")?),
             "--shard" => a.shard = shard(&value(i)?)?,
@@ -527,7 +548,7 @@ pub fn parse(args: &[String], default_out: PathBuf) -> anyhow::Result<SweepArgs>
                 continue;
             }
             other => bail!(
-                "unknown sweep option '{other}' (--cases N --seed S --shard K/N --out DIR --merge DIR... [--partial] --replay ID --step-tolerance T; --slurm --shards N [--partition P --time T --cpus-per-task C --array-throttle K --sbatch-line LINE --dry-run])"
+                "unknown sweep option '{other}' (--cases N --seed S --shard K/N --out DIR --merge DIR... [--partial] --replay ID --step-tolerance T --method dopri5|dop853; --slurm --shards N [--partition P --time T --cpus-per-task C --array-throttle K --sbatch-line LINE --dry-run])"
             ),
         }
         i += 2;
@@ -552,7 +573,7 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
         return Ok(ok);
     }
     if let Some(o) = &a.slurm {
-        crate::slurm::submit(o, &a.out, a.cases, a.seed, a.step_tolerance)?;
+        crate::slurm::submit(o, &a.out, (a.cases, a.seed), (a.step_tolerance, a.method))?;
         return Ok(true);
     }
     if let Some(id) = a.replay {
@@ -568,6 +589,7 @@ pub fn run(a: &SweepArgs) -> anyhow::Result<bool> {
 fn replay_case(a: &SweepArgs, id: u64) -> anyhow::Result<bool> {
     let mut p = draw_case(a.seed, id);
     p.case.step_tolerance = a.step_tolerance;
+    p.case.method = a.method;
     let mut s = p.case.scenario()?;
     s.trace = TraceOptions {
         interval: Some((s.duration / 4000.0).max(1e-4)),
@@ -611,7 +633,8 @@ fn merge(a: &SweepArgs) -> anyhow::Result<bool> {
     };
     let r = &plan.record;
     let ok = crate::slurm::write_swapped(&a.out, |dir| {
-        let ok = write_outputs(dir, &rows, r.seed, r.step_tolerance, wall, &label)?;
+        let accuracy = (r.step_tolerance, r.method);
+        let ok = write_outputs(dir, &rows, r.seed, accuracy, wall, &label)?;
         let report = serde_json::json!({
             "schema_version": 1,
             "shards": n,
@@ -622,6 +645,7 @@ fn merge(a: &SweepArgs) -> anyhow::Result<bool> {
             "expected_cases": r.cases,
             "seed": r.seed,
             "step_tolerance": r.step_tolerance,
+            "method": r.method.name(),
             "code": crate::slurm::ShardRecord { shard: (0, n), shard_cases: rows.len(), ..r.clone() }.json()["code"],
         });
         write_atomic(
@@ -655,6 +679,7 @@ fn run_shard(a: &SweepArgs) -> anyhow::Result<bool> {
         .map(|&id| {
             let mut p = draw_case(a.seed, id);
             p.case.step_tolerance = a.step_tolerance;
+            p.case.method = a.method;
             let row = run_case(&p);
             bar.inc(1);
             row
@@ -663,7 +688,7 @@ fn run_shard(a: &SweepArgs) -> anyhow::Result<bool> {
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     rows.sort_by_key(|r| r.id);
-    let tol = tolerance_flag(a.step_tolerance);
+    let tol = tolerance_flag((a.step_tolerance, a.method));
     for r in rows.iter().filter(|r| r.lost && r.on_design) {
         println!(
             "LOST contact on design: case {} -> cargo xtask sweep --seed {}{tol} --replay {}",
@@ -681,6 +706,7 @@ fn run_shard(a: &SweepArgs) -> anyhow::Result<bool> {
         seed: a.seed,
         cases: a.cases,
         step_tolerance: a.step_tolerance,
+        method: a.method,
         shard: (k, n),
         shard_cases: rows.len(),
     };
@@ -689,7 +715,7 @@ fn run_shard(a: &SweepArgs) -> anyhow::Result<bool> {
             dir,
             &rows,
             a.seed,
-            a.step_tolerance,
+            (a.step_tolerance, a.method),
             wall,
             &format!("shard {k}/{n}"),
         )?;
@@ -759,6 +785,7 @@ mod tests {
             replay: None,
             campaign: None,
             step_tolerance: 3e-4,
+            method: CaseMethod::Dopri5,
             partial: false,
             slurm: None,
         }
@@ -861,6 +888,17 @@ mod tests {
                 .to_string()
                 .contains("case count 14 differs")
         );
+        assert!(
+            run(&SweepArgs {
+                method: CaseMethod::Dop853,
+                ..test_args(base.join("s2d"), (2, 2))
+            })
+            .unwrap()
+        );
+        let err = run(&merge_of(base, &["s1", "s2d"], "methods"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("method dop853 differs"), "{err}");
         std::fs::create_dir_all(base.join("empty")).unwrap();
         assert!(
             run(&merge_of(base, &["s1", "empty"], "none"))
@@ -899,8 +937,13 @@ mod tests {
             extra: vec!["--account=abc".into()],
             dry_run: true,
         };
-        let (sweep, merge) =
-            crate::slurm::scripts(&o, Path::new("/data/run"), 300, 3, 1.5e-4, ("abc123", true));
+        let (sweep, merge) = crate::slurm::scripts(
+            &o,
+            Path::new("/data/run"),
+            (300, 3),
+            (1.5e-4, CaseMethod::Dop853),
+            ("abc123", true),
+        );
         for l in [
             "#SBATCH --array=1-4%2",
             "#SBATCH --cpus-per-task=1",
@@ -910,7 +953,7 @@ mod tests {
             "#SBATCH --requeue",
             "export DEORBIT_GIT_COMMIT='abc123'",
             "export DEORBIT_GIT_DIRTY=true",
-            "exec '/data/run'/bin/xtask sweep --cases 300 --seed 3 --step-tolerance 1.5e-4 --shard \"${SLURM_ARRAY_TASK_ID}/4\"",
+            "exec '/data/run'/bin/xtask sweep --cases 300 --seed 3 --step-tolerance 1.5e-4 --method dop853 --shard \"${SLURM_ARRAY_TASK_ID}/4\"",
         ] {
             assert!(sweep.contains(l), "{l} not in\n{sweep}");
         }
@@ -931,6 +974,9 @@ mod tests {
         )
         .unwrap();
         assert_eq!((a.cases, a.step_tolerance), (7, 3e-4));
+        assert_eq!(a.method, CaseMethod::Dopri5);
+        let a = parse(&v(&["--method", "dop853"]), PathBuf::new()).unwrap();
+        assert_eq!(a.method, CaseMethod::Dop853);
         assert_eq!(
             parse(&[], PathBuf::new()).unwrap().step_tolerance,
             DEFAULT_STEP_TOLERANCE
@@ -939,6 +985,7 @@ mod tests {
             &["--step-tolerance", "0"][..],
             &["--step-tolerance", "x"],
             &["--step-tolerance", "2"],
+            &["--method", "rk45"],
             &["--shard", "3/2"],
             &["--shards", "4"],
             &["--slurm", "--shards", "x"],
@@ -946,8 +993,13 @@ mod tests {
         ] {
             assert!(parse(&v(bad), PathBuf::new()).is_err(), "{bad:?}");
         }
-        assert_eq!(tolerance_flag(DEFAULT_STEP_TOLERANCE), "");
-        assert_eq!(tolerance_flag(3e-4), " --step-tolerance 3e-4");
+        let dopri5 = CaseMethod::Dopri5;
+        assert_eq!(tolerance_flag((DEFAULT_STEP_TOLERANCE, dopri5)), "");
+        assert_eq!(tolerance_flag((3e-4, dopri5)), " --step-tolerance 3e-4");
+        assert_eq!(
+            tolerance_flag((1.5e-5, CaseMethod::Dop853)),
+            " --step-tolerance 1.5e-5 --method dop853"
+        );
     }
 
     #[test]

@@ -24,6 +24,50 @@ const CASE_RTOL: f64 = 1e-9;
 /// Default [`PlanarCase::step_tolerance`].
 pub const DEFAULT_STEP_TOLERANCE: f64 = 1.5e-4;
 
+/// The integrator a [`PlanarCase`] runs on, at the case's error scales.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CaseMethod {
+    /// Dormand-Prince 5(4), the sweeps' method.
+    #[default]
+    Dopri5,
+    /// Dormand-Prince 8(5,3): at a tenth of the default step tolerance, a converged reference
+    /// for the sweep's own figures (`docs/performance.md`).
+    Dop853,
+}
+
+impl CaseMethod {
+    /// The method's name on the sweep's command line (`cargo xtask sweep --method`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Dopri5 => "dopri5",
+            Self::Dop853 => "dop853",
+        }
+    }
+
+    /// The method named `name` (`dopri5`, `dop853`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Self::Dopri5, Self::Dop853]
+            .into_iter()
+            .find(|m| m.name() == name)
+    }
+
+    fn integrator(self) -> IntegratorKind {
+        let (rtol, atol, max_step) = (CASE_RTOL, 1e-12, 0.5);
+        match self {
+            Self::Dopri5 => IntegratorKind::Dopri5 {
+                rtol,
+                atol,
+                max_step,
+            },
+            Self::Dop853 => IntegratorKind::Dop853 {
+                rtol,
+                atol,
+                max_step,
+            },
+        }
+    }
+}
+
 /// One planar case.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanarCase {
@@ -50,6 +94,8 @@ pub struct PlanarCase {
     pub average_periods: usize,
     /// Integration error per step as a fraction of e_ss ([`PlanarCase::error_scales`]).
     pub step_tolerance: f64,
+    /// The integrator.
+    pub method: CaseMethod,
 }
 
 impl PlanarCase {
@@ -66,6 +112,7 @@ impl PlanarCase {
             settle_periods: 20.0,
             average_periods: 10,
             step_tolerance: DEFAULT_STEP_TOLERANCE,
+            method: CaseMethod::Dopri5,
         }
     }
 
@@ -137,11 +184,7 @@ impl PlanarCase {
             contact_attitude: *attitude.to_rotation_matrix().matrix(),
             controller: ControllerOptions::default(),
             // The accuracy is set by `error_scales` (with rtol multiplying them).
-            integrator: IntegratorKind::Dopri5 {
-                rtol: CASE_RTOL,
-                atol: 1e-12,
-                max_step: 0.5,
-            },
+            integrator: self.method.integrator(),
             duration,
             trace: TraceOptions::default(),
             limits: crate::RunLimits::default(),

@@ -57,7 +57,7 @@ pub use budget::{
     DEFAULT_MAX_STEPS_CEILING, DEFAULT_MAX_STEPS_FLOOR, DEFAULT_MAX_TRACE_ROWS, MAX_DELAY_PERIODS,
     RunBudget,
 };
-pub use cases::{DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
+pub use cases::{CaseMethod, DEFAULT_STEP_TOLERANCE, DesignSpace, DrawnCase, PlanarCase};
 pub use controller::{
     ControlReport, Controller, expected_contact_frame, push_cosine_of, target_model,
 };
