@@ -490,4 +490,23 @@ mod tests {
         assert_eq!(e.beyond, [1, 1]);
         assert!((e.now[0] - 8e-4).abs() < 1e-12 && (e.then[1] - 5e-4).abs() < 1e-12);
     }
+
+    #[test]
+    fn the_converged_sweep_must_come_from_dop853() {
+        let dir = std::env::temp_dir().join(format!("deorbit_golden_test_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("converged.csv");
+        for (summary, said) in [
+            (r#"{"method": "dopri5"}"#, "ran with dopri5, not dop853"),
+            ("{}", "ran with dopri5 (no method recorded), not dop853"),
+        ] {
+            std::fs::write(dir.join("summary.json"), summary).unwrap();
+            let err = write_reference(&dir, &out, Some("dop853"))
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains(said), "{err}");
+        }
+        assert!(!out.exists(), "nothing is written for a refused sweep");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
