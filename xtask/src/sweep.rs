@@ -663,6 +663,23 @@ fn merge(a: &SweepArgs) -> anyhow::Result<bool> {
     Ok(ok)
 }
 
+/// A line for each case that lost contact, on design first, with the command that replays it.
+fn print_losses(a: &SweepArgs, rows: &[CaseRow]) {
+    let tol = tolerance_flag((a.step_tolerance, a.method));
+    for r in rows.iter().filter(|r| r.lost && r.on_design) {
+        println!(
+            "LOST contact on design: case {} -> cargo xtask sweep --seed {}{tol} --replay {}",
+            r.id, a.seed, r.id
+        );
+    }
+    for r in rows.iter().filter(|r| r.lost && !r.on_design) {
+        println!(
+            "lost contact off design (v0/v_d = {:.2}, v_max/v_d = {:.2}): case {} -> cargo xtask sweep --seed {}{tol} --replay {}",
+            r.values["impact_ratio"], r.values["v_max_ratio"], r.id, a.seed, r.id
+        );
+    }
+}
+
 /// The sweep's cases (those of shard `--shard K/N`) run in parallel, their outputs written.
 fn run_shard(a: &SweepArgs) -> anyhow::Result<bool> {
     let (k, n) = a.shard;
@@ -688,19 +705,7 @@ fn run_shard(a: &SweepArgs) -> anyhow::Result<bool> {
     bar.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     rows.sort_by_key(|r| r.id);
-    let tol = tolerance_flag((a.step_tolerance, a.method));
-    for r in rows.iter().filter(|r| r.lost && r.on_design) {
-        println!(
-            "LOST contact on design: case {} -> cargo xtask sweep --seed {}{tol} --replay {}",
-            r.id, a.seed, r.id
-        );
-    }
-    for r in rows.iter().filter(|r| r.lost && !r.on_design) {
-        println!(
-            "lost contact off design (v0/v_d = {:.2}, v_max/v_d = {:.2}): case {} -> cargo xtask sweep --seed {}{tol} --replay {}",
-            r.values["impact_ratio"], r.values["v_max_ratio"], r.id, a.seed, r.id
-        );
-    }
+    print_losses(a, &rows);
     let record = crate::slurm::ShardRecord {
         code: crate::slurm::CodeVersion::current()?,
         seed: a.seed,
